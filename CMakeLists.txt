@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(hil_harness VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Hardware-in-the-loop harness for UAV physical-interaction control")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HIL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HIL_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
+option(HIL_CONTROLLER_ONLY "Build only what hil-controller needs (bus, controller), e.g. for a cross build" OFF)
+option(HIL_BUILD_TESTS "Build the tests and benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(HilCompile)
+include(GNUInstallDirs)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+if(HIL_BUILD_TESTS OR HIL_FUZZ)
+  enable_testing()
+endif()
+
+# hil_apps: the binaries users run (hil, hil-plant, hil-controller); `./hil run` builds only these.
+add_custom_target(hil_apps)
+
+add_subdirectory(bus)
+add_subdirectory(controller)
+if(NOT HIL_CONTROLLER_ONLY)
+  find_package(Simbody REQUIRED)
+  add_subdirectory(plant)
+  add_subdirectory(harness)
+  install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/scenarios)
+endif()
+if(HIL_BUILD_TESTS OR HIL_FUZZ)
+  add_subdirectory(tests)
+endif()

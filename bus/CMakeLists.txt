@@ -1,0 +1,13 @@
+# hil_bus: CAN frames, transports (SocketCAN, simbus), candump logs, the DroneCAN codec and the
+# message catalog. No dependency on controller/ or plant/.
+add_library(hil_bus STATIC
+  src/can_frame.cpp
+)
+target_include_directories(hil_bus PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hil_bus PUBLIC Threads::Threads)
+hil_project_target(hil_bus)
+
+install(TARGETS hil_bus ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

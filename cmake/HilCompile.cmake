@@ -1,0 +1,18 @@
+# Compile settings shared by every target of the project.
+#
+# hil_project_target(<target>) puts the project's warning policy on a target: warnings are errors on
+# project code only; third-party headers (Simbody, Eigen, ...) are included as SYSTEM headers.
+# Floating-point contraction is off everywhere so that the same source gives the same bits on x86-64
+# and aarch64 (an FMA rounds once where a multiply-add rounds twice); lockstep logs depend on it.
+
+set(HIL_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+add_compile_options(-ffp-contract=off)
+
+if(HIL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+function(hil_project_target target)
+  target_compile_options(${target} PRIVATE ${HIL_WARNINGS})
+endfunction()

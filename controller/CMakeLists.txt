@@ -1,0 +1,2 @@
+# controller/: the pure control library (no I/O, no clock) and the hil-controller binary.
+# Depends on bus/ only.

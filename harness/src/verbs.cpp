@@ -1,0 +1,30 @@
+#include "verbs.hpp"
+
+#include <array>
+#include <cstdio>
+
+namespace hil::harness {
+
+std::span<const Verb> verbs() {
+  static constexpr std::array kVerbs{
+      Verb{"run", "run one scenario: both processes on a bus, record, judge, report", verb_run},
+      Verb{"check", "validate a scenario file without running it", verb_check},
+      Verb{"sweep", "expand a sweep file into runs and run them in parallel (shardable)", verb_sweep},
+      Verb{"report", "merge the results of many runs into one summary", verb_report},
+      Verb{"bench1d", "the paper's Section III 1-D benchmark (Figures 3 and 4)", verb_bench1d},
+      Verb{"decode", "decode a candump log into named DroneCAN messages", verb_decode},
+      Verb{"bus-load", "bus utilisation of the default message schedule", verb_bus_load},
+      Verb{"bench", "performance measurements of the whole stack", verb_bench},
+      Verb{"gcs", "the operator's ground station on a real or virtual bus", verb_gcs},
+      Verb{"preflight", "list the nodes on a bus and check what the controller needs", verb_preflight},
+  };
+  return kVerbs;
+}
+
+int not_built_yet(std::string_view verb, std::string_view what) {
+  std::fprintf(stderr, "hil %.*s: not built yet (%.*s)\n", static_cast<int>(verb.size()), verb.data(),
+               static_cast<int>(what.size()), what.data());
+  return 2;
+}
+
+}  // namespace hil::harness

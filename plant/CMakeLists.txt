@@ -1,0 +1,1 @@
+# plant/: the pure Simbody model library and the hil-plant binary. Depends on bus/ only.

@@ -1,0 +1,29 @@
+# Tests mirror the source folders. GoogleTest suites are registered with ctest through
+# gtest_discover_tests; benchmarks are built here but run by `./hil bench` (never timed in tests).
+if(HIL_FUZZ)
+  # The fuzz tree (clang, -fsanitize=fuzzer) builds only fuzz targets.
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+    add_subdirectory(fuzz)
+  endif()
+  return()
+endif()
+
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# hil_add_gtest(<name> SOURCES ... LIBS ...): one test binary, its tests discovered into ctest.
+function(hil_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  hil_project_target(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS};unit")
+endfunction()
+
+add_subdirectory(bus)
+add_subdirectory(controller)
+if(NOT HIL_CONTROLLER_ONLY)
+  add_subdirectory(plant)
+  add_subdirectory(harness)
+endif()
