@@ -11,3 +11,5 @@ hil_project_target(hil_bus)
 
 install(TARGETS hil_bus ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+add_subdirectory(dronecan)

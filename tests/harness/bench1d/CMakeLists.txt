@@ -1,0 +1,1 @@
+# Tests of the 1-D benchmark (hil bench1d).
