@@ -2,6 +2,11 @@
 # message catalog. No dependency on controller/ or plant/.
 add_library(hil_bus STATIC
   src/can_frame.cpp
+  src/candump.cpp
+  src/error_event.cpp
+  src/simbus.cpp
+  src/socketcan.cpp
+  src/transport.cpp
 )
 target_include_directories(hil_bus PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,0 +1,70 @@
+// simbus: the embedded userspace CAN bus (no kernel module, no root). One shared-memory ring per
+// bus; the README's "Bus" section explains the design and why.
+//
+// Names: `simbus:NAME`, NAME of 1..48 characters from [A-Za-z0-9_.-], not starting with '.'.
+// The bus lives in the file /dev/shm/hil-simbus.<uid>.<scope>.<NAME>, so buses of different users
+// and different scopes never meet. The scope is the environment variable HIL_SIMBUS_SCOPE (same
+// character rules, at most 48), "0" when unset: the harness sets a unique scope for each run, and
+// every process it starts inherits it, so `simbus:vehicle` of two parallel runs are two buses.
+//
+// Lifecycle:
+// - open_bus("simbus:NAME") opens the bus, creating it if it does not exist (creation is atomic:
+//   a segment is fully initialised before it becomes visible under its name).
+// - simbus_create(NAME) always makes a fresh, empty bus: an existing segment of that name (e.g. a
+//   stale one left by a crashed run) is unlinked first; processes still attached to the old one
+//   keep talking among themselves, never to the new one. The harness creates its buses before it
+//   starts the processes and destroys them after (SimbusOwner does both).
+// - simbus_destroy(NAME) unlinks the name; attached endpoints keep working until they close, and
+//   the memory is freed when the last one unmaps it.
+// Rule for stale segments: whoever owns a run creates its buses with simbus_create, which replaces
+// whatever was left. A segment of another layout version is refused by open_bus with a message.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "hil/bus/transport.hpp"
+
+namespace hil::bus {
+
+/// Frames the ring holds; a reader more than this many frames behind has been overrun.
+inline constexpr uint32_t kSimbusSlots = 4096;
+
+/// Throws std::invalid_argument naming the rule when `name` is not a valid simbus name.
+void validate_simbus_name(std::string_view name);
+
+/// The path of the shared-memory file of bus `name` in the current scope.
+[[nodiscard]] std::string simbus_path(std::string_view name);
+
+/// Creates bus `name` fresh (replacing any existing segment of that name). Throws on failure.
+void simbus_create(std::string_view name);
+/// Removes bus `name`; returns false if it did not exist. Throws on other failures.
+bool simbus_destroy(std::string_view name);
+
+/// Creates a bus on construction and destroys it on destruction.
+class SimbusOwner {
+ public:
+  explicit SimbusOwner(std::string name);
+  ~SimbusOwner();
+  SimbusOwner(const SimbusOwner&) = delete;
+  SimbusOwner& operator=(const SimbusOwner&) = delete;
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  [[nodiscard]] std::string uri() const { return "simbus:" + name_; }
+
+ private:
+  std::string name_;
+};
+
+/// Opens an endpoint on simbus `name` (what open_bus does for "simbus:NAME").
+[[nodiscard]] std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options);
+
+namespace testing {
+/// For tests of crash safety only: takes the bus lock of `t` (a simbus endpoint) and kills the
+/// calling process with SIGKILL while holding it. Returns only if `t` is not a simbus endpoint.
+void crash_while_holding_lock(Transport& t) noexcept;
+/// The number of times the bus lock of `t`'s bus was recovered from a dead owner (all endpoints).
+[[nodiscard]] uint64_t lock_recoveries(const Transport& t) noexcept;
+}  // namespace testing
+
+}  // namespace hil::bus

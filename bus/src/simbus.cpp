@@ -1,0 +1,508 @@
+// simbus: one shared-memory ring per bus, appended to under a process-shared robust mutex, read
+// lock-free by every endpoint through its own cursor; futex wake-ups. See simbus.hpp for names and
+// lifecycle and the README's Bus section for the design.
+//
+// Memory layout of /dev/shm/hil-simbus.<uid>.<scope>.<name>:
+//   Header (a few cache lines) | Slot[kSimbusSlots]
+// Frame number s (0, 1, 2, ... in global send order) lives in slot s % kSimbusSlots. A slot is a
+// seqlock: `seq` is s + 1 once frame s is complete in it and 0 while it is being (re)written, so a
+// reader that copied a slot and finds `seq` unchanged knows the copy is frame s, whole.
+#include "hil/bus/simbus.hpp"
+
+#include <fcntl.h>
+#include <linux/futex.h>
+#include <pthread.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "hil/bus/error_event.hpp"
+#include "sys_error.hpp"
+
+namespace hil::bus {
+namespace {
+
+constexpr uint64_t kMagic = 0x5355424D49534C48ULL;  // "HLSIMBUS"
+constexpr uint32_t kLayoutVersion = 1;
+constexpr int64_t kNoBusTime = INT64_MIN;
+constexpr uint64_t kSlots = kSimbusSlots;
+static_assert((kSlots & (kSlots - 1)) == 0, "slot count must be a power of two");
+// After an overrun the reader restarts this many frames short of the oldest one still in the ring,
+// so that a writer that keeps appending does not overrun it again at once.
+constexpr uint64_t kOverrunSlack = 64;
+constexpr std::size_t kMaxNameLen = 48;
+
+static_assert(std::atomic<uint64_t>::is_always_lock_free && std::atomic<uint32_t>::is_always_lock_free,
+              "shared-memory atomics must be lock-free (address-free)");
+
+// One frame. Words are atomics so that the seqlock's racy copy is well defined; relaxed atomic
+// loads and stores compile to plain moves.
+struct Slot {
+  std::atomic<uint64_t> seq;     // s + 1 when frame s is complete here, 0 while written
+  std::atomic<uint64_t> head;    // id | flags << 32 | len << 40
+  std::atomic<uint64_t> sender;  // endpoint number of the sender
+  std::atomic<int64_t> timestamp_us;
+  std::atomic<uint64_t> data[CanFrame::kMaxFdLen / 8];
+};
+static_assert(sizeof(Slot) == 96);
+
+struct Header {
+  uint64_t magic;
+  uint32_t version;
+  uint32_t slots;
+  uint32_t slot_size;
+  uint32_t header_size;
+  alignas(64) pthread_mutex_t lock;  // robust, process-shared; guards appends
+  // Written under the lock, read without it.
+  alignas(64) std::atomic<uint64_t> write_seq;      // frames ever appended = number of the next frame
+  std::atomic<uint32_t> notify;                     // futex word: incremented after every append
+  std::atomic<uint32_t> waiters;                    // endpoints sleeping (or about to) on `notify`
+  std::atomic<int64_t> bus_time_us;                 // virtual time, kNoBusTime when unset
+  alignas(64) std::atomic<uint32_t> next_endpoint;  // endpoint numbers, never reused in a segment
+  std::atomic<uint64_t> lock_recoveries;
+  // Reserved for the bus model of issue 8, zero-initialised: a bitrate model would keep here the
+  // bus time until which the medium is busy (frames then occupy bus time and a flooding node
+  // delays the others), and fault injection the bus-off state of the endpoints. Both would be
+  // applied in append(), the single place where a frame enters the bus.
+  alignas(64) uint64_t reserved[16];
+};
+
+struct Segment {
+  Header* h = nullptr;
+  Slot* slots = nullptr;
+  std::size_t size = 0;
+};
+
+constexpr std::size_t segment_size() {
+  return sizeof(Header) + kSlots * sizeof(Slot);
+}
+
+long futex(std::atomic<uint32_t>* word, int op, uint32_t val, const timespec* ts) noexcept {
+  // No FUTEX_PRIVATE_FLAG: the word is shared between processes.
+  return syscall(SYS_futex, reinterpret_cast<uint32_t*>(word), op, val, ts, nullptr, 0);
+}
+
+int64_t clock_us(clockid_t c) noexcept {
+  timespec ts{};
+  clock_gettime(c, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield" ::: "memory");
+#endif
+}
+
+bool valid_name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+         c == '.';
+}
+
+void check_name(std::string_view what, std::string_view name) {
+  if (name.empty() || name.size() > kMaxNameLen || name.front() == '.')
+    throw std::invalid_argument(std::string(what) + " '" + std::string(name) +
+                                "' is invalid: 1..48 characters from [A-Za-z0-9_.-], not starting with '.'");
+  for (char c : name)
+    if (!valid_name_char(c))
+      throw std::invalid_argument(std::string(what) + " '" + std::string(name) +
+                                  "' is invalid: only [A-Za-z0-9_.-] are allowed");
+}
+
+std::string scope() {
+  const char* s = std::getenv("HIL_SIMBUS_SCOPE");
+  if (s == nullptr || *s == '\0') return "0";
+  check_name("HIL_SIMBUS_SCOPE", s);
+  return s;
+}
+
+void init_header(Header* h) {
+  std::memset(static_cast<void*>(h), 0, sizeof(Header));
+  h->magic = kMagic;
+  h->version = kLayoutVersion;
+  h->slots = static_cast<uint32_t>(kSlots);
+  h->slot_size = sizeof(Slot);
+  h->header_size = sizeof(Header);
+  pthread_mutexattr_t a;
+  pthread_mutexattr_init(&a);
+  pthread_mutexattr_setpshared(&a, PTHREAD_PROCESS_SHARED);
+  pthread_mutexattr_setrobust(&a, PTHREAD_MUTEX_ROBUST);
+  const int rc = pthread_mutex_init(&h->lock, &a);
+  pthread_mutexattr_destroy(&a);
+  if (rc != 0) throw std::runtime_error("simbus: pthread_mutex_init: " + errno_text(rc));
+  h->bus_time_us.store(kNoBusTime, std::memory_order_relaxed);
+}
+
+Segment map_fd(int fd, const std::string& path) {
+  struct stat st {};
+  if (fstat(fd, &st) != 0) throw std::runtime_error("simbus: fstat " + path + ": " + errno_text(errno));
+  if (static_cast<std::size_t>(st.st_size) != segment_size())
+    throw std::runtime_error("simbus: " + path + " has " + std::to_string(st.st_size) + " bytes, expected " +
+                             std::to_string(segment_size()) +
+                             " (another layout version or not a simbus segment): remove it, or let the "
+                             "harness recreate the bus (simbus_create)");
+  void* p = mmap(nullptr, segment_size(), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  if (p == MAP_FAILED) throw std::runtime_error("simbus: mmap " + path + ": " + errno_text(errno));
+  Segment s{static_cast<Header*>(p), reinterpret_cast<Slot*>(static_cast<char*>(p) + sizeof(Header)),
+            segment_size()};
+  if (s.h->magic != kMagic || s.h->version != kLayoutVersion || s.h->slots != kSlots ||
+      s.h->slot_size != sizeof(Slot) || s.h->header_size != sizeof(Header)) {
+    munmap(p, segment_size());
+    throw std::runtime_error("simbus: " + path +
+                             " is not a simbus segment of this version: remove it, or let the harness "
+                             "recreate the bus (simbus_create)");
+  }
+  return s;
+}
+
+// Creates a fully initialised segment under a temporary name, then publishes it under `path`:
+// atomically replacing what was there (replace) or only if nothing was (link(2) fails with EEXIST).
+// Returns false if !replace and the name already existed.
+bool create_segment(const std::string& path, bool replace) {
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".new." + std::to_string(getpid()) + "." + std::to_string(counter++);
+  const int fd = open(tmp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0)
+    throw std::runtime_error("simbus: cannot create " + tmp + ": " + errno_text(errno) +
+                             (errno == ENOENT ? " (is /dev/shm mounted?)" : ""));
+  struct Cleanup {
+    int fd;
+    const std::string& tmp;
+    ~Cleanup() {
+      close(fd);
+      unlink(tmp.c_str());
+    }
+  } cleanup{fd, tmp};
+  if (ftruncate(fd, static_cast<off_t>(segment_size())) != 0)
+    throw std::runtime_error("simbus: ftruncate " + tmp + ": " + errno_text(errno));
+  void* p = mmap(nullptr, segment_size(), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  if (p == MAP_FAILED) throw std::runtime_error("simbus: mmap " + tmp + ": " + errno_text(errno));
+  try {
+    init_header(static_cast<Header*>(p));
+  } catch (...) {
+    munmap(p, segment_size());
+    throw;
+  }
+  munmap(p, segment_size());
+  if (replace) {
+    if (rename(tmp.c_str(), path.c_str()) != 0)
+      throw std::runtime_error("simbus: rename to " + path + ": " + errno_text(errno));
+    return true;
+  }
+  if (link(tmp.c_str(), path.c_str()) != 0) {
+    if (errno == EEXIST) return false;
+    throw std::runtime_error("simbus: link " + path + ": " + errno_text(errno));
+  }
+  return true;
+}
+
+Segment open_segment(const std::string& path) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const int fd = open(path.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd >= 0) {
+      try {
+        Segment s = map_fd(fd, path);
+        close(fd);
+        return s;
+      } catch (...) {
+        close(fd);
+        throw;
+      }
+    }
+    if (errno != ENOENT) throw std::runtime_error("simbus: cannot open " + path + ": " + errno_text(errno));
+    create_segment(path, /*replace=*/false);  // false: someone else created it first; open theirs
+  }
+  throw std::runtime_error("simbus: " + path +
+                           " keeps disappearing while being opened (destroyed concurrently?)");
+}
+
+class Simbus final : public Transport {
+ public:
+  Simbus(std::string_view name, const BusOptions& options, Segment seg)
+      : Transport("simbus:" + std::string(name), std::string(name), options), seg_(seg) {
+    try {
+      if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
+      set_filters(options.filters);
+    } catch (...) {
+      munmap(seg_.h, seg_.size);
+      throw;
+    }
+    me_ = seg_.h->next_endpoint.fetch_add(1, std::memory_order_relaxed);
+    cursor_ = seg_.h->write_seq.load(std::memory_order_acquire);
+  }
+  ~Simbus() override { munmap(seg_.h, seg_.size); }
+
+  Status send(const CanFrame& f) noexcept override {
+    if (f.error() || validate(f) != FrameError::kNone)
+      return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
+    if (f.fd() && !options_.fd) return reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
+    const Status st = lock();
+    if (st != Status::kOk) return st;
+    append(f);
+    pthread_mutex_unlock(&seg_.h->lock);
+    wake();
+    stats_.add(Counter::kTxFrames);
+    return Status::kOk;
+  }
+
+  Status receive(CanFrame& out, int64_t timeout_us) noexcept override {
+    Header* h = seg_.h;
+    int64_t deadline = 0;  // CLOCK_MONOTONIC µs, computed when first needed
+    bool spun = options_.spin_us == 0;
+    for (;;) {
+      uint64_t w = h->write_seq.load(std::memory_order_acquire);
+      while (cursor_ < w) {
+        const Status st = take(w, out);
+        if (st != Status::kTimeout) return st;
+        w = h->write_seq.load(std::memory_order_acquire);
+      }
+      if (timeout_us == 0) return Status::kTimeout;
+      const int64_t now = clock_us(CLOCK_MONOTONIC);
+      if (deadline == 0) deadline = timeout_us < 0 ? INT64_MAX : now + timeout_us;
+      if (now >= deadline) return Status::kTimeout;
+      if (!spun) {
+        spun = true;
+        const int64_t spin_end = std::min<int64_t>(deadline, now + options_.spin_us);
+        for (unsigned i = 1;; ++i) {
+          if (h->write_seq.load(std::memory_order_relaxed) != w) break;
+          cpu_relax();
+          if ((i & 63) == 0 && clock_us(CLOCK_MONOTONIC) >= spin_end) break;
+        }
+        continue;
+      }
+      // Sleep. Read the futex word before announcing ourselves and re-checking write_seq: an
+      // append after that read changes the word, so FUTEX_WAIT returns at once (no lost wake-up);
+      // an append before it is seen by the re-check.
+      const uint32_t word = h->notify.load(std::memory_order_acquire);
+      h->waiters.fetch_add(1, std::memory_order_seq_cst);
+      if (h->write_seq.load(std::memory_order_seq_cst) != w) {
+        h->waiters.fetch_sub(1, std::memory_order_relaxed);
+        continue;
+      }
+      timespec rel{};
+      const timespec* relp = nullptr;
+      if (deadline != INT64_MAX) {
+        const int64_t left = deadline - now;
+        rel.tv_sec = static_cast<time_t>(left / 1000000);
+        rel.tv_nsec = static_cast<long>((left % 1000000) * 1000);
+        relp = &rel;
+      }
+      const long rc = futex(&h->notify, FUTEX_WAIT, word, relp);
+      const int err = errno;
+      h->waiters.fetch_sub(1, std::memory_order_relaxed);
+      if (rc != 0 && err == EINTR) {
+        stats_.add(Counter::kRxInterrupted);
+        return Status::kInterrupted;
+      }
+      // Woken, timed out (the loop re-checks the deadline), or EAGAIN (the word already moved).
+    }
+  }
+
+  void set_filters(std::span<const CanFilter> filters) override {
+    if (filters.size() > kMaxFilters)
+      throw std::invalid_argument("simbus: " + std::to_string(filters.size()) + " filters, at most " +
+                                  std::to_string(kMaxFilters));
+    std::vector<CanFilter> norm;
+    norm.reserve(filters.size());
+    for (const CanFilter& f : filters) norm.push_back(normalize_filter(f));
+    filters_ = std::move(norm);
+    options_.filters.assign(filters.begin(), filters.end());
+  }
+
+  Status set_bus_time_us(int64_t t_us) noexcept override {
+    seg_.h->bus_time_us.store(t_us, std::memory_order_release);
+    return Status::kOk;
+  }
+  Status clear_bus_time() noexcept override { return set_bus_time_us(kNoBusTime); }
+
+  void crash_holding_lock() noexcept {
+    (void)lock();
+    raise(SIGKILL);
+  }
+  [[nodiscard]] uint64_t lock_recoveries() const noexcept {
+    return seg_.h->lock_recoveries.load(std::memory_order_relaxed);
+  }
+
+ private:
+  Status reject(Counter c, Status s) noexcept {
+    stats_.add(c);
+    return s;
+  }
+
+  Status lock() noexcept {
+    const int rc = pthread_mutex_lock(&seg_.h->lock);
+    if (rc == 0) return Status::kOk;
+    if (rc == EOWNERDEAD) {
+      // The previous owner died inside append(). write_seq is advanced last, so a half-written slot
+      // is not published and is simply overwritten by the next append; readers that were reading
+      // that slot as an old frame see seq == 0 and count an overrun. The dead owner may have
+      // published a frame without waking the sleepers: wake them now.
+      pthread_mutex_consistent(&seg_.h->lock);
+      seg_.h->lock_recoveries.fetch_add(1, std::memory_order_relaxed);
+      stats_.add(Counter::kLockRecovered);
+      seg_.h->notify.fetch_add(1, std::memory_order_seq_cst);
+      futex(&seg_.h->notify, FUTEX_WAKE, INT_MAX, nullptr);
+      return Status::kOk;
+    }
+    last_errno_ = rc;
+    if (rc == ENOTRECOVERABLE) return reject(Counter::kBusBroken, Status::kBusBroken);
+    return reject(Counter::kTxIoError, Status::kIoError);
+  }
+
+  // Called with the lock held: writes frame number write_seq and publishes it.
+  void append(const CanFrame& f) noexcept {
+    Header* h = seg_.h;
+    const uint64_t s = h->write_seq.load(std::memory_order_relaxed);
+    Slot& slot = seg_.slots[s & (kSlots - 1)];
+    const int64_t bus_time = h->bus_time_us.load(std::memory_order_acquire);
+    const int64_t ts = bus_time != kNoBusTime ? bus_time : clock_us(CLOCK_REALTIME);
+    slot.seq.store(0, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    slot.head.store(uint64_t{f.id} | uint64_t{f.flags} << 32 | uint64_t{f.len} << 40,
+                    std::memory_order_relaxed);
+    slot.sender.store(me_, std::memory_order_relaxed);
+    slot.timestamp_us.store(ts, std::memory_order_relaxed);
+    const std::size_t words = (f.len + 7U) / 8U;
+    for (std::size_t i = 0; i < words; ++i) {
+      uint64_t v = 0;
+      std::memcpy(&v, f.data.data() + 8 * i, 8);
+      slot.data[i].store(v, std::memory_order_relaxed);
+    }
+    slot.seq.store(s + 1, std::memory_order_release);
+    h->write_seq.store(s + 1, std::memory_order_seq_cst);
+    h->notify.fetch_add(1, std::memory_order_seq_cst);
+  }
+
+  void wake() noexcept {
+    // Pairs with the waiter's fetch_add(waiters) + re-check of write_seq (both seq_cst): either the
+    // waiter sees the new frame, or we see the waiter. No sleeper: no syscall.
+    if (seg_.h->waiters.load(std::memory_order_seq_cst) != 0)
+      futex(&seg_.h->notify, FUTEX_WAKE, INT_MAX, nullptr);
+  }
+
+  // Consumes frame number cursor_ (< w). Returns kOk/kErrorFrame with `out` filled, or kTimeout if
+  // the frame is not for this endpoint (or was lost to an overrun): the caller goes on.
+  Status take(uint64_t w, CanFrame& out) noexcept {
+    if (w - cursor_ > kSlots) {
+      overrun(w);
+      return Status::kTimeout;
+    }
+    const Slot& slot = seg_.slots[cursor_ & (kSlots - 1)];
+    const uint64_t v1 = slot.seq.load(std::memory_order_acquire);
+    if (v1 != cursor_ + 1) {
+      overrun(seg_.h->write_seq.load(std::memory_order_acquire));
+      return Status::kTimeout;
+    }
+    const uint64_t head = slot.head.load(std::memory_order_relaxed);
+    const uint64_t sender = slot.sender.load(std::memory_order_relaxed);
+    out.id = static_cast<uint32_t>(head);
+    out.flags = static_cast<uint8_t>(head >> 32);
+    out.len = static_cast<uint8_t>(std::min<uint64_t>((head >> 40) & 0xFF, CanFrame::kMaxFdLen));
+    out.timestamp_us = slot.timestamp_us.load(std::memory_order_relaxed);
+    const std::size_t words = (out.len + 7U) / 8U;
+    for (std::size_t i = 0; i < words; ++i) {
+      const uint64_t v = slot.data[i].load(std::memory_order_relaxed);
+      std::memcpy(out.data.data() + 8 * i, &v, 8);
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (slot.seq.load(std::memory_order_relaxed) != v1) {  // overwritten while we copied
+      overrun(seg_.h->write_seq.load(std::memory_order_acquire));
+      return Status::kTimeout;
+    }
+    ++cursor_;
+    if (sender == me_ && !options_.receive_own) return Status::kTimeout;
+    if (out.error()) {
+      if (!options_.error_frames) return Status::kTimeout;
+      stats_.add(Counter::kRxErrorFrames);
+      count_error_event(to_error_event(out), stats_);
+      return Status::kErrorFrame;
+    }
+    if (!filters_accept(filters_, out)) return Status::kTimeout;
+    if (validate(out) != FrameError::kNone) return reject(Counter::kRxInvalidFrame, Status::kTimeout);
+    if (out.fd() && !options_.fd) return reject(Counter::kRxFdOnClassic, Status::kTimeout);
+    stats_.add(Counter::kRxFrames);
+    return Status::kOk;
+  }
+
+  // This endpoint fell behind by more than the ring: skip to a frame still in the ring and count
+  // every frame skipped (like a socket receive queue overflow).
+  void overrun(uint64_t w) noexcept {
+    uint64_t next = w > kSlots - kOverrunSlack ? w - (kSlots - kOverrunSlack) : 0;
+    if (next <= cursor_) next = cursor_ + 1;  // the slot under the cursor is being rewritten
+    stats_.add(Counter::kRxOverrun, next - cursor_);
+    cursor_ = next;
+  }
+
+  Segment seg_;
+  uint64_t me_ = 0;
+  uint64_t cursor_ = 0;
+  std::vector<CanFilter> filters_;
+};
+
+}  // namespace
+
+void validate_simbus_name(std::string_view name) {
+  check_name("simbus name", name);
+}
+
+std::string simbus_path(std::string_view name) {
+  validate_simbus_name(name);
+  return "/dev/shm/hil-simbus." + std::to_string(getuid()) + "." + scope() + "." + std::string(name);
+}
+
+void simbus_create(std::string_view name) {
+  create_segment(simbus_path(name), /*replace=*/true);
+}
+
+bool simbus_destroy(std::string_view name) {
+  const std::string path = simbus_path(name);
+  if (unlink(path.c_str()) == 0) return true;
+  if (errno == ENOENT) return false;
+  throw std::runtime_error("simbus: cannot remove " + path + ": " + errno_text(errno));
+}
+
+SimbusOwner::SimbusOwner(std::string name) : name_(std::move(name)) {
+  simbus_create(name_);
+}
+SimbusOwner::~SimbusOwner() {
+  try {
+    simbus_destroy(name_);
+  } catch (...) {  // a destructor must not throw; the name is gone or unreachable either way
+  }
+}
+
+std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options) {
+  // Validate everything before a segment may be created, so a bad option leaves nothing behind.
+  if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
+  if (options.filters.size() > kMaxFilters)
+    throw std::invalid_argument("simbus: " + std::to_string(options.filters.size()) + " filters, at most " +
+                                std::to_string(kMaxFilters));
+  for (const CanFilter& f : options.filters) (void)normalize_filter(f);
+  const std::string path = simbus_path(name);
+  return std::make_unique<Simbus>(name, options, open_segment(path));
+}
+
+namespace testing {
+void crash_while_holding_lock(Transport& t) noexcept {
+  if (auto* s = dynamic_cast<Simbus*>(&t)) s->crash_holding_lock();
+}
+uint64_t lock_recoveries(const Transport& t) noexcept {
+  const auto* s = dynamic_cast<const Simbus*>(&t);
+  return s != nullptr ? s->lock_recoveries() : 0;
+}
+}  // namespace testing
+
+}  // namespace hil::bus
