@@ -1,1 +1,25 @@
 # hil_dronecan: the DroneCAN (UAVCAN v0) codec and the vehicle message catalog, on top of hil_bus.
+# No allocation, clock or I/O on the per-frame paths; the DSDL parser (dsdl.cpp) is for load/test time.
+add_library(hil_dronecan STATIC
+  src/can_id.cpp
+  src/codec_status.cpp
+  src/transfer.cpp
+  src/reassembler.cpp
+  src/dsdl.cpp
+  src/standard_types.cpp
+  src/hil_types.cpp
+  src/catalog.cpp
+  src/node.cpp
+)
+target_include_directories(hil_dronecan PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hil_dronecan PUBLIC hil_bus)
+hil_project_target(hil_dronecan)
+
+# The project's own DSDL definitions (namespace `hil`), for tests and tools.
+set(HIL_DSDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl CACHE INTERNAL "The project's DSDL folder")
+
+install(TARGETS hil_dronecan ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/dsdl)
