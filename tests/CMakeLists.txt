@@ -22,6 +22,7 @@ function(hil_add_gtest name)
 endfunction()
 
 add_subdirectory(bus)
+add_subdirectory(vm)
 add_subdirectory(controller)
 if(NOT HIL_CONTROLLER_ONLY)
   add_subdirectory(plant)

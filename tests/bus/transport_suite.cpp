@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "hil/bus/candump.hpp"
 #include "hil/bus/simbus.hpp"
 #include "peer_process.hpp"
 
@@ -132,7 +133,9 @@ TEST_P(TransportSuite, OwnFramesComeBackOnlyWhenAsked) {
 }
 
 TEST_P(TransportSuite, OneGlobalOrderAcrossSendingProcesses) {
-  constexpr uint32_t kPerSender = 100;
+  // 150 frames in all: below a default socket receive buffer (~270 CAN frames), which the senders
+  // can fill before the receivers run (under emulation in the VM they do).
+  constexpr uint32_t kPerSender = 50;
   auto r1 = open(), r2 = open();
   std::vector<std::unique_ptr<PeerProcess>> senders;
   for (uint32_t i = 0; i < 3; ++i) {
@@ -153,15 +156,39 @@ TEST_P(TransportSuite, OneGlobalOrderAcrossSendingProcesses) {
     if (!any) {
       Transport& wait_on = got1.size() < 3 * kPerSender ? *r1 : *r2;
       const Status s = wait_on.receive(f, 5'000'000);
-      ASSERT_EQ(s, Status::kOk) << "frames stopped after " << got1.size() << "/" << got2.size();
+      ASSERT_EQ(s, Status::kOk) << "frames stopped after " << got1.size() << "/" << got2.size()
+                                << "; rx_overrun " << r1->stats()[Counter::kRxOverrun] << "/"
+                                << r2->stats()[Counter::kRxOverrun];
       (&wait_on == r1.get() ? got1 : got2).push_back(f);
     }
   }
   for (auto& s : senders) EXPECT_EQ(s->wait(), 0);
-  ASSERT_EQ(got1.size(), got2.size());
-  for (std::size_t i = 0; i < got1.size(); ++i) ASSERT_EQ(got1[i], got2[i]) << "at frame " << i;
-  for (std::size_t i = 0; i < got1.size(); ++i) EXPECT_EQ(r3.line(), to_string(got1[i])) << "at frame " << i;
+  std::vector<CanFrame> got3;
+  for (std::size_t i = 0; i < got1.size(); ++i) {
+    CandumpRecord rec;  // r3 prints ID#DATA; parse it back with a dummy timestamp and interface
+    ASSERT_EQ(parse_candump_line("(0.000000) x " + r3.line(), rec), CandumpError::kNone);
+    got3.push_back(rec.frame);
+  }
   EXPECT_EQ(r3.wait(), 0);
+  ASSERT_EQ(got1.size(), got2.size());
+  if (simbus()) {
+    // simbus: one global order, the same for every receiver in every process (as on a CAN wire).
+    for (std::size_t i = 0; i < got1.size(); ++i) ASSERT_EQ(got1[i], got2[i]) << "at frame " << i;
+    for (std::size_t i = 0; i < got1.size(); ++i) ASSERT_EQ(got3[i], got1[i]) << "at frame " << i;
+  } else {
+    // vcan on an SMP kernel delivers from the sending CPU's softirq, so frames sent at the same
+    // moment on two CPUs may interleave differently in different sockets; each sender's order
+    // holds (checked below for every receiver).
+    ASSERT_EQ(got3.size(), got1.size());
+  }
+  for (const auto* got : {&got2, &got3}) {
+    std::map<uint32_t, uint32_t> next;
+    for (const CanFrame& g : *got) {
+      EXPECT_EQ(number_of(g), next[g.id]) << "sender " << g.id;
+      next[g.id] = number_of(g) + 1;
+    }
+    for (uint32_t i = 0; i < 3; ++i) EXPECT_EQ(next[0x100 + i], kPerSender);
+  }
   // Each sender's frames in its own send order, none lost.
   std::map<uint32_t, uint32_t> next;
   for (const CanFrame& g : got1) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@
 namespace hil::bus::test {
 
 enum class Kind { kSimbus, kSocketcan };
+inline void PrintTo(Kind k, std::ostream* os) {
+  *os << (k == Kind::kSimbus ? "simbus" : "socketcan");
+}
 
 class TransportSuite : public ::testing::TestWithParam<Kind> {
  protected:
