@@ -27,3 +27,9 @@ gtest_discover_tests(test_bus_socketcan DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "bus;socketcan;unit" RESOURCE_LOCK vcan SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_subdirectory(dronecan)
+
+# Benchmark (not in ctest; `./hil bench` runs it): simbus round trip and throughput between two
+# processes; `bench_simbus --bus=vcan0` measures SocketCAN.
+add_executable(bench_simbus bench_simbus.cpp)
+target_link_libraries(bench_simbus PRIVATE hil_bus benchmark::benchmark)
+hil_project_target(bench_simbus)

@@ -3,7 +3,7 @@
 # returns the command's output and exit status. The VM sees the host's whole file system read-only,
 # so the command can be any host binary (a test, hil-plant, hil-controller, ...).
 #
-#   tests/vm/run-in-vm.sh [--timeout S] [--cache DIR] [--env NAME=VALUE]... [--mem MB] -- COMMAND [ARGS...]
+#   tests/vm/run-in-vm.sh [--timeout S] [--cache DIR] [--env NAME=VALUE]... [--mem MB] [--smp N] -- COMMAND [ARGS...]
 #
 # Inside the VM: Debian's linux-image-6.1.0-*-amd64 kernel (the version apt offers), vcan0 and vcan1
 # up with mtu 72 (CAN FD), lo up, proc/sys/dev/tmp//dev/shm//run mounted, the command run as root in
@@ -23,6 +23,7 @@ ROOT=$(cd "$HERE/../.." && pwd)
 TIMEOUT=300
 CACHE=${HIL_VM_CACHE:-$ROOT/build/vm-cache}
 MEM=1024
+SMP=2
 ENVS=()
 
 say() { printf 'run-in-vm: %s\n' "$*" >&2; }
@@ -37,6 +38,7 @@ while [ $# -gt 0 ]; do
     --cache) CACHE=${2:?--cache needs a folder}; shift 2 ;;
     --env) ENVS+=("${2:?--env needs NAME=VALUE}"); shift 2 ;;
     --mem) MEM=${2:?--mem needs MB}; shift 2 ;;
+    --smp) SMP=${2:?--smp needs a CPU count}; shift 2 ;;
     --) shift; break ;;
     -h | --help) sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) say "unknown option $1 (the command comes after --)"; exit 2 ;;
@@ -205,7 +207,7 @@ mkdir -p "$RUN/out"
 } >"$RUN/cmd.sh"
 
 set +e
-timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg -smp 2 -m "$MEM" -nodefaults -no-reboot \
+timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg -smp "$SMP" -m "$MEM" -nodefaults -no-reboot \
   -display none -monitor none -serial "file:$RUN/console.log" \
   -kernel "$KDIR/vmlinuz" -initrd "$INITRD" \
   -append "console=ttyS0 quiet panic=-1 hil.run=$RUN" \

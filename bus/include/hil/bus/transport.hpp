@@ -139,17 +139,21 @@ struct CanFilter {
 /// Largest number of filters per endpoint (SocketCAN's CAN_RAW_FILTER_MAX).
 inline constexpr std::size_t kMaxFilters = 512;
 
-/// simbus: default bound on busy-waiting in receive() before sleeping on the futex [µs]; chosen by
-/// measurement (README, Bus section).
-inline constexpr int32_t kDefaultSpinUs = 50;
+/// simbus: default bound on busy-waiting in receive() before sleeping on the futex [µs]: 0, by
+/// measurement (README, Bus section). Two processes that hand frames back and forth are kept on
+/// one core by the scheduler (wake-affine); there a spinning receiver only delays the peer it waits
+/// for (a 10 µs spin made the round trip 23 µs instead of 2 µs). Spinning pays only when the two
+/// endpoints are pinned to different cores (round trip 0.6 µs instead of 2 µs).
+inline constexpr int32_t kDefaultSpinUs = 0;
 
 struct BusOptions {
   bool receive_own = false;   ///< own frames come back to this endpoint (CAN_RAW_RECV_OWN_MSGS)
   bool fd = false;            ///< endpoint sends and receives CAN FD frames (CAN_RAW_FD_FRAMES)
   bool error_frames = false;  ///< deliver error frames (CAN_RAW_ERR_FILTER = CAN_ERR_MASK)
   /// simbus: busy-wait this long in receive() before sleeping on the futex [µs]; 0 = sleep at
-  /// once. Spinning buys latency with CPU; give 0 to endpoints that are not on the critical path
-  /// (e.g. a recorder). Ignored by SocketCAN.
+  /// once. Spinning buys latency with CPU, and only when sender and receiver run on different
+  /// cores (pin them); never give it to endpoints off the critical path (e.g. a recorder).
+  /// Ignored by SocketCAN.
   int32_t spin_us = kDefaultSpinUs;
   /// Receive filters; the default accepts every frame. An empty vector receives no data frames.
   std::vector<CanFilter> filters{CanFilter::all()};
