@@ -211,7 +211,7 @@ timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg -smp "$SMP" -m "$MEM" -no
   -display none -monitor none -serial "file:$RUN/console.log" \
   -kernel "$KDIR/vmlinuz" -initrd "$INITRD" \
   -append "console=ttyS0 quiet panic=-1 hil.run=$RUN" \
-  -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,id=host \
+  -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap,id=host \
   -virtfs "local,path=$RUN,mount_tag=out,security_model=none,id=out" 2>"$RUN/qemu.log"
 QRC=$?
 set -e
