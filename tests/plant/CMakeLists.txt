@@ -1,1 +1,23 @@
-# Unit tests of plant/.
+# Unit tests of plant/. Closed forms are written in the tests, independently of the plant's code.
+hil_add_gtest(test_plant
+  SOURCES test_noise.cpp test_dynamics.cpp test_motors_esc.cpp test_sensors.cpp test_contact.cpp
+          test_pushes.cpp test_determinism.cpp
+  LIBS hil_plant_model
+  LABELS plant)
+
+# Replaces global operator new to count allocations during step(): its own binary.
+hil_add_gtest(test_plant_no_alloc SOURCES test_no_alloc.cpp LIBS hil_plant_model LABELS plant)
+target_include_directories(test_plant_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
+
+hil_add_gtest(test_plant_world
+  SOURCES test_world_file.cpp
+  LIBS hil_plant_world
+  LABELS plant)
+target_compile_definitions(test_plant_world PRIVATE HIL_PLANT_WORLDS_DIR="${PROJECT_SOURCE_DIR}/plant/worlds")
+
+# Benchmark (not in ctest; `./hil bench` runs it). It also times the Simbody realisation alone through
+# the library's internal header, for the split of the step cost.
+add_executable(bench_plant bench_plant.cpp)
+target_include_directories(bench_plant PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
+target_link_libraries(bench_plant PRIVATE hil_plant_model benchmark::benchmark)
+hil_project_target(bench_plant)

@@ -1,0 +1,245 @@
+#include "hil/plant/world.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "model.hpp"
+
+namespace hil::plant {
+namespace {
+
+std::string fmt(double x) {
+  std::ostringstream o;
+  o.precision(10);
+  o << x;
+  return o.str();
+}
+
+std::string idx(const std::string& base, size_t i) {
+  return base + "[" + std::to_string(i) + "]";
+}
+
+void require(bool ok, const std::string& field, const std::string& message) {
+  if (!ok) throw WorldError(field, message);
+}
+
+void finite3(const Vec3& v, const std::string& field) {
+  require(v.allFinite(), field, "must be finite");
+}
+
+void in_range(double x, double lo, double hi, const std::string& field) {
+  require(std::isfinite(x) && x >= lo && x <= hi, field,
+          "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(x));
+}
+
+void positive(double x, double hi, const std::string& field) {
+  require(std::isfinite(x) && x > 0.0 && x <= hi, field, "must be in (0, " + fmt(hi) + "], got " + fmt(x));
+}
+
+void unit_direction(const Vec3& v, const std::string& field) {
+  finite3(v, field);
+  require(v.norm() > 1e-9, field, "must be a non-zero direction");
+}
+
+void validate_ft(const FtSensorParams& p, int64_t dt_us, const std::string& base) {
+  period_us_for(p.rate_hz, dt_us, base + ".rate_hz");
+  in_range(p.bandwidth_hz, 0.0, 1e6, base + ".bandwidth_hz");
+  for (int j = 0; j < 6; ++j) {
+    require(std::isfinite(p.bias[j]), base + ".bias", "must be finite");
+    in_range(p.noise_std[j], 0.0, 1e4, base + ".noise_std");
+    positive(p.range[j], 1e6, base + ".range");
+    in_range(p.resolution[j], 0.0, p.range[j], base + ".resolution");
+  }
+}
+
+}  // namespace
+
+std::array<Vec3, kNumRotors> plus_layout(double l) {
+  return {Vec3(l, 0.0, 0.0), Vec3(0.0, l, 0.0), Vec3(-l, 0.0, 0.0), Vec3(0.0, -l, 0.0)};
+}
+
+int64_t period_us_for(double rate_hz, int64_t dt_us, const std::string& field) {
+  require(std::isfinite(rate_hz) && rate_hz > 0.0, field, "must be > 0, got " + fmt(rate_hz));
+  const double period = 1e6 / rate_hz;
+  const auto p = static_cast<int64_t>(std::llround(period));
+  require(std::abs(period - static_cast<double>(p)) < 1e-6 && p >= dt_us && p % dt_us == 0, field,
+          "the period 1e6/rate = " + fmt(period) +
+              " us must be a whole multiple of physics.dt_us = " + std::to_string(dt_us));
+  return p;
+}
+
+const char* to_string(GsMode mode) {
+  switch (mode) {
+    case GsMode::kHold: return "hold";
+    case GsMode::kInteraction: return "interaction";
+    case GsMode::kLand: return "land";
+  }
+  return "?";
+}
+
+std::optional<GsMode> gs_mode_from_string(const std::string& name) {
+  for (GsMode m : {GsMode::kHold, GsMode::kInteraction, GsMode::kLand}) {
+    if (name == to_string(m)) return m;
+  }
+  return std::nullopt;
+}
+
+void validate_world(const World& w) {
+  require(w.dt_us >= 10 && w.dt_us <= 100000, "physics.dt_us",
+          "must be in [10, 100000], got " + std::to_string(w.dt_us));
+  require(w.duration_us >= 0, "duration_us", "must be >= 0");
+  in_range(w.gravity_m_s2, 0.0, 100.0, "physics.gravity_m_s2");
+
+  const VehicleParams& v = w.vehicle;
+  positive(v.mass_kg, 1e4, "vehicle.mass_kg");
+  for (int j = 0; j < 3; ++j) positive(v.inertia_diag_kg_m2[j], 1e4, "vehicle.inertia_diag_kg_m2");
+  const Vec3& J = v.inertia_diag_kg_m2;
+  require(J.x() + J.y() >= J.z() && J.y() + J.z() >= J.x() && J.z() + J.x() >= J.y(),
+          "vehicle.inertia_diag_kg_m2", "violates the triangle inequality of principal moments");
+  for (int i = 0; i < kNumRotors; ++i) {
+    finite3(v.rotor_positions_B_m[i], "vehicle.rotor_positions_B_m");
+    require(v.rotor_spin[i] == 1 || v.rotor_spin[i] == -1, "vehicle.rotor_spin",
+            "each entry must be +1 or -1");
+  }
+  positive(v.k_f_N_per_rad2_s2, 1.0, "vehicle.k_f_N_per_rad2_s2");
+  in_range(v.moment_constant_m, 0.0, 1.0, "vehicle.moment_constant_m");
+  positive(v.omega_max_rad_s, 1e5, "vehicle.omega_max_rad_s");
+  positive(v.tau_up_s, 10.0, "vehicle.tau_up_s");
+  positive(v.tau_down_s, 10.0, "vehicle.tau_down_s");
+  in_range(v.rotor_inertia_kg_m2, 0.0, 1.0, "vehicle.rotor_inertia_kg_m2");
+  for (int j = 0; j < 3; ++j) {
+    in_range(v.drag_linear_N_s_m[j], 0.0, 1e3, "vehicle.drag_linear_N_s_m");
+    in_range(v.drag_quadratic_N_s2_m2[j], 0.0, 1e3, "vehicle.drag_quadratic_N_s2_m2");
+    in_range(v.drag_angular_N_m_s[j], 0.0, 1e3, "vehicle.drag_angular_N_m_s");
+  }
+  finite3(v.probe_B_m, "vehicle.probe_B_m");
+  require(v.extra_contact_points_B_m.size() < static_cast<size_t>(kMaxContactPoints),
+          "vehicle.extra_contact_points_B_m", "at most " + std::to_string(kMaxContactPoints - 1) + " points");
+  for (size_t i = 0; i < v.extra_contact_points_B_m.size(); ++i) {
+    finite3(v.extra_contact_points_B_m[i], idx("vehicle.extra_contact_points_B_m", i));
+  }
+
+  const InitialState& x = w.initial;
+  finite3(x.p_WB_W_m, "initial.p_WB_W_m");
+  require(x.q_WB.coeffs().allFinite() && x.q_WB.norm() > 1e-9, "initial.q_WB_wxyz",
+          "must be a finite non-zero quaternion");
+  finite3(x.v_WB_W_m_s, "initial.v_WB_W_m_s");
+  finite3(x.w_WB_B_rad_s, "initial.w_WB_B_rad_s");
+  for (int i = 0; i < kNumRotors; ++i) {
+    in_range(x.rotor_speed_rad_s[i], 0.0, v.omega_max_rad_s, "initial.rotor_speed_rad_s");
+  }
+
+  // Contact points and their smallest effective masses, for the stiffness rule below.
+  std::vector<Vec3> points{v.probe_B_m};
+  points.insert(points.end(), v.extra_contact_points_B_m.begin(), v.extra_contact_points_B_m.end());
+  double m_eff_min = v.mass_kg;
+  for (const Vec3& r : points) {
+    m_eff_min = std::min(m_eff_min, detail::min_effective_mass(v.mass_kg, v.inertia_diag_kg_m2, r));
+  }
+  const double h = static_cast<double>(w.dt_us) * 1e-6;
+
+  require(w.walls.size() <= static_cast<size_t>(kMaxWalls), "walls",
+          "at most " + std::to_string(kMaxWalls) + " walls");
+  for (size_t i = 0; i < w.walls.size(); ++i) {
+    const WallParams& wall = w.walls[i];
+    const std::string b = idx("walls", i);
+    finite3(wall.point_W_m, b + ".point_W_m");
+    unit_direction(wall.normal_W, b + ".normal_W");
+    positive(wall.stiffness_N_per_m, 1e9, b + ".stiffness_N_per_m");
+    in_range(wall.damping_N_s_per_m2, 0.0, 1e9, b + ".damping_N_s_per_m2");
+    in_range(wall.exponent, 1.0, 3.0, b + ".exponent");
+    in_range(wall.friction_mu, 0.0, 2.0, b + ".friction_mu");
+    positive(wall.friction_slip_m_s, 10.0, b + ".friction_slip_m_s");
+    in_range(wall.friction_viscous_N_s_m, 0.0, 1e4, b + ".friction_viscous_N_s_m");
+    // Stability of the explicit step: ω h ≤ 1 for the linearised contact stiffness n k δ^(n−1)
+    // (at δ = 1 cm when n > 1) on the smallest effective mass of any contact point.
+    const double k_lin = wall.exponent == 1.0
+                             ? wall.stiffness_N_per_m
+                             : wall.exponent * wall.stiffness_N_per_m * std::pow(0.01, wall.exponent - 1.0);
+    const double omega_h = std::sqrt(k_lin / m_eff_min) * h;
+    require(omega_h <= 1.0, b + ".stiffness_N_per_m",
+            "too stiff for physics.dt_us: sqrt(k/m_eff) * dt = " + fmt(omega_h) +
+                " > 1 (m_eff = " + fmt(m_eff_min) + " kg at the softest contact point); lower k or dt");
+    if (wall.ft_sensor) validate_ft(*wall.ft_sensor, w.dt_us, b + ".ft_sensor");
+    if (wall.ft_origin_W_m) finite3(*wall.ft_origin_W_m, b + ".ft_sensor.origin_W_m");
+    unit_direction(wall.ft_x_hint_W, b + ".ft_sensor.x_hint_W");
+  }
+
+  require(w.pushes.size() <= static_cast<size_t>(kMaxPushes), "pushes",
+          "at most " + std::to_string(kMaxPushes) + " pushes");
+  for (size_t i = 0; i < w.pushes.size(); ++i) {
+    const PushParams& p = w.pushes[i];
+    const std::string b = idx("pushes", i);
+    require(p.start_us >= 0, b + ".start_s", "must be >= 0");
+    require(p.duration_us >= 0, b + ".duration_s", "must be >= 0");
+    in_range(p.magnitude_N, -1e4, 1e4, b + ".magnitude_N");
+    unit_direction(p.direction, b + ".direction");
+    finite3(p.point_B_m, b + ".point_B_m");
+    switch (p.profile) {
+      case PushProfile::kStep: break;
+      case PushProfile::kRamp:
+        require(p.ramp_us > 0, b + ".ramp_s", "must be > 0 for a ramp");
+        require(p.duration_us == 0 || p.ramp_us <= p.duration_us, b + ".ramp_s", "must not exceed duration");
+        break;
+      case PushProfile::kHalfSine:
+        require(p.duration_us > 0, b + ".duration_s", "must be > 0 for a half sine");
+        break;
+      case PushProfile::kSamples:
+        require(p.samples.size() >= 2, b + ".csv", "needs at least two samples");
+        for (size_t k = 0; k < p.samples.size(); ++k) {
+          require(p.samples[k].force_N.allFinite(), b + ".csv",
+                  "sample " + std::to_string(k) + " is not finite");
+          require(k == 0 || p.samples[k].t_us > p.samples[k - 1].t_us, b + ".csv",
+                  "sample times must be strictly increasing (sample " + std::to_string(k) + ")");
+          require(p.samples[k].t_us >= 0, b + ".csv", "sample times must be >= 0");
+        }
+        break;
+    }
+  }
+  if (w.hand_ft) validate_ft(w.hand_ft->sensor, w.dt_us, "hand_ft_sensor");
+
+  const ImuParams& imu = w.imu;
+  period_us_for(imu.rate_hz, w.dt_us, "imu.rate_hz");
+  in_range(imu.gyro_noise_density, 0.0, 10.0, "imu.gyro_noise_density");
+  in_range(imu.accel_noise_density, 0.0, 100.0, "imu.accel_noise_density");
+  finite3(imu.gyro_bias_rad_s, "imu.gyro_bias_rad_s");
+  finite3(imu.accel_bias_m_s2, "imu.accel_bias_m_s2");
+  positive(imu.gyro_range_rad_s, 1e4, "imu.gyro_range_rad_s");
+  positive(imu.accel_range_m_s2, 1e5, "imu.accel_range_m_s2");
+
+  period_us_for(w.mocap.rate_hz, w.dt_us, "mocap.rate_hz");
+  require(w.mocap.latency_us >= 0 && w.mocap.latency_us <= 1000000, "mocap.latency_us",
+          "must be in [0, 1 s]");
+  in_range(w.mocap.position_noise_m, 0.0, 1.0, "mocap.position_noise_m");
+  in_range(w.mocap.attitude_noise_rad, 0.0, 1.0, "mocap.attitude_noise_rad");
+
+  const EscParams& e = w.esc;
+  require(e.timeout_us >= 0 && e.timeout_us <= 10000000, "esc.timeout_us",
+          "must be in [0, 10 s] (0 disables)");
+  period_us_for(e.status_rate_hz, w.dt_us, "esc.status_rate_hz");
+  positive(e.efficiency, 1.0, "esc.efficiency");
+  in_range(e.idle_power_W, 0.0, 1e3, "esc.idle_power_W");
+  in_range(e.thermal_resistance_K_per_W, 0.0, 100.0, "esc.thermal_resistance_K_per_W");
+  positive(e.thermal_time_constant_s, 1e5, "esc.thermal_time_constant_s");
+  positive(e.ambient_K, 400.0, "esc.ambient_K");
+  const BatteryParams& bat = e.battery;
+  positive(bat.voltage_empty_V, 1e3, "esc.battery.voltage_empty_V");
+  require(std::isfinite(bat.voltage_full_V) && bat.voltage_full_V > bat.voltage_empty_V,
+          "esc.battery.voltage_full_V", "must exceed voltage_empty_V");
+  positive(bat.capacity_Ah, 1e3, "esc.battery.capacity_Ah");
+  in_range(bat.internal_resistance_ohm, 0.0, 10.0, "esc.battery.internal_resistance_ohm");
+  in_range(bat.initial_soc, 0.0, 1.0, "esc.battery.initial_soc");
+
+  for (size_t i = 0; i < w.ground_station.size(); ++i) {
+    const GroundStationCommand& c = w.ground_station[i];
+    const std::string b = idx("ground_station", i);
+    require(c.t_us >= 0, b + ".t_s", "must be >= 0");
+    require(i == 0 || c.t_us >= w.ground_station[i - 1].t_us, b + ".t_s", "times must be non-decreasing");
+    if (c.f_v_W_N) finite3(*c.f_v_W_N, b + ".f_v_W_N");
+    if (c.p_ref_W_m) finite3(*c.p_ref_W_m, b + ".p_ref_W_m");
+    if (c.yaw_ref_rad) in_range(*c.yaw_ref_rad, -10.0, 10.0, b + ".yaw_rad");
+    if (c.force_limit_N) positive(*c.force_limit_N, 1e4, b + ".force_limit_N");
+  }
+}
+
+}  // namespace hil::plant
