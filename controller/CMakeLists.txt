@@ -1,2 +1,36 @@
 # controller/: the pure control library (no I/O, no clock) and the hil-controller binary.
 # Depends on bus/ only.
+#
+# hil_control: the cascade (estimator, virtual mass, impedance, thrust/attitude map, attitude
+# control, mixer, force observer and limit, failsafes, VehicleController) and the parameter table.
+# No I/O, no clock, no allocation per step; Eigen only.
+add_library(hil_control STATIC
+  src/attitude_control.cpp
+  src/estimator.cpp
+  src/failsafe.cpp
+  src/force_observer.cpp
+  src/impedance.cpp
+  src/mixer.cpp
+  src/params.cpp
+  src/thrust_attitude.cpp
+  src/vehicle_controller.cpp
+  src/virtual_mass.cpp
+)
+target_include_directories(hil_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hil_control PUBLIC Eigen3::Eigen)
+hil_project_target(hil_control)
+
+# hil_control_params: the YAML loader of the parameter table (yaml-cpp), kept apart so that the pure
+# library has no YAML dependency.
+add_library(hil_control_params STATIC src/params_yaml.cpp)
+target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE yaml-cpp)
+hil_project_target(hil_control_params)
+# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inlined node code (impl.h), after
+# inlining, where the SYSTEM-header exemption no longer applies.
+target_compile_options(hil_control_params PRIVATE -Wno-dangling-pointer)
+
+install(TARGETS hil_control hil_control_params ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES params/pelican.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/params)

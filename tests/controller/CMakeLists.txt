@@ -1,1 +1,14 @@
-# Unit tests of controller/ (one suite per stage).
+# Unit tests of controller/ (one suite per stage), the closed loop on a rigid body written in the
+# test, the failsafe table, the parameter loader; bench_controller (not in ctest).
+hil_add_gtest(test_control_stages
+  SOURCES test_thrust_attitude.cpp test_mixer.cpp test_virtual_mass.cpp test_force_observer.cpp test_estimator.cpp
+  LIBS hil_control LABELS controller)
+hil_add_gtest(test_control_loop
+  SOURCES test_closed_loop.cpp test_failsafe.cpp
+  LIBS hil_control LABELS controller)
+hil_add_gtest(test_control_params SOURCES test_params.cpp LIBS hil_control_params LABELS controller)
+target_compile_definitions(test_control_params PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(bench_controller bench_controller.cpp)
+target_link_libraries(bench_controller PRIVATE hil_control benchmark::benchmark)
+hil_project_target(bench_controller)

@@ -1,0 +1,77 @@
+// Force observer (eq. 19) and the optional contact-force limit (design.md section 7).
+//
+// Observer. Eq. 19 is the closed loop m v̇_r + K_d^r v_r + K_p^r (p_r − p_r*) = f_ext; since
+// eq. 18's u = −K_p^r (p_r − p_r*) − K_d^r v_r, it reads f̂_ext = m v̇_r − u. We evaluate it with the
+// u that the thrust map really realised (ThrustAttitude::u_applied_W, equal to eq. 18's u when no
+// tilt/thrust limit is active), so a saturated command is not mistaken for an external force.
+// v̇_r [m/s², W] comes from the estimator's acceleration, i.e. the accelerometer's specific force
+// rotated into W plus g ẑ: a measurement of v̇_r, not a numerical derivative of v_r. Filter: the raw
+// sum x = m v̇_r − u goes through one first-order low-pass with time constant tau_s, discretised
+// exactly for x held over the step: y⁺ = y + (1 − e^{−dt/τ}) (x − y). A constant external force is
+// therefore recovered exactly in steady state, with lag τ. Output f̂_ext [N] in W (NED).
+//
+// Force limit (beyond the paper). In steady state eq. 20 gives, per axis, K_p^r (p_r − p_v) = f_ext
+// and K_p^v (p_v − p_r) = f_v, so f_ext,pred = −(K_p^r / K_p^v) f_v. With a bound F_max > 0 the
+// commanded f_v is multiplied by
+//   s_pred = min(1, F_max / |f_ext,pred(f_v)|)       so the predicted force is ≤ F_max, and by
+//   σ ∈ [0, 1], an integrator on the estimate:      σ̇ = −(|f̂_ext| − F_max)/(F_max τ_σ) while
+//   |f̂_ext| > F_max, σ̇ = (1 − σ)/τ_σ otherwise,
+// so that model errors (mass, anchors, a wall that is not where the prediction assumes) cannot hold
+// the estimated force above the bound either. Transient impact peaks are not bounded by this (they
+// depend on the approach speed); only the force the operator's f_v sustains is.
+#pragma once
+
+#include "hil/control/types.hpp"
+
+namespace hil::control {
+
+struct ForceObserverParams {
+  double mass_kg = 1.0;  ///< m, > 0
+  double tau_s = 0.05;   ///< low-pass time constant, > 0
+};
+
+class ForceObserver {
+ public:
+  explicit ForceObserver(const ForceObserverParams& params);
+  /// vdot_r_W: vehicle acceleration [m/s²]; u_applied_W: the realised eq. 18 force [N].
+  /// Non-finite inputs leave the estimate unchanged and return false.
+  bool update(const Vec3& vdot_r_W, const Vec3& u_applied_W, double dt_s);
+  void reset(const Vec3& f_W = Vec3::Zero()) { f_hat_W_ = f_W; }
+  const Vec3& f_ext_hat_W() const { return f_hat_W_; }
+
+ private:
+  ForceObserverParams p_;
+  Vec3 f_hat_W_ = Vec3::Zero();
+  double cached_dt_s_ = -1.0;
+  double alpha_ = 0.0;
+};
+
+struct ForceLimitParams {
+  double max_force_N = 0.0;      ///< F_max; 0 disables the limit
+  Vec3 kp_r_N_m = Vec3::Ones();  ///< K_p^r per axis, > 0 when enabled
+  Vec3 kp_v_N_m = Vec3::Ones();  ///< K_p^v per axis, > 0 when enabled
+  double tau_s = 0.5;            ///< τ_σ, > 0
+};
+
+class ForceLimit {
+ public:
+  explicit ForceLimit(const ForceLimitParams& params);
+  /// The f_v to apply for the commanded f_v_cmd_W given the current estimate f_ext_hat_W.
+  Vec3 limit(const Vec3& f_v_cmd_W, const Vec3& f_ext_hat_W, double dt_s);
+  /// Predicted steady-state external force for f_v (the relation above, per axis).
+  Vec3 predicted_f_ext(const Vec3& f_v_W) const;
+  bool enabled() const { return p_.max_force_N > 0.0; }
+  double sigma() const { return sigma_; }
+  bool active() const { return active_; }
+  void reset() {
+    sigma_ = 1.0;
+    active_ = false;
+  }
+
+ private:
+  ForceLimitParams p_;
+  double sigma_ = 1.0;
+  bool active_ = false;
+};
+
+}  // namespace hil::control

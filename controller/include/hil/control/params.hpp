@@ -1,0 +1,214 @@
+// The controller's parameters: ONE declarative table (HIL_CONTROL_PARAMS below). Every parameter has
+// a key (as written in the YAML file, dots = nesting), a unit, a default, a min, a max, a kind and a
+// one-line meaning. The YAML loader (hil/control/params_yaml.hpp, library hil_control_params) reads
+// files against this table; `hil-controller --print-params` prints it (params_table_text()).
+//
+// Defaults are the AscTec-Pelican-class preset shared with the plant (see controller/params/pelican.yaml
+// for the sources). Times are given in seconds here and become int64 µs in ControllerConfig.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "hil/control/attitude_control.hpp"
+#include "hil/control/estimator.hpp"
+#include "hil/control/force_observer.hpp"
+#include "hil/control/impedance.hpp"
+#include "hil/control/mixer.hpp"
+#include "hil/control/thrust_attitude.hpp"
+#include "hil/control/virtual_mass.hpp"
+
+namespace hil::control {
+
+enum class ParamKind : uint8_t { kReal, kInt, kChoice };
+
+// X(id, key, unit, default, min, max, kind, meaning). For kChoice the unit lists the names, index =
+// value ("quadrotor|generic": 0 = quadrotor).
+// clang-format off
+#define HIL_CONTROL_PARAMS(X) \
+  X(vehicle_mass,        "vehicle.mass",        "kg",     1.6,      0.05,  100.0, kReal, "take-off mass m of eqs. 13-19") \
+  X(vehicle_ixx,         "vehicle.inertia_xx",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about x_B (FRD)") \
+  X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about y_B") \
+  X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", 0.032,    1e-5,  100.0, kReal, "inertia J about z_B") \
+  X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  9.80665,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
+  X(rotor0_x,            "rotor.r0.x",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
+  X(rotor0_y,            "rotor.r0.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 0 position y in body FRD") \
+  X(rotor0_spin,         "rotor.r0.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
+  X(rotor1_x,            "rotor.r1.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 1 position x") \
+  X(rotor1_y,            "rotor.r1.y",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 1 position y") \
+  X(rotor1_spin,         "rotor.r1.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 1 reaction torque sign") \
+  X(rotor2_x,            "rotor.r2.x",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 2 position x") \
+  X(rotor2_y,            "rotor.r2.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 2 position y") \
+  X(rotor2_spin,         "rotor.r2.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 2 reaction torque sign") \
+  X(rotor3_x,            "rotor.r3.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 3 position x") \
+  X(rotor3_y,            "rotor.r3.y",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 3 position y") \
+  X(rotor3_spin,         "rotor.r3.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 3 reaction torque sign") \
+  X(rotor_k_f,           "rotor.k_f",           "N/(rad/s)^2",   8.54858e-6, 1e-9, 1e-2, kReal, "thrust f_i = k_f w_i^2") \
+  X(rotor_k_m,           "rotor.k_m",           "N*m/(rad/s)^2", 1.3677728e-7, 1e-12, 1e-3, kReal, "reaction torque s_i k_m w_i^2 about +z_B") \
+  X(rotor_omega_max,     "rotor.omega_max",     "rad/s",  838.0,    10.0,  1e4,   kReal, "rotor speed at ESC command 8191") \
+  X(rotor_omega_min,     "rotor.omega_min_armed","rad/s", 100.0,    0.0,   1e4,   kReal, "idle rotor speed while armed (mixer lower limit)") \
+  X(est_att_gain,        "est.att_gain",        "1/s",    2.0,      0.01,  100.0, kReal, "mocap attitude correction rate k_q") \
+  X(est_bias_gain,       "est.gyro_bias_gain",  "1/s^2",  0.5,      0.0,   10.0,  kReal, "gyro bias integration gain k_b") \
+  X(est_pos_bw,          "est.pos_bandwidth",   "rad/s",  8.0,      0.1,   40.0,  kReal, "mocap/accelerometer position observer bandwidth") \
+  X(est_mocap_period,    "est.mocap_period",    "s",      0.01,     0.001, 0.1,   kReal, "nominal mocap period T_m (sets the discrete gains)") \
+  X(est_mocap_max_age,   "est.mocap_max_age",   "s",      0.2,      0.001, 0.25,  kReal, "poses older than this at fusion are rejected") \
+  X(est_imu_period,      "est.imu_period",      "s",      0.002,    0.0005,0.02,  kReal, "nominal IMU period (sizes the delayed-pose history)") \
+  X(est_max_imu_dt,      "est.max_imu_dt",      "s",      0.05,     0.001, 1.0,   kReal, "IMU gaps longer than this are not integrated") \
+  X(vm_coupling,         "vm.coupling",         "quadrotor|generic", 0.0, 0.0, 1.0, kChoice, "virtual-mass coupling: eq. 20 absolute damping or eq. 10 relative+absolute") \
+  X(vm_x_mass,           "vm.x.mass",           "kg",     1.6,      0.01,  100.0, kReal, "virtual mass m_v, x axis") \
+  X(vm_x_stiffness,      "vm.x.stiffness",      "N/m",    14.4,     0.0,   1e4,   kReal, "K_p^v: spring virtual mass-vehicle, x") \
+  X(vm_x_damping_abs,    "vm.x.damping_abs",    "N*s/m",  9.6,      0.0,   1e4,   kReal, "K_d^v (eq. 20) = d_v2 (eq. 10): absolute damping, x") \
+  X(vm_x_damping_rel,    "vm.x.damping_rel",    "N*s/m",  0.0,      0.0,   1e4,   kReal, "d_v: relative damping (generic coupling only), x") \
+  X(vm_x_anchor,         "vm.x.anchor",         "N/m",    0.0,      0.0,   1e4,   kReal, "anchor stiffness toward p_ref, x (0 = paper)") \
+  X(vm_y_mass,           "vm.y.mass",           "kg",     1.6,      0.01,  100.0, kReal, "virtual mass m_v, y axis") \
+  X(vm_y_stiffness,      "vm.y.stiffness",      "N/m",    14.4,     0.0,   1e4,   kReal, "K_p^v, y") \
+  X(vm_y_damping_abs,    "vm.y.damping_abs",    "N*s/m",  9.6,      0.0,   1e4,   kReal, "K_d^v = d_v2, y") \
+  X(vm_y_damping_rel,    "vm.y.damping_rel",    "N*s/m",  0.0,      0.0,   1e4,   kReal, "d_v (generic only), y") \
+  X(vm_y_anchor,         "vm.y.anchor",         "N/m",    0.0,      0.0,   1e4,   kReal, "anchor stiffness, y (0 = paper)") \
+  X(vm_z_mass,           "vm.z.mass",           "kg",     1.6,      0.01,  100.0, kReal, "virtual mass m_v, z axis") \
+  X(vm_z_stiffness,      "vm.z.stiffness",      "N/m",    25.6,     0.0,   1e4,   kReal, "K_p^v, z") \
+  X(vm_z_damping_abs,    "vm.z.damping_abs",    "N*s/m",  12.8,     0.0,   1e4,   kReal, "K_d^v = d_v2, z") \
+  X(vm_z_damping_rel,    "vm.z.damping_rel",    "N*s/m",  0.0,      0.0,   1e4,   kReal, "d_v (generic only), z") \
+  X(vm_z_anchor,         "vm.z.anchor",         "N/m",    25.6,     0.0,   1e4,   kReal, "anchor stiffness, z (> 0 holds the commanded altitude)") \
+  X(vm_f_v_max,          "vm.f_v_max",          "N",      5.0,      0.0,   100.0, kReal, "per-axis clamp of the commanded f_v") \
+  X(imp_x_kp,            "imp.x.kp",            "N/m",    14.4,     0.0,   1e4,   kReal, "K_p^r (eq. 18), x") \
+  X(imp_x_kd,            "imp.x.kd",            "N*s/m",  9.6,      0.0,   1e4,   kReal, "K_d^r (eq. 18), x") \
+  X(imp_y_kp,            "imp.y.kp",            "N/m",    14.4,     0.0,   1e4,   kReal, "K_p^r, y") \
+  X(imp_y_kd,            "imp.y.kd",            "N*s/m",  9.6,      0.0,   1e4,   kReal, "K_d^r, y") \
+  X(imp_z_kp,            "imp.z.kp",            "N/m",    25.6,     0.0,   1e4,   kReal, "K_p^r, z") \
+  X(imp_z_kd,            "imp.z.kd",            "N*s/m",  12.8,     0.0,   1e4,   kReal, "K_d^r, z") \
+  X(att_wn_rp,           "att.omega_n_roll_pitch","rad/s", 20.0,    0.5,   200.0, kReal, "attitude loop natural frequency, roll/pitch") \
+  X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  6.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw") \
+  X(att_zeta,            "att.zeta",            "-",      0.8,      0.1,   3.0,   kReal, "attitude loop damping ratio") \
+  X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical") \
+  X(thrust_min,          "thrust.min",          "N",      0.5,      0.0,   100.0, kReal, "lower clamp of the collective thrust f") \
+  X(thrust_max_fraction, "thrust.max_fraction", "-",      0.9,      0.1,   1.0,   kReal, "upper clamp of f as a fraction of 4 k_f omega_max^2") \
+  X(thrust_singular,     "thrust.singular",     "N",      0.01,     1e-6,  10.0,  kReal, "|u - m g z| below this is the singular case of eq. 16") \
+  X(fo_tau,              "fo.tau",              "s",      0.05,     0.001, 10.0,  kReal, "force observer low-pass time constant") \
+  X(fl_max_force,        "fl.max_force",        "N",      0.0,      0.0,   100.0, kReal, "contact-force bound F_max (0 = off)") \
+  X(fl_tau,              "fl.tau",              "s",      0.5,      0.01,  60.0,  kReal, "force-limit integrator time constant") \
+  X(fs_imu_timeout,      "fs.imu_timeout",      "s",      0.05,     0.004, 1.0,   kReal, "IMU silent longer => disarm") \
+  X(fs_mocap_timeout,    "fs.mocap_timeout",    "s",      0.1,      0.02,  5.0,   kReal, "newest mocap pose older => land") \
+  X(fs_esc_timeout,      "fs.esc_timeout",      "s",      0.25,     0.05,  5.0,   kReal, "an ESC Status silent longer => land") \
+  X(fs_node_timeout,     "fs.node_status_timeout","s",    3.0,      1.0,   30.0,  kReal, "a required NodeStatus silent longer => hold") \
+  X(fs_clear_time,       "fs.clear_time",       "s",      1.0,      0.0,   60.0,  kReal, "a reason clears after its condition is false this long") \
+  X(hold_max_speed,      "hold.max_speed",      "m/s",    0.5,      0.05,  5.0,   kReal, "hold-mode setpoint slew rate toward the commanded reference") \
+  X(hold_max_yaw_rate,   "hold.max_yaw_rate",   "rad/s",  1.0,      0.05,  10.0,  kReal, "yaw setpoint slew rate") \
+  X(land_speed,          "land.speed",          "m/s",    0.4,      0.05,  3.0,   kReal, "descent speed of the land setpoint") \
+  X(land_detect_speed,   "land.detect_speed",   "m/s",    0.1,      0.01,  1.0,   kReal, "landed if |v| below this ...") \
+  X(land_detect_error,   "land.detect_error",   "m",      0.3,      0.05,  5.0,   kReal, "... and the setpoint is this far below the vehicle ...") \
+  X(land_detect_time,    "land.detect_time",    "s",      1.0,      0.1,   10.0,  kReal, "... for this long => disarm") \
+  X(land_timeout,        "land.timeout",        "s",      60.0,     1.0,   600.0, kReal, "land mode longer than this => disarm") \
+  X(nodes_gs,            "nodes.ground_station","-",      40.0,     1.0,   127.0, kInt,  "node ID of the only accepted command source") \
+  X(nodes_imu,           "nodes.imu",           "-",      30.0,     1.0,   127.0, kInt,  "node ID of the IMU") \
+  X(nodes_mocap,         "nodes.mocap",         "-",      31.0,     1.0,   127.0, kInt,  "node ID of the mocap bridge") \
+  X(nodes_esc_base,      "nodes.esc_base",      "-",      20.0,     1.0,   124.0, kInt,  "node ID of ESC 0 (ESC i = esc_base + i)") \
+  X(nodes_require_status,"nodes.require_node_status","-", 1.0,      0.0,   1.0,   kInt,  "1: NodeStatus of GS, IMU, mocap, ESCs required (3 s rule)")
+// clang-format on
+
+enum class ParamId : uint16_t {
+#define HIL_X(id, key, unit, def, lo, hi, kind, meaning) id,
+  HIL_CONTROL_PARAMS(HIL_X)
+#undef HIL_X
+};
+
+struct ParamSpec {
+  ParamId id;
+  std::string_view key;
+  std::string_view unit;
+  double default_value;
+  double min;
+  double max;
+  ParamKind kind;
+  std::string_view meaning;
+};
+
+std::span<const ParamSpec> param_table();
+inline constexpr size_t kParamCount = 0
+#define HIL_X(id, key, unit, def, lo, hi, kind, meaning) +1
+    HIL_CONTROL_PARAMS(HIL_X)
+#undef HIL_X
+    ;
+
+const ParamSpec& spec(ParamId id);
+std::optional<ParamId> find_param(std::string_view key);
+/// For kChoice: the index of name in the unit list, if present.
+std::optional<int> choice_index(const ParamSpec& s, std::string_view name);
+/// "name" for a kChoice value, the number otherwise.
+std::string format_value(const ParamSpec& s, double v);
+
+/// Values of every parameter, indexed by ParamId.
+class ParamValues {
+ public:
+  ParamValues();  ///< the defaults
+  double get(ParamId id) const { return v_[static_cast<size_t>(id)]; }
+  /// Throws std::invalid_argument naming the key if v is outside [min, max], not finite, or not an
+  /// integer for kInt/kChoice.
+  void set(ParamId id, double v);
+
+ private:
+  std::array<double, kParamCount> v_;
+};
+
+/// Checks v against the spec; returns an empty string if fine, else the reason (no key in it).
+std::string check_value(const ParamSpec& s, double v);
+
+/// The table as text: key, unit, default, min, max, meaning (and the current value when given).
+std::string params_table_text(const ParamValues* current = nullptr);
+
+struct FailsafeConfig {
+  int64_t imu_timeout_us;
+  int64_t mocap_timeout_us;
+  int64_t esc_timeout_us;
+  int64_t node_status_timeout_us;
+  int64_t clear_us;
+};
+struct HoldConfig {
+  double max_speed_m_s;
+  double max_yaw_rate_rad_s;
+};
+struct LandConfig {
+  double speed_m_s;
+  double detect_speed_m_s;
+  double detect_error_m;
+  int64_t detect_time_us;
+  int64_t timeout_us;
+};
+struct NodesConfig {
+  uint8_t ground_station;
+  uint8_t imu;
+  uint8_t mocap;
+  uint8_t esc_base;
+  bool require_node_status;
+};
+
+/// Everything the VehicleController needs, typed, with derived quantities.
+struct ControllerConfig {
+  double mass_kg;
+  double gravity_m_s2;
+  EstimatorParams est;
+  Coupling coupling;
+  std::array<VirtualMassAxisParams, 3> vm;
+  double f_v_max_N;
+  std::array<ImpedanceAxisParams, 3> imp;
+  ThrustAttitudeParams thrust;
+  AttitudeControlParams att;
+  RotorParams rotor;
+  ForceObserverParams fo;
+  ForceLimitParams fl;
+  FailsafeConfig fs;
+  HoldConfig hold;
+  LandConfig land;
+  NodesConfig nodes;
+};
+
+/// Builds the config; re-checks every value and the cross-parameter rules, throwing
+/// std::invalid_argument naming the key(s).
+ControllerConfig make_config(const ParamValues& values);
+
+}  // namespace hil::control

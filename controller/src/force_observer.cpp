@@ -1,0 +1,62 @@
+#include "hil/control/force_observer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hil::control {
+
+ForceObserver::ForceObserver(const ForceObserverParams& p) : p_(p) {
+  if (!(std::isfinite(p.mass_kg) && p.mass_kg > 0))
+    throw std::invalid_argument("force observer: mass_kg must be > 0");
+  if (!(std::isfinite(p.tau_s) && p.tau_s > 0))
+    throw std::invalid_argument("force observer: tau_s must be > 0");
+}
+
+bool ForceObserver::update(const Vec3& vdot_r_W, const Vec3& u_applied_W, double dt_s) {
+  if (!all_finite(vdot_r_W) || !all_finite(u_applied_W) || !(std::isfinite(dt_s) && dt_s > 0)) return false;
+  if (dt_s != cached_dt_s_) {
+    alpha_ = 1.0 - std::exp(-dt_s / p_.tau_s);
+    cached_dt_s_ = dt_s;
+  }
+  const Vec3 raw = p_.mass_kg * vdot_r_W - u_applied_W;  // eq. 19
+  f_hat_W_ += alpha_ * (raw - f_hat_W_);
+  return true;
+}
+
+ForceLimit::ForceLimit(const ForceLimitParams& p) : p_(p) {
+  if (!(std::isfinite(p.max_force_N) && p.max_force_N >= 0))
+    throw std::invalid_argument("force limit: max_force_N must be >= 0");
+  if (p.max_force_N > 0) {
+    if (!(all_finite(p.kp_r_N_m) && p.kp_r_N_m.minCoeff() > 0))
+      throw std::invalid_argument("force limit: needs imp.*.kp > 0 on every axis");
+    if (!(all_finite(p.kp_v_N_m) && p.kp_v_N_m.minCoeff() > 0))
+      throw std::invalid_argument("force limit: needs vm.*.stiffness > 0 on every axis");
+    if (!(std::isfinite(p.tau_s) && p.tau_s > 0))
+      throw std::invalid_argument("force limit: tau_s must be > 0");
+  }
+}
+
+Vec3 ForceLimit::predicted_f_ext(const Vec3& f_v_W) const {
+  return -p_.kp_r_N_m.cwiseQuotient(p_.kp_v_N_m).cwiseProduct(f_v_W);
+}
+
+Vec3 ForceLimit::limit(const Vec3& f_v_cmd_W, const Vec3& f_ext_hat_W, double dt_s) {
+  active_ = false;
+  if (!enabled()) return f_v_cmd_W;
+  const double fmax = p_.max_force_N;
+  if (all_finite(f_ext_hat_W) && std::isfinite(dt_s) && dt_s > 0) {
+    const double est = f_ext_hat_W.norm();
+    if (est > fmax)
+      sigma_ -= dt_s / p_.tau_s * (est - fmax) / fmax;
+    else
+      sigma_ += dt_s / p_.tau_s * (1.0 - sigma_);
+    sigma_ = std::clamp(sigma_, 0.0, 1.0);
+  }
+  const double pred = predicted_f_ext(f_v_cmd_W).norm();
+  const double s_pred = pred > fmax ? fmax / pred : 1.0;
+  active_ = s_pred < 1.0 || sigma_ < 1.0 - 1e-9;
+  return sigma_ * s_pred * f_v_cmd_W;
+}
+
+}  // namespace hil::control

@@ -1,0 +1,120 @@
+#include "hil/control/params_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace hil::control {
+
+namespace {
+
+std::string where(const std::string& file, int line, int col) {
+  return file + ":" + std::to_string(line) + ":" + std::to_string(col);
+}
+
+bool is_prefix_of_some_key(const std::string& path) {
+  const std::string p = path + ".";
+  for (const auto& s : param_table())
+    if (s.key.substr(0, p.size()) == p) return true;
+  return false;
+}
+
+struct Loader {
+  const std::string& file;
+  ParamValues values;
+  std::set<std::string> seen;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& reason) const {
+    const YAML::Mark m = n.Mark();
+    throw ParamsError(file, m.line + 1, m.column + 1, key, reason);
+  }
+
+  double parse_number(const YAML::Node& n, const std::string& key) const {
+    const std::string& s = n.Scalar();
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+      fail(n, key, "'" + s + "' is not a number");
+    return v;
+  }
+
+  void leaf(const YAML::Node& key_node, const YAML::Node& value, const std::string& key) {
+    const auto id = find_param(key);
+    if (!id) fail(key_node, key, "unknown key");
+    if (!value.IsScalar()) fail(value, key, "expected a scalar value");
+    const ParamSpec& s = spec(*id);
+    double v = 0;
+    if (s.kind == ParamKind::kChoice) {
+      if (const auto idx = choice_index(s, value.Scalar())) {
+        v = *idx;
+      } else {
+        fail(value, key, "'" + value.Scalar() + "' is not one of " + std::string(s.unit));
+      }
+    } else {
+      v = parse_number(value, key);
+    }
+    const std::string why = check_value(s, v);
+    if (!why.empty()) fail(value, key, why);
+    values.set(*id, v);
+  }
+
+  void map(const YAML::Node& node, const std::string& prefix) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node& k = it->first;
+      const YAML::Node& v = it->second;
+      if (!k.IsScalar()) fail(k, prefix, "keys must be plain names");
+      const std::string key = prefix.empty() ? k.Scalar() : prefix + "." + k.Scalar();
+      if (!seen.insert(key).second) fail(k, key, "duplicate key");
+      if (v.IsMap()) {
+        if (!is_prefix_of_some_key(key)) fail(k, key, "unknown key");
+        map(v, key);
+      } else {
+        leaf(k, v, key);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+ParamsError::ParamsError(std::string file, int line, int column, std::string key, const std::string& reason)
+    : std::runtime_error(where(file, line, column) + ": " + (key.empty() ? "" : "key '" + key + "': ") +
+                         reason),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      key_(std::move(key)) {}
+
+ParamValues load_params_text(std::string_view text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::ParserException& e) {
+    throw ParamsError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax: " + e.msg);
+  }
+  Loader l{name, ParamValues{}, {}};
+  if (root.IsNull()) return l.values;
+  if (!root.IsMap()) l.fail(root, "", "the top level must be a map of parameter groups");
+  l.map(root, "");
+  try {
+    (void)make_config(l.values);
+  } catch (const std::invalid_argument& e) {
+    throw ParamsError(name, 1, 1, "", e.what());
+  }
+  return l.values;
+}
+
+ParamValues load_params_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParamsError(path, 0, 0, "", "cannot open the parameter file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return load_params_text(ss.str(), path);
+}
+
+}  // namespace hil::control
