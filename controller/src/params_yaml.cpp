@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -27,6 +28,7 @@ struct Loader {
   const std::string& file;
   ParamValues values;
   std::set<std::string> seen;
+  std::map<std::string, std::pair<int, int>> marks;  // key → (line, column), 1-based
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& reason) const {
     const YAML::Mark m = n.Mark();
@@ -61,6 +63,7 @@ struct Loader {
     const std::string why = check_value(s, v);
     if (!why.empty()) fail(value, key, why);
     values.set(*id, v);
+    marks[key] = {key_node.Mark().line + 1, key_node.Mark().column + 1};
   }
 
   void map(const YAML::Node& node, const std::string& prefix) {
@@ -97,14 +100,23 @@ ParamValues load_params_text(std::string_view text, const std::string& name) {
   } catch (const YAML::ParserException& e) {
     throw ParamsError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax: " + e.msg);
   }
-  Loader l{name, ParamValues{}, {}};
+  Loader l{name, ParamValues{}, {}, {}};
   if (root.IsNull()) return l.values;
   if (!root.IsMap()) l.fail(root, "", "the top level must be a map of parameter groups");
   l.map(root, "");
   try {
     (void)make_config(l.values);
   } catch (const std::invalid_argument& e) {
-    throw ParamsError(name, 1, 1, "", e.what());
+    // A cross-parameter rule: point at the first key it names that the file sets.
+    const std::string msg = e.what();
+    for (size_t a = msg.find('\''); a != std::string::npos; a = msg.find('\'', a + 1)) {
+      const size_t b = msg.find('\'', a + 1);
+      if (b == std::string::npos) break;
+      const auto it = l.marks.find(msg.substr(a + 1, b - a - 1));
+      if (it != l.marks.end()) throw ParamsError(name, it->second.first, it->second.second, it->first, msg);
+      a = b;
+    }
+    throw ParamsError(name, 1, 1, "", msg);
   }
   return l.values;
 }

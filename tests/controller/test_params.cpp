@@ -1,0 +1,107 @@
+// The parameter table and its YAML loader: the table is consistent, the Pelican file loads, and
+// every kind of error names file:line:column and the key.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "hil/control/params_yaml.hpp"
+
+using namespace hil::control;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)load_params_text(text, "test.yaml");
+  } catch (const ParamsError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(Params, TableIsConsistent) {
+  std::set<std::string_view> keys;
+  for (const ParamSpec& s : param_table()) {
+    EXPECT_TRUE(keys.insert(s.key).second) << "duplicate key " << s.key;
+    EXPECT_LE(s.min, s.default_value) << s.key;
+    EXPECT_LE(s.default_value, s.max) << s.key;
+    EXPECT_FALSE(s.meaning.empty()) << s.key;
+    EXPECT_FALSE(s.unit.empty()) << s.key;
+    EXPECT_EQ(&spec(s.id), &s);
+  }
+  EXPECT_EQ(keys.size(), kParamCount);
+  EXPECT_NO_THROW((void)make_config(ParamValues{}));
+  const std::string text = params_table_text();
+  for (const ParamSpec& s : param_table())
+    EXPECT_NE(text.find(std::string(s.key)), std::string::npos) << s.key;
+}
+
+TEST(Params, PelicanFileLoadsWithThePresetNumbers) {
+  const ParamValues v = load_params_file(std::string(HIL_SOURCE_DIR) + "/controller/params/pelican.yaml");
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_mass), 1.6);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_izz), 0.032);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_k_f), 8.54858e-6);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_k_m), 0.016 * 8.54858e-6);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor1_y), 0.21);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor3_spin), -1.0);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_omega_max), 838.0);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::nodes_esc_base), 20.0);
+  const ControllerConfig c = make_config(v);
+  EXPECT_EQ(c.coupling, Coupling::kQuadrotor);
+  EXPECT_EQ(c.fs.mocap_timeout_us, 100000);
+}
+
+TEST(Params, NestedAndFlowMapsAndChoices) {
+  const ParamValues v =
+      load_params_text("vehicle:\n  mass: 2.0\nvm:\n  coupling: generic\n  x: {anchor: 3}\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_mass), 2.0);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vm_coupling), 1.0);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vm_x_anchor), 3.0);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_ixx), 0.016);  // untouched: default
+  EXPECT_NO_THROW((void)load_params_text("", "empty.yaml"));
+}
+
+TEST(Params, ErrorsNameFileLineColumnAndKey) {
+  EXPECT_EQ(error_of("vehicle:\n  mass: 1.6\n  mas: 2\n"), "test.yaml:3:3: key 'vehicle.mas': unknown key");
+  EXPECT_EQ(error_of("vehicl:\n  mass: 1.6\n"), "test.yaml:1:1: key 'vehicl': unknown key");
+  EXPECT_EQ(error_of("vehicle:\n  mass: 1000\n"),
+            "test.yaml:2:9: key 'vehicle.mass': = 1000 is out of range [0.05, 100] kg");
+  EXPECT_EQ(error_of("vehicle:\n  mass: heavy\n"),
+            "test.yaml:2:9: key 'vehicle.mass': 'heavy' is not a number");
+  EXPECT_EQ(error_of("vehicle:\n  mass: [1, 2]\n"),
+            "test.yaml:2:9: key 'vehicle.mass': expected a scalar value");
+  EXPECT_EQ(error_of("vehicle:\n  mass: 1.6\n  mass: 1.7\n"),
+            "test.yaml:3:3: key 'vehicle.mass': duplicate key");
+  EXPECT_EQ(error_of("nodes:\n  imu: 30.5\n"), "test.yaml:2:8: key 'nodes.imu': must be an integer");
+  EXPECT_EQ(error_of("vm:\n  coupling: springy\n"),
+            "test.yaml:2:13: key 'vm.coupling': 'springy' is not one of quadrotor|generic");
+  EXPECT_EQ(error_of("vehicle: 3\n"), "test.yaml:1:1: key 'vehicle': unknown key");
+  EXPECT_NE(error_of("vehicle:\n  mass: [1\n").find("test.yaml:"), std::string::npos);
+  EXPECT_NE(error_of("vehicle:\n  mass: [1\n").find("YAML syntax"), std::string::npos);
+  // Cross-parameter rules are checked at load time too.
+  EXPECT_EQ(error_of("est:\n  mocap_period: 0.05\n  pos_bandwidth: 20\n")
+                .rfind("test.yaml:3:3: key 'est.pos_bandwidth': ", 0),
+            0u);
+  EXPECT_EQ(error_of("vehicle:\n  mass: 90\n").rfind("test.yaml:2:3: key 'vehicle.mass': ", 0), 0u);
+  try {
+    (void)load_params_file("/nonexistent/params.yaml");
+    FAIL();
+  } catch (const ParamsError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(Params, ProgrammaticSetIsCheckedToo) {
+  ParamValues v;
+  EXPECT_THROW(v.set(ParamId::vehicle_mass, -1.0), std::invalid_argument);
+  EXPECT_THROW(v.set(ParamId::rotor0_spin, 0.5), std::invalid_argument);
+  try {
+    v.set(ParamId::fs_mocap_timeout, 100.0);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fs.mocap_timeout"), std::string::npos);
+  }
+}
