@@ -17,6 +17,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// A replacement allocator: new → malloc, delete → free. GCC's -Wmismatched-new-delete cannot tell a
+// replacement from a mismatch, so it is silenced for these definitions only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -37,6 +41,7 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#pragma GCC diagnostic pop
 
 namespace hil::plant {
 namespace {

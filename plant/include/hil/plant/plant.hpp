@@ -97,10 +97,12 @@ struct GroundTruth {
   Vec3 alpha_WB_B_rad_s2 = Vec3::Zero();      // angular acceleration, body axes
   Vec3 specific_force_B_m_s2 = Vec3::Zero();  // R_BW (a_W − g_W): the noiseless accelerometer
   std::array<double, kNumRotors> rotor_speed_rad_s{};
+  // The ESC targets and latched commands of the step that ended at t_us (commands effective at t_us
+  // are latched when the next step starts).
   std::array<double, kNumRotors> rotor_target_rad_s{};
-  std::array<int32_t, kNumRotors> esc_command{};  // latched command
-  Vec3 contact_force_W_N = Vec3::Zero();          // Σ over walls, on the vehicle
-  double penetration_m = 0.0;                     // max over walls
+  std::array<int32_t, kNumRotors> esc_command{};
+  Vec3 contact_force_W_N = Vec3::Zero();  // Σ over walls, on the vehicle
+  double penetration_m = 0.0;             // max over walls
   int num_walls = 0;
   std::array<WallTruth, kMaxWalls> walls{};
   Vec3 push_force_W_N = Vec3::Zero();  // Σ over pushes, on the vehicle
