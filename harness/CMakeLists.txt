@@ -1,4 +1,15 @@
 # The hil CLI. Depends on bus/, controller/ and plant/ (never the other way round).
+
+# hil_plot: gnuplot as a child process for paper-style PNGs (bench1d now, run reports later).
+add_library(hil_plot STATIC src/plot.cpp)
+target_include_directories(hil_plot PUBLIC src)
+hil_project_target(hil_plot)
+# hil_bench1d: the paper's Section III benchmark on the controller library's virtual-mass code.
+add_library(hil_bench1d STATIC src/bench1d/bench1d.cpp)
+target_include_directories(hil_bench1d PUBLIC src)
+target_link_libraries(hil_bench1d PUBLIC hil_control)
+hil_project_target(hil_bench1d)
+
 add_executable(hil
   src/main.cpp
   src/verbs.cpp
@@ -14,7 +25,7 @@ add_executable(hil
   src/verb_preflight.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_bus CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_bus hil_bench1d hil_plot CLI11::CLI11)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

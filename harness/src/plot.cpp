@@ -1,0 +1,155 @@
+#include "plot.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+extern char** environ;
+
+namespace hil::harness::plot {
+
+namespace {
+
+struct RunResult {
+  bool started = false;
+  int exit_code = -1;
+  std::string err;
+};
+
+// Runs `gnuplot` (found on PATH) with `input` on its stdin; collects its stderr.
+RunResult run_gnuplot(const std::string& input) {
+  RunResult r;
+  int in_pipe[2], err_pipe[2];
+  if (pipe2(in_pipe, O_CLOEXEC) != 0) return r;
+  if (pipe2(err_pipe, O_CLOEXEC) != 0) {
+    close(in_pipe[0]);
+    close(in_pipe[1]);
+    return r;
+  }
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, in_pipe[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&fa, err_pipe[1], STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  char arg0[] = "gnuplot";
+  char* argv[] = {arg0, nullptr};
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&fa);
+  close(in_pipe[0]);
+  close(err_pipe[1]);
+  if (rc != 0) {
+    close(in_pipe[1]);
+    close(err_pipe[0]);
+    r.err = std::string("cannot start gnuplot: ") + std::strerror(rc);
+    return r;
+  }
+  r.started = true;
+  const char* p = input.data();
+  size_t left = input.size();
+  while (left > 0) {
+    const ssize_t n = write(in_pipe[1], p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;  // gnuplot died; its stderr says why
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  close(in_pipe[1]);
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(err_pipe[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    r.err.append(buf, static_cast<size_t>(n));
+  }
+  close(err_pipe[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return r;
+}
+
+}  // namespace
+
+std::string quote(std::string_view s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'')
+      out += "''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+std::string script(const Figure& fig, std::string_view terminal, const std::string& output_path) {
+  std::string s;
+  char line[256];
+  std::snprintf(line, sizeof line, "set terminal %.*s size %d,%d%s\n", static_cast<int>(terminal.size()),
+                terminal.data(), fig.width_px, fig.height_px,
+                terminal == "pngcairo" ? " enhanced font 'Sans,10'" : "");
+  s += line;
+  s += "set output " + quote(output_path) + "\n";
+  s += "set datafile separator ','\nset grid\nset key outside right top\n";
+  std::snprintf(line, sizeof line, "set multiplot layout %zu,1 title %s\n", fig.panels.size(),
+                quote(fig.title).c_str());
+  s += line;
+  for (const Panel& p : fig.panels) {
+    s += "set title " + quote(p.title) + "\n";
+    s += "set xlabel " + quote(p.x_label) + "\n";
+    s += "set ylabel " + quote(p.y_label) + "\n";
+    s += "plot ";
+    for (size_t i = 0; i < p.series.size(); ++i) {
+      const Series& r = p.series[i];
+      std::snprintf(line, sizeof line, " every ::1 using %d:($%d*%.17g) with lines lw 1.5 lc %d dt %d title ",
+                    r.x_column, r.y_column, r.y_scale, r.color, r.dashed ? 2 : 1);
+      s += (i ? ", \\\n     " : "") + quote(r.csv_path) + line + quote(r.title);
+    }
+    s += "\n";
+  }
+  s += "unset multiplot\nset output\n";
+  return s;
+}
+
+Result render(const Figure& fig) {
+  Result res;
+  const std::string tmp = fig.png_path + ".tmp";
+  for (const char* term : {"pngcairo", "png"}) {
+    const RunResult r = run_gnuplot(script(fig, term, tmp));
+    if (!r.started) {
+      res.error = r.err;
+      return res;
+    }
+    std::error_code ec;
+    if (r.exit_code == 0 && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
+      std::filesystem::rename(tmp, fig.png_path, ec);
+      if (ec) {
+        res.error = "cannot rename " + tmp + ": " + ec.message();
+        return res;
+      }
+      res.ok = true;
+      res.terminal = term;
+      res.error = r.err;  // warnings, if any
+      return res;
+    }
+    std::filesystem::remove(tmp, ec);
+    res.error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
+  }
+  return res;
+}
+
+bool gnuplot_available() {
+  const RunResult r = run_gnuplot("exit\n");
+  return r.started && r.exit_code == 0;
+}
+
+}  // namespace hil::harness::plot

@@ -1,0 +1,57 @@
+// Paper-style plots through gnuplot, run as a child process (Debian gnuplot-nox). A Figure is a stack
+// of panels drawn from CSV files (first line = header, skipped; comma separated); each series picks
+// two columns, a colour and a solid or dashed line. The PNG is written with the pngcairo terminal,
+// or the plain png terminal where pngcairo is missing, first to PATH.tmp and then renamed, so a
+// failed run never leaves a half-written image.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hil::harness::plot {
+
+struct Series {
+  std::string csv_path;
+  int x_column = 1;  ///< 1-based
+  int y_column = 2;
+  double y_scale = 1.0;  ///< the plotted value is column × y_scale (e.g. −1 for a magnitude)
+  std::string title;
+  bool dashed = false;
+  int color = 1;  ///< gnuplot line colour index (1..8 are distinct)
+};
+
+struct Panel {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<Series> series;
+};
+
+struct Figure {
+  std::string png_path;
+  std::string title;
+  int width_px = 900;
+  int height_px = 900;
+  std::vector<Panel> panels;  ///< stacked top to bottom
+};
+
+struct Result {
+  bool ok = false;
+  std::string terminal;  ///< the terminal that worked ("pngcairo" or "png")
+  std::string error;     ///< gnuplot's stderr or the reason it could not run
+};
+
+/// The gnuplot script for fig with the given terminal, writing to output_path.
+std::string script(const Figure& fig, std::string_view terminal, const std::string& output_path);
+
+/// Renders fig. Never throws; the result says what went wrong.
+Result render(const Figure& fig);
+
+/// True if a `gnuplot` executable can be started.
+bool gnuplot_available();
+
+/// Quotes s for a gnuplot single-quoted string.
+std::string quote(std::string_view s);
+
+}  // namespace hil::harness::plot
