@@ -25,7 +25,7 @@ add_executable(hil
   src/verb_preflight.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_bus hil_bench1d hil_plot CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,6 +10,8 @@ add_library(hil_dronecan STATIC
   src/hil_types.cpp
   src/catalog.cpp
   src/node.cpp
+  src/bus_load.cpp
+  src/format.cpp
 )
 target_include_directories(hil_dronecan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

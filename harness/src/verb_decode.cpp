@@ -1,7 +1,232 @@
+// hil decode LOG [--json] [--fd]: a candump log -> named DroneCAN transfers.
+//
+// Every line of the log produces output, or becomes part of a transfer that does: decoded transfers
+// (time, bus, source, destination, type, fields), rejected frames with their reason, transfers that
+// completed but do not decode, transfers abandoned incomplete, non-DroneCAN frames (11-bit, RTR,
+// error frames) as raw frames, and lines that are not candump lines. Nothing is dropped silently.
+// Reassembly is per interface, in monitor mode (services to every node are accepted).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "hil/bus/candump.hpp"
+#include "hil/dronecan/format.hpp"
+#include "hil/dronecan/node.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
 
-int verb_decode(int /*argc*/, char** /*argv*/) { return not_built_yet("decode", "the DroneCAN decoder is not implemented yet"); }
+namespace {
+
+using namespace hil::dronecan;
+
+std::string time_text(int64_t us) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%lld.%06lld", static_cast<long long>(us / 1'000'000),
+                static_cast<long long>(us % 1'000'000));
+  return buf;
+}
+
+std::string hex(std::span<const uint8_t> b) {
+  std::string s;
+  char buf[4];
+  for (uint8_t x : b) {
+    std::snprintf(buf, sizeof buf, "%02X", x);
+    s += buf;
+  }
+  return s;
+}
+
+class Printer {
+ public:
+  explicit Printer(bool json) : json_(json) {}
+
+  void transfer(const bus::CandumpRecord& rec, const Receiver::Event& ev, const DataTypeIds& ids) {
+    const RxTransfer& t = ev.transfer;
+    const std::string_view name = type_name(t.can_id.kind, t.can_id.data_type_id, ids);
+    if (json_) {
+      std::string s = head(rec, t.timestamp_us, "transfer");
+      s += ",\"src\":" + std::to_string(t.can_id.source_node_id);
+      s += ",\"dst\":" +
+           (t.can_id.service() ? std::to_string(t.can_id.destination_node_id) : std::string("null"));
+      s += ",\"kind\":" + json_string(to_string(t.can_id.kind));
+      s += ",\"dtid\":" + std::to_string(t.can_id.data_type_id);
+      s += ",\"type\":" + json_string(name);
+      s += ",\"tid\":" + std::to_string(t.transfer_id);
+      s += ",\"prio\":" + std::to_string(t.can_id.priority);
+      if (ev.decode == DecodeStatus::kOk) {
+        s += ",\"fields\":" + fields_json(ev.message);
+      } else {
+        s += ",\"error\":" + json_string(to_string(ev.decode));
+        s += ",\"payload\":" + json_string(hex(t.payload));
+      }
+      line(s + "}");
+      return;
+    }
+    std::string s = time_text(t.timestamp_us) + " " + std::string(rec.iface()) + " " +
+                    std::to_string(t.can_id.source_node_id) + " -> " +
+                    (t.can_id.service() ? std::to_string(t.can_id.destination_node_id) : std::string("*")) +
+                    " ";
+    s += name.empty() ? "dtid " + std::to_string(t.can_id.data_type_id) : std::string(name);
+    if (t.can_id.kind != TransferKind::kMessage) s += std::string(" ") + to_string(t.can_id.kind);
+    s += " tid " + std::to_string(t.transfer_id) + " prio " + std::to_string(t.can_id.priority) + ": ";
+    if (ev.decode == DecodeStatus::kOk) {
+      const std::string fields = fields_text(ev.message);
+      s += fields.empty() ? "(empty)" : fields;
+    } else
+      s += "UNDECODABLE (" + std::string(to_string(ev.decode)) + ") payload " + hex(t.payload);
+    line(s);
+  }
+
+  void rejected(const bus::CandumpRecord& rec, const char* what, const char* reason,
+                const DataTypeIds* ids = nullptr) {
+    const std::string frame = bus::to_string(rec.frame);
+    // For DroneCAN frames, say whose transfer it was.
+    std::string who;
+    std::string who_json;
+    if (ids != nullptr && rec.frame.len > 0) {
+      const CanId id = parse_can_id(rec.frame.id);
+      const std::string_view name = type_name(id.kind, id.data_type_id, *ids);
+      const uint8_t tid = parse_tail_byte(rec.frame.data[rec.frame.len - 1]).transfer_id;
+      who = " " + std::to_string(id.source_node_id) + " -> " +
+            (id.service() ? std::to_string(id.destination_node_id) : std::string("*")) + " " +
+            (name.empty() ? "dtid " + std::to_string(id.data_type_id) : std::string(name)) + " tid " +
+            std::to_string(tid);
+      who_json = ",\"src\":" + std::to_string(id.source_node_id) +
+                 ",\"dtid\":" + std::to_string(id.data_type_id) + ",\"type\":" + json_string(name) +
+                 ",\"tid\":" + std::to_string(tid);
+    }
+    if (json_) {
+      line(head(rec, rec.frame.timestamp_us, what) + who_json + ",\"frame\":" + json_string(frame) +
+           ",\"reason\":" + json_string(reason) + "}");
+    } else {
+      line(time_text(rec.frame.timestamp_us) + " " + std::string(rec.iface()) + " " + what + who + " " +
+           frame + " (" + reason + ")");
+    }
+  }
+
+  void abandoned(const bus::CandumpRecord& rec, uint64_t n) {
+    if (json_)
+      line(head(rec, rec.frame.timestamp_us, "abandoned") + ",\"count\":" + std::to_string(n) + "}");
+    else
+      line(time_text(rec.frame.timestamp_us) + " " + std::string(rec.iface()) + " " + std::to_string(n) +
+           " incomplete transfer(s) abandoned (missing frames or transfer-ID timeout)");
+  }
+
+  void pending(std::string_view iface, const RxPending& p, const DataTypeIds& ids) {
+    const std::string_view name = type_name(p.can_id.kind, p.can_id.data_type_id, ids);
+    if (json_) {
+      line("{\"line\":null,\"t\":" + time_text(p.timestamp_us) + ",\"bus\":" + json_string(iface) +
+           ",\"what\":\"incomplete\",\"src\":" + std::to_string(p.can_id.source_node_id) +
+           ",\"type\":" + json_string(name) + ",\"tid\":" + std::to_string(p.transfer_id) +
+           ",\"bytes\":" + std::to_string(p.bytes) + "}");
+    } else {
+      line(time_text(p.timestamp_us) + " " + std::string(iface) + " " +
+           std::to_string(p.can_id.source_node_id) + " " + std::string(name) + " tid " +
+           std::to_string(p.transfer_id) + ": INCOMPLETE at end of log (" + std::to_string(p.bytes) +
+           " bytes)");
+    }
+  }
+
+  void bad_line(const std::string& file, uint64_t n, bus::CandumpError e) {
+    if (json_)
+      line("{\"line\":" + std::to_string(n) +
+           ",\"what\":\"bad_line\",\"reason\":" + json_string(bus::to_string(e)) + "}");
+    else
+      line(file + ":" + std::to_string(n) + ": not a candump line (" + bus::to_string(e) + ")");
+  }
+
+ private:
+  std::string head(const bus::CandumpRecord& rec, int64_t t_us, std::string_view what) const {
+    return "{\"line\":" + std::to_string(rec.line) + ",\"t\":" + time_text(t_us) +
+           ",\"t_us\":" + std::to_string(t_us) + ",\"bus\":" + json_string(rec.iface()) +
+           ",\"what\":" + json_string(what);
+  }
+  void line(const std::string& s) {
+    std::fwrite(s.data(), 1, s.size(), stdout);
+    std::fputc('\n', stdout);
+  }
+  bool json_;
+};
+
+}  // namespace
+
+int verb_decode(int argc, char** argv) {
+  CLI::App app{"Decode a candump log into named DroneCAN transfers (text, or JSON lines with --json)."};
+  app.name("hil decode");
+  std::string path;
+  bool json = false;
+  bool fd = false;
+  app.add_option("LOG", path, "candump log file (candump -L format)")->required();
+  app.add_flag("--json", json, "one JSON object per line");
+  app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "hil decode: cannot read %s\n", path.c_str());
+    return 2;
+  }
+  const DataTypeIds ids;
+  const Transport transport = fd ? Transport::kFd : Transport::kClassic;
+  std::map<std::string, std::unique_ptr<Receiver>, std::less<>> receivers;  // per interface
+  std::map<std::string, uint64_t, std::less<>> abandoned_seen;
+  std::vector<std::string> iface_order;
+  Printer out(json);
+  std::string text;
+  uint64_t line_no = 0;
+  while (std::getline(in, text)) {
+    ++line_no;
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.find_first_not_of(" \t") == std::string::npos) continue;
+    bus::CandumpRecord rec;
+    const bus::CandumpError e = bus::parse_candump_line(text, rec);
+    rec.line = line_no;
+    if (e != bus::CandumpError::kNone) {
+      out.bad_line(path, line_no, e);
+      continue;
+    }
+    const bus::CanFrame& f = rec.frame;
+    if (f.error()) {
+      out.rejected(rec, "error_frame", "CAN error frame");
+      continue;
+    }
+    if (!f.extended()) {
+      out.rejected(rec, "raw", f.rtr() ? "11-bit RTR frame, not DroneCAN" : "11-bit frame, not DroneCAN");
+      continue;
+    }
+    auto it = receivers.find(rec.iface());
+    if (it == receivers.end()) {
+      it = receivers
+               .emplace(std::string(rec.iface()),
+                        std::make_unique<Receiver>(Receiver::Config{0, transport, ids, 256}))
+               .first;
+      iface_order.emplace_back(rec.iface());
+    }
+    Receiver& rx = *it->second;
+    const Receiver::Event& ev = rx.on_frame(f, f.timestamp_us);
+    uint64_t& seen = abandoned_seen[it->first];
+    if (rx.rx_counters().abandoned != seen) {
+      out.abandoned(rec, rx.rx_counters().abandoned - seen);
+      seen = rx.rx_counters().abandoned;
+    }
+    if (ev.rx == RxStatus::kComplete)
+      out.transfer(rec, ev, ids);
+    else if (is_rejection(ev.rx))
+      out.rejected(rec, "rejected", to_string(ev.rx), &ids);
+  }
+  if (in.bad()) {
+    std::fprintf(stderr, "hil decode: read error in %s\n", path.c_str());
+    return 2;
+  }
+  for (const auto& iface : iface_order)
+    for (const RxPending& p : receivers.find(iface)->second->reassembler().pending())
+      out.pending(iface, p, ids);
+  std::fflush(stdout);
+  return 0;
+}
 
 }  // namespace hil::harness

@@ -76,6 +76,21 @@ std::size_t Reassembler::slots_in_use() const noexcept {
       std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.used; }));
 }
 
+std::vector<RxPending> Reassembler::pending() const {
+  std::vector<RxPending> out;
+  for (const Slot& s : slots_) {
+    if (!s.used || !s.in_progress) continue;
+    CanId id;
+    id.priority = s.priority;
+    id.kind = s.kind;
+    id.data_type_id = s.dtid;
+    id.source_node_id = s.source;
+    id.destination_node_id = s.destination;
+    out.push_back(RxPending{id, s.tid, s.transfer_ts_us, s.len});
+  }
+  return out;
+}
+
 RxStatus Reassembler::finish(RxStatus s) noexcept {
   ++counters_.by_status[static_cast<std::size_t>(s)];
   return s;

@@ -91,6 +91,7 @@ class Receiver {
     return decode_counters_;
   }
   [[nodiscard]] const Config& config() const noexcept { return config_; }
+  [[nodiscard]] const Reassembler& reassembler() const noexcept { return reassembler_; }
 
  private:
   Config config_;

@@ -81,6 +81,14 @@ struct RxCounters {
   }
 };
 
+/// A transfer whose first frames arrived and whose last has not (yet).
+struct RxPending {
+  CanId can_id;
+  uint8_t transfer_id = 0;
+  int64_t timestamp_us = 0;  ///< first frame
+  std::size_t bytes = 0;     ///< payload bytes assembled so far
+};
+
 class Reassembler {
  public:
   struct Config {
@@ -102,6 +110,8 @@ class Reassembler {
 
   [[nodiscard]] const RxCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const Config& config() const noexcept { return config_; }
+  /// Transfers in progress, e.g. to report incomplete transfers at the end of a log. Allocates.
+  [[nodiscard]] std::vector<RxPending> pending() const;
   /// Slots in use (descriptors seen and not evicted).
   [[nodiscard]] std::size_t slots_in_use() const noexcept;
 
