@@ -34,3 +34,8 @@ if(TARGET hil)
   hil_cli_test(cli_decode_missing_file 2 "" decode ${CMAKE_CURRENT_SOURCE_DIR}/data/no-such-file.log)
   hil_cli_test(cli_decode_directory 2 "" decode ${CMAKE_CURRENT_SOURCE_DIR}/data)
 endif()
+
+# Benchmark (not a ctest test; `./hil bench` runs every bench_*).
+add_executable(bench_dronecan bench_dronecan.cpp)
+target_link_libraries(bench_dronecan PRIVATE hil_dronecan benchmark::benchmark)
+hil_project_target(bench_dronecan)

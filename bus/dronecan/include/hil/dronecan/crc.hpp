@@ -6,9 +6,11 @@
 //   part.
 // - Data type signature hash: CRC-64-WE (poly 0x42F0E1EBA9EA3693, init and xorout all ones, no
 //   reflection), check value crc64we("123456789") = 0x62EC59E3F1A4F00A (spec 3 "Signature").
-// Both are bytewise, table-free (8 shifts per byte): a handful of bytes per frame do not need a table.
+// CRC-16 uses a 256-entry table built at compile time (it runs on every multi-frame transfer);
+// CRC-64 is bitwise (signatures are computed at load/test time only).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -17,13 +19,26 @@ namespace hil::dronecan {
 
 inline constexpr uint16_t kCrc16Init = 0xFFFF;
 
+namespace detail {
+// table[i] = the CRC register after shifting the byte i through it (bytewise form:
+// crc ^= byte << 8, then 8 times crc = (crc & 0x8000) ? (crc << 1) ^ 0x1021 : crc << 1).
+constexpr std::array<uint16_t, 256> make_crc16_table() noexcept {
+  std::array<uint16_t, 256> t{};
+  for (unsigned i = 0; i < 256; ++i) {
+    auto crc = static_cast<uint16_t>(i << 8);
+    for (int k = 0; k < 8; ++k)
+      crc = static_cast<uint16_t>((crc & 0x8000U) ? ((crc << 1) ^ 0x1021U) : (crc << 1));
+    t[i] = crc;
+  }
+  return t;
+}
+inline constexpr std::array<uint16_t, 256> kCrc16Table = make_crc16_table();
+}  // namespace detail
+
 /// Continues a CRC-16-CCITT-FALSE from `crc` over `bytes`.
 [[nodiscard]] constexpr uint16_t crc16_add(uint16_t crc, std::span<const uint8_t> bytes) noexcept {
-  for (uint8_t b : bytes) {
-    crc = static_cast<uint16_t>(crc ^ (static_cast<uint16_t>(b) << 8));
-    for (int i = 0; i < 8; ++i)
-      crc = static_cast<uint16_t>((crc & 0x8000U) ? ((crc << 1) ^ 0x1021U) : (crc << 1));
-  }
+  for (uint8_t b : bytes)
+    crc = static_cast<uint16_t>((crc << 8) ^ detail::kCrc16Table[((crc >> 8) ^ b) & 0xFFU]);
   return crc;
 }
 
