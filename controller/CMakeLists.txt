@@ -27,9 +27,6 @@ hil_project_target(hil_control)
 add_library(hil_control_params STATIC src/params_yaml.cpp)
 target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE yaml-cpp)
 hil_project_target(hil_control_params)
-# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inlined node code (impl.h), after
-# inlining, where the SYSTEM-header exemption no longer applies.
-target_compile_options(hil_control_params PRIVATE -Wno-dangling-pointer)
 
 install(TARGETS hil_control hil_control_params ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

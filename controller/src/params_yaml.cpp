@@ -68,8 +68,9 @@ struct Loader {
 
   void map(const YAML::Node& node, const std::string& prefix) {
     for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node& k = it->first;
-      const YAML::Node& v = it->second;
+      // Copies, not references: yaml-cpp's iterator yields a temporary pair.
+      const YAML::Node k = it->first;
+      const YAML::Node v = it->second;
       if (!k.IsScalar()) fail(k, prefix, "keys must be plain names");
       const std::string key = prefix.empty() ? k.Scalar() : prefix + "." + k.Scalar();
       if (!seen.insert(key).second) fail(k, key, "duplicate key");

@@ -12,3 +12,6 @@ target_compile_definitions(test_control_params PRIVATE HIL_SOURCE_DIR="${CMAKE_S
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE hil_control benchmark::benchmark)
 hil_project_target(bench_controller)
+
+# Replaces operator new for its whole binary: kept apart from the other suites.
+hil_add_gtest(test_control_no_alloc SOURCES test_no_alloc.cpp LIBS hil_control LABELS controller)

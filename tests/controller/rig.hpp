@@ -13,7 +13,6 @@
 
 #include <array>
 #include <cmath>
-#include <deque>
 #include <functional>
 
 #include "hil/control/vehicle_controller.hpp"
@@ -91,7 +90,9 @@ class Rig {
   }
 
  private:
-  std::deque<MocapPose> in_flight_;
+  // Poses on their way (latency): a fixed ring, so the rig allocates nothing while it runs.
+  std::array<MocapPose, 64> in_flight_{};
+  size_t head_ = 0, count_ = 0;
 
   std::array<double, 4> thrusts() const {
     std::array<double, 4> f{};
@@ -157,13 +158,15 @@ class Rig {
     }
   }
   void feed_slow() {
-    if (t_us % kMocapDt == 0 && mocap_on) {
-      in_flight_.push_back({t_us, body.p, body.q});
-      if (mocap_tamper) mocap_tamper(in_flight_.back());
+    if (t_us % kMocapDt == 0 && mocap_on && count_ < in_flight_.size()) {
+      MocapPose& p = in_flight_[(head_ + count_++) % in_flight_.size()];
+      p = {t_us, body.p, body.q};
+      if (mocap_tamper) mocap_tamper(p);
     }
-    while (!in_flight_.empty() && in_flight_.front().t_capture_us + mocap_latency_us <= t_us) {
-      ctl.on_mocap(in_flight_.front());
-      in_flight_.pop_front();
+    while (count_ > 0 && in_flight_[head_].t_capture_us + mocap_latency_us <= t_us) {
+      ctl.on_mocap(in_flight_[head_]);
+      head_ = (head_ + 1) % in_flight_.size();
+      --count_;
     }
     if (t_us % kEscDt == 0)
       for (uint8_t i = 0; i < 4; ++i)

@@ -138,3 +138,44 @@ TEST(ClosedLoop, LandsAndDisarmsOnTheGround) {
   EXPECT_EQ(rig.ctl.mode(), Mode::kIdle);
   EXPECT_EQ(rig.cmd, (std::array<int16_t, 4>{0, 0, 0, 0}));
 }
+
+namespace {
+
+// A wall at x = x_w in the rig: spring-damper on penetration, pushing toward −x (felt by the IMU).
+void add_wall(Rig& rig, double x_w) {
+  rig.f_ext = [&rig, x_w](int64_t) -> Vec3 {
+    const double d = rig.body.p.x() - x_w;
+    if (d <= 0) return Vec3::Zero();
+    return Vec3(-std::max(0.0, 500.0 * d + 20.0 * rig.body.v.x()), 0, 0);
+  };
+}
+
+}  // namespace
+
+TEST(ClosedLoop, WallContactForceIsKprOverKpvTimesFv) {
+  // K_p^r/K_p^v = 2 on x: a steady push of f_v = 0.4 N holds 0.8 N on the wall (design.md §7).
+  const ControllerConfig cfg = config_with({{ParamId::vm_x_stiffness, 7.2}});
+  Rig rig(cfg);
+  arm_and_hover(rig);
+  add_wall(rig, 0.3);
+  ASSERT_EQ(rig.command(true, Mode::kInteraction, kHover, Vec3(0.4, 0, 0)), CommandResult::kAccepted);
+  rig.run_until(rig.t_us + 40'000'000);
+  const double expected = cfg.imp[0].kp_N_m / cfg.vm[0].stiffness_N_m * 0.4;
+  EXPECT_NEAR(-rig.f_ext(rig.t_us).x(), expected, 0.01 * expected);
+  EXPECT_NEAR(-rig.last.state.f_ext_hat_W.x(), expected, 0.02 * expected);  // the observer agrees
+}
+
+TEST(ClosedLoop, ForceLimitKeepsTheContactForceUnderTheBound) {
+  const ControllerConfig cfg = config_with({{ParamId::vm_x_stiffness, 7.2}, {ParamId::fl_max_force, 0.5}});
+  Rig rig(cfg);
+  arm_and_hover(rig);
+  add_wall(rig, 0.3);
+  ASSERT_EQ(rig.command(true, Mode::kInteraction, kHover, Vec3(0.4, 0, 0)), CommandResult::kAccepted);
+  rig.run_until(rig.t_us + 40'000'000);
+  const double force = -rig.f_ext(rig.t_us).x();
+  EXPECT_GT(force, 0.45);  // in contact, pushing
+  EXPECT_LT(force, 0.5 * 1.01);
+  EXPECT_LT(rig.last.state.f_ext_hat_W.norm(), 0.5 * 1.02);
+  EXPECT_TRUE(rig.last.state.force_limit_active);
+  EXPECT_NEAR(rig.last.state.f_v_applied_W.x(), 0.25, 0.01);  // (K_p^v/K_p^r)·F_max
+}
