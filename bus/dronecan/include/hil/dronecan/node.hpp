@@ -14,7 +14,10 @@
 //   ev.transfer.can_id.source_node_id);
 //
 // A Publisher is one transfer descriptor (message type, source node) and owns its transfer-ID counter.
-// Publishers for many nodes in one process (the plant) are simply many Publisher objects.
+// Publishers for many nodes in one process (the plant) are simply many Publisher objects; such a
+// process receives with one Receiver in monitor mode (local_node_id 0, which accepts service requests
+// to every node) and answers GetNodeInfo with one GetNodeInfoServer per node it plays (each answers
+// only requests addressed to its own node ID).
 #pragma once
 
 #include <array>
