@@ -39,3 +39,26 @@ hil_project_target(hil_plant_world)
 install(TARGETS hil_plant_model hil_plant_world ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/worlds)
+
+# hil_plant_node: the hil-plant binary's shell as small testable units (app/): the command line and
+# run configuration, the emulated DroneCAN nodes, the scripted ground station, the lockstep /
+# real-time loop, the telemetry writer and the JSON report. app/main.cpp only parses and installs
+# the signal handlers.
+add_library(hil_plant_node STATIC
+  app/src/options.cpp
+  app/src/ground_station.cpp
+  app/src/nodes.cpp
+  app/src/telemetry.cpp
+  app/src/loop.cpp
+  app/src/report.cpp
+  app/src/app.cpp
+)
+target_include_directories(hil_plant_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
+target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_dronecan PRIVATE CLI11::CLI11)
+hil_project_target(hil_plant_node)
+
+add_executable(hil-plant app/main.cpp)
+target_link_libraries(hil-plant PRIVATE hil_plant_node)
+hil_project_target(hil-plant)
+add_dependencies(hil_apps hil-plant)
+install(TARGETS hil-plant RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -21,3 +21,8 @@ add_executable(bench_plant bench_plant.cpp)
 target_include_directories(bench_plant PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
 target_link_libraries(bench_plant PRIVATE hil_plant_model benchmark::benchmark)
 hil_project_target(bench_plant)
+
+# hil-plant through the bus: the built binary, a scripted controller node and a recorder endpoint.
+hil_add_gtest(test_plant_bin SOURCES test_plant_bin.cpp LIBS hil_dronecan yaml-cpp LABELS "plant;integration")
+target_compile_definitions(test_plant_bin PRIVATE HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
+add_dependencies(test_plant_bin hil-plant)

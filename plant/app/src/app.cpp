@@ -1,0 +1,116 @@
+#include "hil/plant_app/app.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "hil/bus/transport.hpp"
+#include "hil/plant_app/loop.hpp"
+#include "hil/plant_app/report.hpp"
+#include "hil/plant_app/telemetry.hpp"
+
+namespace hil::plant_app {
+namespace {
+
+void say(const std::string& s) {
+  std::fprintf(stderr, "hil-plant: %s\n", s.c_str());
+}
+
+// The folder of an output file must exist and be writable before the run starts: a run whose
+// report cannot be written is a setup error, found before anything is created.
+void check_output(const std::optional<std::string>& path, const char* flag) {
+  if (!path) return;
+  if (path->empty()) throw ConfigError(std::string(flag) + ": empty path");
+  std::filesystem::path dir = std::filesystem::path(*path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw ConfigError(std::string(flag) + ": " + *path + ": folder not writable: " + std::strerror(errno));
+  std::error_code ec;
+  if (std::filesystem::is_directory(*path, ec))
+    throw ConfigError(std::string(flag) + ": " + *path + " is a folder");
+}
+
+const char* signal_name(int s) {
+  switch (s) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "signal";
+  }
+}
+
+}  // namespace
+
+int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atomic_t* stop) {
+  std::unique_ptr<bus::Transport> vehicle, instrument;
+  bool shared = false;
+  std::optional<PlantLoop> loop;
+  try {
+    check_output(o.report_path, "--report");
+    check_output(o.telemetry_path, "--telemetry");
+    bus::BusOptions vo;
+    vo.fd = c.fd;
+    vo.spin_us = o.spin_us;
+    vehicle = bus::open_bus(o.bus, vo);
+    if (o.instrument_bus) {
+      bus::BusOptions io;
+      io.fd = c.fd;
+      instrument = bus::open_bus(*o.instrument_bus, io);
+      if (instrument->uri() == vehicle->uri()) {
+        instrument.reset();  // one bus for both: one endpoint
+        shared = true;
+      }
+    }
+    loop.emplace(c, *vehicle, shared ? vehicle.get() : instrument.get(), nullptr, stop);
+  } catch (const std::exception& e) {
+    say(e.what());
+    return kExitUsage;
+  }
+
+  std::unique_ptr<TelemetryWriter> telemetry;
+  if (o.telemetry_path) {
+    try {
+      telemetry = std::make_unique<TelemetryWriter>(*o.telemetry_path, loop->plant().world());
+    } catch (const std::exception& e) {
+      say(e.what());
+      return kExitUsage;
+    }
+    loop->set_telemetry(telemetry.get());
+  }
+
+  // Lockstep: bus time 0 from now on, so even the controller's first NodeStatus is stamped with
+  // simulated time. Real time: frames carry the wall clock.
+  for (bus::Transport* t : {vehicle.get(), instrument.get()}) {
+    if (t == nullptr) continue;
+    (void)(c.realtime ? t->clear_bus_time() : t->set_bus_time_us(0));
+  }
+  if (o.ready_fd >= 0) {
+    static const char kReady[] = "ready\n";
+    ssize_t n;
+    do n = ::write(o.ready_fd, kReady, sizeof kReady - 1);
+    while (n < 0 && errno == EINTR);
+    ::close(o.ready_fd);
+  }
+
+  RunResult r = loop->run();
+  if (r.reason == ExitReason::kSignal)
+    r.message = std::string("stopped by ") + signal_name(r.signal) +
+                " at t=" + std::to_string(static_cast<double>(loop->plant().time_us()) * 1e-6) + " s";
+  int code = exit_code_of(r);
+  if (o.report_path) {
+    try {
+      write_file_atomically(*o.report_path, report_json(o, c, *loop, r, code));
+    } catch (const std::exception& e) {
+      say(e.what());
+      if (code == kExitOk) code = kExitRuntimeError;
+    }
+  }
+  if (!r.message.empty()) say(r.message);
+  return code;
+}
+
+}  // namespace hil::plant_app

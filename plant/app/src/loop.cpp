@@ -1,0 +1,357 @@
+#include "hil/plant_app/loop.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace hil::plant_app {
+namespace {
+
+using bus::CanFrame;
+using bus::Status;
+
+// Longest single blocking receive: the stop flag is re-checked at least this often.
+constexpr int64_t kWaitSliceUs = 100'000;
+
+int64_t mono_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+bool fatal(Status s) noexcept {
+  return s == Status::kNetworkDown || s == Status::kBusBroken || s == Status::kIoError;
+}
+
+dronecan::Receiver::Config rx_config(const RunConfig& c) {
+  dronecan::Receiver::Config r;
+  r.local_node_id = 0;  // monitor mode: the plant answers services for several node IDs
+  r.transport = c.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+  return r;
+}
+
+NodesConfig nodes_config(const RunConfig& c) {
+  NodesConfig n;
+  n.ids.controller = c.controller_node;
+  n.transport = c.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+  n.gs_repeat_period_us = c.gs_repeat_period_us;
+  return n;
+}
+
+std::string seconds(int64_t t_us) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.6f", static_cast<double>(t_us) * 1e-6);
+  return buf;
+}
+
+}  // namespace
+
+const char* to_string(ExitReason r) noexcept {
+  switch (r) {
+    case ExitReason::kCompleted: return "completed";
+    case ExitReason::kStalled: return "stalled";
+    case ExitReason::kSignal: return "signal";
+    case ExitReason::kNonFinite: return "nonfinite_state";
+    case ExitReason::kBusError: return "bus_error";
+    case ExitReason::kTelemetryError: return "telemetry_error";
+  }
+  return "?";
+}
+
+PlantLoop::PlantLoop(const RunConfig& config, bus::Transport& vehicle, bus::Transport* instrument,
+                     TelemetryWriter* telemetry, const volatile std::sig_atomic_t* stop)
+    : config_(config),
+      plant_(config.world),
+      vehicle_port_(vehicle, rx_config(config)),
+      shared_instrument_(instrument == &vehicle),
+      nodes_(plant_.world(), nodes_config(config), vehicle_port_,
+             instrument == nullptr    ? nullptr
+             : instrument == &vehicle ? &vehicle_port_
+                                      : &instrument_port_.emplace(*instrument, rx_config(config))),
+      telemetry_(telemetry),
+      stop_(stop) {
+  vehicle.set_filters(vehicle_filters(nodes_config(config).ids, nodes_.vehicle_nodes()));
+  if (instrument_port_) instrument->set_filters(instrument_filters(nodes_.instrument_nodes()));
+}
+
+bool PlantLoop::stop_requested(RunResult& r) const noexcept {
+  if (stop_ == nullptr || *stop_ == 0) return false;
+  r.reason = ExitReason::kSignal;
+  r.signal = *stop_;
+  return true;
+}
+
+bool PlantLoop::fail_bus(Status st, const char* what, RunResult& r) {
+  r.reason = ExitReason::kBusError;
+  r.bus_status = st;
+  r.message = std::string("bus error while ") + what + " at t=" + seconds(plant_.time_us()) +
+              " s: " + bus::to_string(st);
+  return false;
+}
+
+void PlantLoop::set_bus_time(int64_t t_us) noexcept {
+  (void)vehicle_port_.transport().set_bus_time_us(t_us);  // kUnsupported on SocketCAN: fine
+  if (instrument_port_) (void)instrument_port_->transport().set_bus_time_us(t_us);
+}
+
+void PlantLoop::apply(const dronecan::RawCommand& cmd, int64_t effective_us) noexcept {
+  bool all = true;
+  const int n = std::min<int>(cmd.count, plant::kNumRotors);
+  for (int i = 0; i < n; ++i)
+    all = plant_.set_esc_command(i, cmd.cmd[static_cast<std::size_t>(i)], effective_us) ==
+              plant::CommandStatus::kAccepted &&
+          all;
+  ++(all ? stats_.raw_commands_applied : stats_.raw_commands_rejected);
+}
+
+void PlantLoop::handle_frame(BusPort& port, const CanFrame& f) noexcept {
+  const PlantNodes::RxEvent ev = nodes_.on_frame(port, f, plant_.time_us());
+  if (ev.controller_status) {
+    ++stats_.controller_status_seen;
+    controller_seen_ = true;
+  }
+  if (!ev.raw_command) return;
+  if (ev.source_node != config_.controller_node) {
+    ++stats_.raw_commands_other_node;
+    return;
+  }
+  ++stats_.raw_commands_received;
+  if (!config_.realtime) {
+    if (!outstanding_) {
+      ++stats_.raw_commands_unsolicited;
+      return;
+    }
+    outstanding_ = false;
+    apply(ev.command, outstanding_t_us_ + config_.latency_us);
+    return;
+  }
+  if (outstanding_) {
+    stats_.command_latency_us.record((mono_ns() - outstanding_sent_ns_) / 1000);
+    outstanding_ = false;
+  } else {
+    ++stats_.raw_commands_unsolicited;
+  }
+  apply(ev.command, plant_.time_us());
+}
+
+bool PlantLoop::handle_status(BusPort& port, Status st, const CanFrame& f, RunResult& r) {
+  switch (st) {
+    case Status::kOk: handle_frame(port, f); return true;
+    case Status::kErrorFrame: ++port.counters.rx_error_frames; return true;
+    case Status::kTimeout:
+    case Status::kInterrupted: return true;
+    default: return fail_bus(st, "receiving", r);
+  }
+}
+
+bool PlantLoop::drain(BusPort& port, RunResult& r) {
+  CanFrame f;
+  for (;;) {
+    const Status st = port.transport().receive(f, 0);
+    if (st == Status::kTimeout || st == Status::kInterrupted) return true;
+    if (!handle_status(port, st, f, r)) return false;
+  }
+}
+
+bool PlantLoop::emit_due(Status& worst) noexcept {
+  const PlantNodes::EmitResult e = nodes_.emit_due(plant_.samples(), plant_.time_us());
+  worst = e.worst;
+  return e.imu_sent;
+}
+
+bool PlantLoop::record_telemetry() noexcept {
+  if (telemetry_ == nullptr || plant_.time_us() % config_.telemetry_every_us != 0) return true;
+  ++stats_.telemetry_rows;
+  return telemetry_->add(plant_.truth());
+}
+
+plant::StepStatus PlantLoop::step_physics() noexcept {
+  const plant::StepStatus s = plant_.step();
+  if (s == plant::StepStatus::kOk) ++stats_.physics_steps;
+  return s;
+}
+
+bool PlantLoop::wait_for_controller(RunResult& r) {
+  const int64_t t0 = mono_ns();
+  const int64_t deadline = t0 + config_.start_timeout_us * 1000;
+  CanFrame f;
+  while (!controller_seen_) {
+    if (stop_requested(r)) return false;
+    BusPort* inst = instrument_port_ptr();
+    if (inst != nullptr && inst != &vehicle_port_ && !drain(*inst, r)) return false;
+    const int64_t now = mono_ns();
+    if (now >= deadline) {
+      r.reason = ExitReason::kStalled;
+      r.stall = {true, true, 0, -1, (now - t0) / 1000};
+      r.message = "controller stalled at t=0.000000 s: no NodeStatus from node " +
+                  std::to_string(config_.controller_node) + " within " + seconds(config_.start_timeout_us) +
+                  " s";
+      return false;
+    }
+    const Status st =
+        vehicle_port_.transport().receive(f, std::min((deadline - now + 999) / 1000, kWaitSliceUs));
+    if (!handle_status(vehicle_port_, st, f, r)) return false;
+  }
+  stats_.start_wait_ns = mono_ns() - t0;
+  return true;
+}
+
+bool PlantLoop::wait_for_reply(RunResult& r) {
+  if (!outstanding_) return true;
+  if (!drain(vehicle_port_, r)) return false;  // usually the reply is already in: no clock read
+  if (!outstanding_) return true;
+  ++stats_.lockstep_waits;
+  const int64_t t0 = mono_ns();
+  const int64_t deadline = t0 + config_.stall_timeout_us * 1000;
+  CanFrame f;
+  while (outstanding_) {
+    if (stop_requested(r)) return false;
+    const int64_t now = mono_ns();
+    if (now >= deadline) {
+      r.reason = ExitReason::kStalled;
+      r.stall = {true, false, plant_.time_us(), outstanding_t_us_, (now - t0) / 1000};
+      r.message = "controller stalled at t=" + seconds(plant_.time_us()) + " s: no RawCommand from node " +
+                  std::to_string(config_.controller_node) +
+                  " answering the ImuSample of t=" + seconds(outstanding_t_us_) + " s within " +
+                  seconds(config_.stall_timeout_us) + " s";
+      return false;
+    }
+    const Status st =
+        vehicle_port_.transport().receive(f, std::min((deadline - now + 999) / 1000, kWaitSliceUs));
+    if (!handle_status(vehicle_port_, st, f, r)) return false;
+  }
+  stats_.wait_ns += mono_ns() - t0;
+  return true;
+}
+
+bool PlantLoop::after_emit(bool imu_sent, Status worst, RunResult& r) {
+  if (fatal(worst)) return fail_bus(worst, "sending", r);
+  if (imu_sent) {
+    ++stats_.imu_samples_sent;
+    if (outstanding_) ++stats_.samples_unanswered;  // real time only (lockstep waited already)
+    outstanding_ = true;
+    outstanding_t_us_ = plant_.time_us();
+    if (config_.realtime) outstanding_sent_ns_ = mono_ns();
+  }
+  return true;
+}
+
+RunResult PlantLoop::run() {
+  RunResult r;
+  const int64_t t0 = mono_ns();
+  if (wait_for_controller(r)) r = config_.realtime ? run_realtime() : run_lockstep();
+  if (telemetry_ != nullptr && !telemetry_->flush() && r.reason == ExitReason::kCompleted) {
+    r.reason = ExitReason::kTelemetryError;
+    r.message = "telemetry write failed";
+  }
+  stats_.wall_ns = mono_ns() - t0;
+  if (r.stall.stalled) r.stall.t_us = plant_.time_us();
+  return r;
+}
+
+RunResult PlantLoop::run_lockstep() {
+  RunResult r;
+  const int64_t duration = config_.duration_us;
+  for (;;) {
+    if (!wait_for_reply(r)) return r;
+    const int64_t a = mono_ns();
+    if (!drain(vehicle_port_, r)) return r;
+    if (BusPort* inst = instrument_port_ptr(); inst != nullptr && inst != &vehicle_port_ && !drain(*inst, r))
+      return r;
+    if (stop_requested(r)) return r;
+    const int64_t t = plant_.time_us();
+    if (duration > 0 && t >= duration) {
+      if (!record_telemetry())
+        r = {ExitReason::kTelemetryError, 0, "telemetry write failed", {}, Status::kOk};
+      return r;
+    }
+    set_bus_time(t);
+    Status worst = Status::kOk;
+    const bool imu = emit_due(worst);
+    if (!after_emit(imu, worst, r)) return r;
+    const int64_t b = mono_ns();
+    if (!record_telemetry())
+      return {ExitReason::kTelemetryError, 0, "telemetry write failed", {}, Status::kOk};
+    const int64_t c = mono_ns();
+    if (config_.latency_steps == 0 && !wait_for_reply(r)) return r;
+    const int64_t c2 = mono_ns();
+    if (step_physics() != plant::StepStatus::kOk) {
+      r.reason = ExitReason::kNonFinite;
+      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) + " s";
+      return r;
+    }
+    const int64_t d = mono_ns();
+    stats_.nodes_ns += b - a;
+    stats_.telemetry_ns += c - b;
+    stats_.physics_ns += d - c2;
+  }
+}
+
+bool PlantLoop::wait_until(int64_t deadline_ns, RunResult& r) {
+  CanFrame f;
+  if (BusPort* inst = instrument_port_ptr(); inst != nullptr && inst != &vehicle_port_ && !drain(*inst, r))
+    return false;
+  for (;;) {
+    if (stop_requested(r)) return false;
+    const int64_t now = mono_ns();
+    if (now >= deadline_ns) {
+      stats_.wakeup_late_us.record((now - deadline_ns) / 1000);
+      return true;
+    }
+    const int64_t left_us = (deadline_ns - now) / 1000;
+    if (left_us == 0) {
+      // Less than a microsecond to go: sleep to the deadline itself.
+      timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
+                  static_cast<long>(deadline_ns % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      continue;
+    }
+    const Status st = vehicle_port_.transport().receive(f, std::min(left_us, kWaitSliceUs));
+    if (!handle_status(vehicle_port_, st, f, r)) return false;
+  }
+}
+
+RunResult PlantLoop::run_realtime() {
+  RunResult r;
+  (void)vehicle_port_.transport().clear_bus_time();
+  if (instrument_port_) (void)instrument_port_->transport().clear_bus_time();
+  const int64_t duration = config_.duration_us;
+  const int64_t h = plant_.dt_us();
+  const int64_t start = mono_ns();
+  for (;;) {
+    const int64_t t = plant_.time_us();
+    const int64_t w0 = mono_ns();
+    if (!wait_until(start + t * 1000, r)) return r;
+    const int64_t a = mono_ns();
+    stats_.wait_ns += a - w0;
+    if (duration > 0 && t >= duration) {
+      if (!record_telemetry())
+        r = {ExitReason::kTelemetryError, 0, "telemetry write failed", {}, Status::kOk};
+      return r;
+    }
+    Status worst = Status::kOk;
+    const bool imu = emit_due(worst);
+    if (!after_emit(imu, worst, r)) return r;
+    const int64_t b = mono_ns();
+    if (!record_telemetry())
+      return {ExitReason::kTelemetryError, 0, "telemetry write failed", {}, Status::kOk};
+    const int64_t c = mono_ns();
+    if (step_physics() != plant::StepStatus::kOk) {
+      r.reason = ExitReason::kNonFinite;
+      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) + " s";
+      return r;
+    }
+    const int64_t d = mono_ns();
+    stats_.nodes_ns += b - a;
+    stats_.telemetry_ns += c - b;
+    stats_.physics_ns += d - c;
+    const int64_t next_deadline = start + (t + h) * 1000;
+    if (d > next_deadline) {
+      ++stats_.deadline_misses;
+      stats_.miss_lateness_us.record((d - next_deadline) / 1000);
+    }
+  }
+}
+
+}  // namespace hil::plant_app

@@ -1,0 +1,279 @@
+#include "hil/plant_app/nodes.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <variant>
+
+namespace hil::plant_app {
+namespace {
+
+using bus::CanFilter;
+using bus::CanFrame;
+using bus::Status;
+namespace dc = hil::dronecan;
+
+// Priorities: the sensor that starts the control cycle and the pose it uses are high, the
+// periodic device reports medium, NodeStatus low (its Publisher's default).
+constexpr uint8_t kImuPriority = dc::kPriorityHigh;
+constexpr uint8_t kMocapPriority = dc::kPriorityHigh + 1;
+constexpr uint8_t kDevicePriority = dc::kPriorityMedium;
+
+std::array<float, 3> f3(const plant::Vec3& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+}
+
+dc::Wrench to_wire(const plant::WrenchSample& s) {
+  dc::Wrench w;
+  w.timestamp_us = s.t_us;
+  w.force_S = f3(s.force_N);
+  w.torque_S = f3(s.torque_N_m);
+  return w;
+}
+
+std::array<dc::Publisher<dc::EscStatus>, plant::kNumRotors> make_esc_pubs(const NodesConfig& c) {
+  auto p = [&](int i) {
+    return dc::Publisher<dc::EscStatus>(static_cast<uint8_t>(c.ids.esc_first + i),
+                                        dc::EscStatus::kDefaultDtid, kDevicePriority, c.transport);
+  };
+  return {p(0), p(1), p(2), p(3)};
+}
+
+// Filter for message type `dtid` from `source` (0 = any source).
+CanFilter message_filter(uint16_t dtid, uint8_t source) {
+  const uint32_t id = (uint32_t{dtid} << 8) | source;
+  const uint32_t mask = (0xFFFFu << 8) | 0x80u | (source != 0 ? 0x7Fu : 0u);
+  return CanFilter::extended(id, mask);
+}
+
+// Filter for service requests of `dtid` addressed to `dest`.
+CanFilter request_filter(uint16_t dtid, uint8_t dest) {
+  const uint32_t id = (uint32_t{dtid} << 16) | (1u << 15) | (uint32_t{dest} << 8) | 0x80u;
+  const uint32_t mask = (0xFFu << 16) | (1u << 15) | (0x7Fu << 8) | 0x80u;
+  return CanFilter::extended(id, mask);
+}
+
+}  // namespace
+
+const char* to_string(TxKind k) noexcept {
+  switch (k) {
+    case TxKind::kNodeStatus: return "uavcan.protocol.NodeStatus";
+    case TxKind::kEscStatus: return "uavcan.equipment.esc.Status";
+    case TxKind::kImuSample: return "hil.sensors.ImuSample";
+    case TxKind::kMocapPose: return "hil.sensors.MocapPose";
+    case TxKind::kInteractionCommand: return "hil.interaction.Command";
+    case TxKind::kWrench: return "hil.sensors.Wrench";
+    case TxKind::kGetNodeInfoResponse: return "uavcan.protocol.GetNodeInfo.Response";
+    case TxKind::kCount: break;
+  }
+  return "?";
+}
+
+const char* to_string(RxKind k) noexcept {
+  switch (k) {
+    case RxKind::kRawCommand: return "uavcan.equipment.esc.RawCommand";
+    case RxKind::kNodeStatus: return "uavcan.protocol.NodeStatus";
+    case RxKind::kGetNodeInfoRequest: return "uavcan.protocol.GetNodeInfo.Request";
+    case RxKind::kOther: return "other";
+    case RxKind::kCount: break;
+  }
+  return "?";
+}
+
+BusPort::BusPort(bus::Transport& transport, const dc::Receiver::Config& rx_config)
+    : transport_(&transport), receiver_(rx_config) {}
+
+Status BusPort::send(TxKind kind, std::span<const CanFrame> frames) noexcept {
+  const auto k = static_cast<std::size_t>(kind);
+  for (const CanFrame& f : frames) {
+    const Status s = transport_->send(f);
+    if (s != Status::kOk) {
+      ++counters.tx_failed_transfers[k];
+      counters.last_tx_failure = s;
+      return s;
+    }
+    ++counters.tx_frames[k];
+  }
+  ++counters.tx_transfers[k];
+  return Status::kOk;
+}
+
+std::vector<CanFilter> vehicle_filters(const NodeIds& ids, std::span<const uint8_t> local_nodes) {
+  std::vector<CanFilter> f;
+  f.push_back(message_filter(dc::RawCommand::kDefaultDtid, 0));
+  f.push_back(message_filter(dc::NodeStatus::kDefaultDtid, ids.controller));
+  for (uint8_t n : local_nodes) f.push_back(request_filter(dc::GetNodeInfoRequest::kDefaultDtid, n));
+  return f;
+}
+
+std::vector<CanFilter> instrument_filters(std::span<const uint8_t> local_nodes) {
+  std::vector<CanFilter> f;
+  for (uint8_t n : local_nodes) f.push_back(request_filter(dc::GetNodeInfoRequest::kDefaultDtid, n));
+  return f;
+}
+
+PlantNodes::PlantNodes(const plant::World& world, const NodesConfig& config, BusPort& vehicle,
+                       BusPort* instrument)
+    : config_(config),
+      vehicle_(&vehicle),
+      instrument_(instrument),
+      esc_pub_(make_esc_pubs(config)),
+      imu_pub_(config.ids.imu, dc::dtid_of<dc::ImuSample>(config.dtids), kImuPriority, config.transport),
+      mocap_pub_(config.ids.mocap, dc::dtid_of<dc::MocapPose>(config.dtids), kMocapPriority,
+                 config.transport),
+      gs_pub_(config.ids.ground_station, dc::dtid_of<dc::InteractionCommand>(config.dtids), kDevicePriority,
+              config.transport),
+      gs_(world, config.gs_repeat_period_us) {
+  const NodeIds& ids = config.ids;
+  wall_sensor_node_.assign(world.walls.size(), -1);
+  if (instrument_ != nullptr) {
+    int k = 0;
+    for (std::size_t w = 0; w < world.walls.size(); ++w) {
+      const uint8_t id = static_cast<uint8_t>(k == 0 ? ids.wall_ft_first : ids.wall_ft_first + 1 + k);
+      wall_pub_.emplace_back(id, dc::dtid_of<dc::Wrench>(config.dtids), kDevicePriority, config.transport);
+      if (!world.walls[w].ft_sensor) continue;
+      wall_sensor_node_[w] = static_cast<int>(nodes_.size());
+      add_node(id, instrument_, "org.hil.plant.wall_ft" + std::to_string(w));
+      ++k;
+    }
+    if (world.hand_ft) {
+      hand_pub_.emplace(ids.hand_ft, dc::dtid_of<dc::Wrench>(config.dtids), kDevicePriority,
+                        config.transport);
+      hand_node_ = static_cast<int>(nodes_.size());
+      add_node(ids.hand_ft, instrument_, "org.hil.plant.hand_ft");
+    }
+  }
+  for (int i = 0; i < plant::kNumRotors; ++i)
+    esc_nodes_[i] =
+        &add_node(static_cast<uint8_t>(ids.esc_first + i), vehicle_, "org.hil.plant.esc" + std::to_string(i));
+  add_node(ids.imu, vehicle_, "org.hil.plant.imu");
+  add_node(ids.mocap, vehicle_, "org.hil.plant.mocap");
+  add_node(ids.ground_station, vehicle_, "org.hil.plant.ground_station");
+
+  // Node IDs must be unique on each bus (a shared bus counts as one).
+  std::array<bool, 128> used{};
+  used[ids.controller] = true;
+  for (const auto& n : nodes_) {
+    if (used[n->id]) throw std::invalid_argument("node ID " + std::to_string(n->id) + " used twice");
+    used[n->id] = true;
+    (n->port == vehicle_ ? vehicle_nodes_ : instrument_nodes_).push_back(n->id);
+  }
+}
+
+PlantNodes::Node& PlantNodes::add_node(uint8_t id, BusPort* port, std::string_view name) {
+  dc::GetNodeInfoResponse info;
+  info.software_version.major = 0;
+  info.software_version.minor = 1;
+  info.set_name(name);
+  nodes_.push_back(std::unique_ptr<Node>(new Node{id, port, dc::NodeStatusPublisher(id, config_.transport, 0),
+                                                  dc::GetNodeInfoServer(id, config_.transport, info)}));
+  return *nodes_.back();
+}
+
+void PlantNodes::send_status(Node& n, int64_t t_us, Status& worst) noexcept {
+  const std::size_t k = n.status.poll(t_us, frames_);
+  if (k == 0) return;
+  const Status s = n.port->send(TxKind::kNodeStatus, std::span<const CanFrame>(frames_.data(), k));
+  if (s != Status::kOk && worst == Status::kOk) worst = s;
+}
+
+PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) noexcept {
+  EmitResult r;
+  auto send = [&](BusPort& port, TxKind kind, const dc::EncodeResult& e) {
+    if (!e.ok()) return;  // cannot happen with the fixed buffers; counted by the absence of the transfer
+    const Status st = port.send(kind, std::span<const CanFrame>(frames_.data(), e.frames));
+    if (st != Status::kOk && r.worst == Status::kOk) r.worst = st;
+  };
+
+  // Instrument bus.
+  if (instrument_ != nullptr) {
+    for (std::size_t w = 0; w < wall_sensor_node_.size(); ++w) {
+      if (wall_sensor_node_[w] < 0 || !s.wall_ft_due[w]) continue;
+      send(*instrument_, TxKind::kWrench, wall_pub_[w].publish(to_wire(s.wall_ft[w]), frames_));
+    }
+    if (hand_pub_ && s.hand_ft_due)
+      send(*instrument_, TxKind::kWrench, hand_pub_->publish(to_wire(s.hand_ft), frames_));
+    for (auto& n : nodes_)
+      if (n->port == instrument_ && instrument_ != vehicle_) send_status(*n, t, r.worst);
+  }
+
+  // Vehicle bus.
+  for (auto& n : nodes_)
+    if (n->port == vehicle_) send_status(*n, t, r.worst);
+  for (int i = 0; i < plant::kNumRotors; ++i) {
+    if (!s.esc_status_due[i]) continue;
+    const plant::EscStatusSample& e = s.esc_status[i];
+    dc::EscStatus m;
+    m.error_count = e.error_count;
+    m.voltage = e.voltage_V;
+    m.current = e.current_A;
+    m.temperature = e.temperature_K;
+    m.rpm = e.rpm;
+    m.power_rating_pct = e.power_rating_pct;
+    m.esc_index = e.esc_index;
+    send(*vehicle_, TxKind::kEscStatus, esc_pub_[i].publish(m, frames_));
+  }
+  for (const dc::InteractionCommand& c : gs_.due(t))
+    send(*vehicle_, TxKind::kInteractionCommand, gs_pub_.publish(c, frames_));
+  if (s.mocap_due) {
+    dc::MocapPose m;
+    m.timestamp_us = s.mocap.t_measured_us;
+    m.p_WB_W = f3(s.mocap.p_WB_W_m);
+    m.q_WB = {static_cast<float>(s.mocap.q_WB.w()), static_cast<float>(s.mocap.q_WB.x()),
+              static_cast<float>(s.mocap.q_WB.y()), static_cast<float>(s.mocap.q_WB.z())};
+    send(*vehicle_, TxKind::kMocapPose, mocap_pub_.publish(m, frames_));
+  }
+  if (s.imu_due) {
+    dc::ImuSample m;
+    m.timestamp_us = s.imu.t_us;
+    m.angular_velocity_B = f3(s.imu.gyro_B_rad_s);
+    m.specific_force_B = f3(s.imu.accel_B_m_s2);
+    const uint64_t before = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)];
+    send(*vehicle_, TxKind::kImuSample, imu_pub_.publish(m, frames_));
+    r.imu_sent = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)] != before;
+  }
+  return r;
+}
+
+PlantNodes::RxEvent PlantNodes::on_frame(BusPort& port, const CanFrame& frame, int64_t now_us) noexcept {
+  RxEvent out;
+  const dc::Receiver::Event& ev = port.receiver().on_frame(frame, frame.timestamp_us);
+  // Classify the frame by its CAN ID (what got past the filters).
+  RxKind kind = RxKind::kOther;
+  if (frame.extended()) {
+    const dc::CanId id = dc::parse_can_id(frame.id);
+    if (id.kind == dc::TransferKind::kMessage && id.data_type_id == dc::RawCommand::kDefaultDtid)
+      kind = RxKind::kRawCommand;
+    else if (id.kind == dc::TransferKind::kMessage && id.data_type_id == dc::NodeStatus::kDefaultDtid)
+      kind = RxKind::kNodeStatus;
+    else if (id.kind == dc::TransferKind::kRequest && id.data_type_id == dc::GetNodeInfoRequest::kDefaultDtid)
+      kind = RxKind::kGetNodeInfoRequest;
+  }
+  ++port.counters.rx_frames[static_cast<std::size_t>(kind)];
+  if (!ev.has_message()) return out;
+  ++port.counters.rx_transfers[static_cast<std::size_t>(kind)];
+  out.source_node = ev.transfer.can_id.source_node_id;
+  if (const auto* cmd = std::get_if<dc::RawCommand>(&ev.message)) {
+    out.raw_command = true;
+    out.command = *cmd;
+  } else if (std::holds_alternative<dc::NodeStatus>(ev.message)) {
+    out.controller_status = out.source_node == config_.ids.controller;
+  } else if (std::holds_alternative<dc::GetNodeInfoRequest>(ev.message)) {
+    const uint8_t dest = ev.transfer.can_id.destination_node_id;
+    for (auto& n : nodes_) {
+      if (n->id != dest || n->port != &port) continue;
+      dc::NodeStatus st = n->status.status;
+      st.uptime_sec = static_cast<uint32_t>(now_us < 0 ? 0 : now_us / 1'000'000);
+      const dc::EncodeResult e = n->info.respond(ev, st, frames_);
+      if (e.ok() && e.frames > 0) {
+        out.reply_status =
+            port.send(TxKind::kGetNodeInfoResponse, std::span<const CanFrame>(frames_.data(), e.frames));
+        ++gni_answered_;
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace hil::plant_app

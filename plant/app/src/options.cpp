@@ -1,0 +1,147 @@
+#include "hil/plant_app/options.hpp"
+
+#include <fcntl.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "hil/dronecan/bus_load.hpp"
+#include "hil/dronecan/hil_types.hpp"
+#include "hil/dronecan/standard_types.hpp"
+#include "hil/plant/world_file.hpp"
+
+namespace hil::plant_app {
+namespace {
+
+constexpr const char* kDescription =
+    "hil-plant: the emulated quadrotor world (Simbody) with its ESC, IMU, mocap, ground-station and\n"
+    "F/T sensor nodes on a DroneCAN bus, in lockstep with the controller (default) or in real time.\n"
+    "Exit codes: 0 done, 1 runtime error, 2 bad flags/world/setup, 3 controller stalled,\n"
+    "4 non-finite plant state, 128+N stopped by signal N (130 SIGINT, 143 SIGTERM).";
+
+int64_t seconds_to_us(double s, const char* flag) {
+  if (!std::isfinite(s) || s < 0.0 || s > 1e9)
+    throw ConfigError(std::string(flag) + ": must be a time in [0, 1e9] s");
+  return static_cast<int64_t>(std::llround(s * 1e6));
+}
+
+}  // namespace
+
+std::optional<Options> parse_options(int argc, const char* const* argv) {
+  Options o;
+  CLI::App app(kDescription, "hil-plant");
+  app.option_defaults()->always_capture_default();
+  app.add_option("--bus", o.bus, "vehicle bus URI (simbus:NAME, socketcan:IF, IF)");
+  app.add_option(
+      "--instrument-bus", o.instrument_bus,
+      "instrument bus URI for the F/T sensor nodes; the same URI as --bus puts them on the vehicle "
+      "bus; without it the F/T nodes are disabled");
+  app.add_option("--world", o.world_path, "world file (YAML)")->required();
+  app.add_option("--seed", o.seed, "noise seed (overrides the world's seed)");
+  app.add_flag("--realtime", o.realtime, "pace physics to CLOCK_MONOTONIC, never wait for the controller");
+  app.add_option("--duration", o.duration_s,
+                 "run length [s] (overrides the world's duration_s; 0 = until stopped)");
+  app.add_option("--telemetry", o.telemetry_path, "ground-truth telemetry CSV to write");
+  app.add_option("--telemetry-every-us", o.telemetry_every_us,
+                 "telemetry row period [us], a multiple of physics.dt_us");
+  app.add_option("--report", o.report_path, "JSON report to write at exit (atomically)");
+  app.add_option("--ready-fd", o.ready_fd, "write \"ready\\n\" to this descriptor once the buses are open");
+  app.add_option("--controller-node", o.controller_node, "node ID of the controller (1..127)");
+  app.add_option("--stall-timeout", o.stall_timeout_s, "lockstep: wall-clock bound on a reply [s]");
+  app.add_option("--start-timeout", o.start_timeout_s,
+                 "bound on the wait for the controller's first NodeStatus [s] (default: --stall-timeout)");
+  app.add_flag("--fd", o.fd, "send CAN FD frames");
+  app.add_option("--latency-us", o.latency_us,
+                 "lockstep command latency [us] (default: bus time of the ImuSample and RawCommand frames)");
+  app.add_option("--bitrate", o.bitrate, "nominal bit rate of the latency model [bit/s]");
+  app.add_option("--data-bitrate", o.data_bitrate,
+                 "CAN FD data bit rate of the latency model [bit/s] (0 = nominal)");
+  app.add_option("--spin-us", o.spin_us, "simbus: spin this long before sleeping in a receive [us]");
+  app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return std::nullopt;
+  } catch (const CLI::ParseError& e) {
+    throw ConfigError(e.what());
+  }
+  if (o.controller_node < 1 || o.controller_node > 127)
+    throw ConfigError("--controller-node: must be in 1..127");
+  if (o.spin_us < 0 || o.spin_us > 1'000'000) throw ConfigError("--spin-us: must be in [0, 1000000]");
+  if (o.bitrate < 10'000 || o.bitrate > 1'000'000)
+    throw ConfigError("--bitrate: must be in [10000, 1000000]");
+  if (o.data_bitrate != 0 && (o.data_bitrate < o.bitrate || o.data_bitrate > 16'000'000))
+    throw ConfigError("--data-bitrate: must be 0 or in [--bitrate, 16000000]");
+  if (o.latency_us && (*o.latency_us < 0 || *o.latency_us > 10'000'000))
+    throw ConfigError("--latency-us: must be in [0, 10000000]");
+  if (o.telemetry_every_us <= 0) throw ConfigError("--telemetry-every-us: must be > 0");
+  if (!std::isfinite(o.gs_repeat_hz) || o.gs_repeat_hz < 0.0)
+    throw ConfigError("--gs-repeat-hz: must be >= 0");
+  if (o.ready_fd >= 0 && fcntl(o.ready_fd, F_GETFD) < 0)
+    throw ConfigError("--ready-fd: descriptor " + std::to_string(o.ready_fd) + " is not open");
+  if (o.ready_fd < -1) throw ConfigError("--ready-fd: must be a descriptor >= 0");
+  return o;
+}
+
+int64_t default_command_latency_us(bool fd, int64_t bitrate, int64_t data_bitrate) {
+  const dronecan::Transport t = fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+  std::array<uint8_t, 64> buf{};
+  const std::size_t imu_bytes = dronecan::encode(dronecan::ImuSample{}, buf, t);
+  dronecan::RawCommand cmd;
+  cmd.count = 4;
+  const std::size_t cmd_bytes = dronecan::encode(cmd, buf, t);
+  const dronecan::BusTiming timing{static_cast<uint32_t>(bitrate), static_cast<uint32_t>(data_bitrate)};
+  const double us =
+      dronecan::transfer_time_us(imu_bytes, t, timing) + dronecan::transfer_time_us(cmd_bytes, t, timing);
+  return static_cast<int64_t>(std::ceil(us));
+}
+
+RunConfig make_run_config(const Options& o) {
+  RunConfig c;
+  try {
+    c.world = plant::load_world_file(o.world_path);
+  } catch (const plant::WorldFileError& e) {
+    throw ConfigError(e.what());
+  } catch (const plant::WorldError& e) {
+    throw ConfigError(o.world_path + ": " + e.what());
+  }
+  plant::World& w = c.world;
+  if (o.seed) w.seed = *o.seed;
+  if (o.duration_s) w.duration_us = seconds_to_us(*o.duration_s, "--duration");
+  try {
+    plant::validate_world(w);
+  } catch (const plant::WorldError& e) {
+    throw ConfigError(o.world_path + ": " + e.what());
+  }
+  const int64_t dt = w.dt_us;
+  c.realtime = o.realtime;
+  // The run ends at the first step boundary at or after the duration.
+  c.duration_us = (w.duration_us + dt - 1) / dt * dt;
+  c.fd = o.fd;
+  c.controller_node = static_cast<uint8_t>(o.controller_node);
+  c.latency_from_bus_model = !o.latency_us.has_value();
+  c.latency_us = o.latency_us ? *o.latency_us : default_command_latency_us(o.fd, o.bitrate, o.data_bitrate);
+  c.latency_steps = (c.latency_us + dt - 1) / dt;
+  c.stall_timeout_us = seconds_to_us(o.stall_timeout_s, "--stall-timeout");
+  if (c.stall_timeout_us < 1000) throw ConfigError("--stall-timeout: must be at least 0.001 s");
+  c.start_timeout_us =
+      o.start_timeout_s ? seconds_to_us(*o.start_timeout_s, "--start-timeout") : c.stall_timeout_us;
+  if (c.start_timeout_us < 1000) throw ConfigError("--start-timeout: must be at least 0.001 s");
+  if (o.telemetry_every_us % dt != 0)
+    throw ConfigError("--telemetry-every-us: " + std::to_string(o.telemetry_every_us) +
+                      " is not a multiple of physics.dt_us (" + std::to_string(dt) + ")");
+  c.telemetry_every_us = o.telemetry_every_us;
+  if (o.gs_repeat_hz > 0.0) {
+    try {
+      c.gs_repeat_period_us = plant::period_us_for(o.gs_repeat_hz, dt, "--gs-repeat-hz");
+    } catch (const plant::WorldError& e) {
+      throw ConfigError(e.what());
+    }
+  }
+  return c;
+}
+
+}  // namespace hil::plant_app
