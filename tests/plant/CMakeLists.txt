@@ -26,3 +26,7 @@ hil_project_target(bench_plant)
 hil_add_gtest(test_plant_bin SOURCES test_plant_bin.cpp LIBS hil_dronecan yaml-cpp LABELS "plant;integration")
 target_compile_definitions(test_plant_bin PRIVATE HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
 add_dependencies(test_plant_bin hil-plant)
+
+# Units of the hil-plant shell, and its per-step no-allocation check (own binary: replaces operator new).
+hil_add_gtest(test_plant_node SOURCES test_plant_node.cpp LIBS hil_plant_node yaml-cpp LABELS plant)
+hil_add_gtest(test_plant_node_no_alloc SOURCES test_plant_node_no_alloc.cpp LIBS hil_plant_node LABELS plant)

@@ -28,8 +28,8 @@ class LatencyStats {
   double mean() const noexcept {
     return count_ == 0 ? 0.0 : static_cast<double>(sum_) / static_cast<double>(count_);
   }
-  /// The smallest value v with at least q·count samples ≤ v (q in [0, 1]); kMaxUs means "≥ kMaxUs".
-  /// 0 when empty.
+  /// The smallest value v with at least q·count samples ≤ v (q in [0, 1]); the largest recorded
+  /// value when that falls into the overflow bin. 0 when empty.
   int64_t percentile(double q) const noexcept {
     if (count_ == 0) return 0;
     uint64_t need = static_cast<uint64_t>(q * static_cast<double>(count_) + 0.999999999);
@@ -37,7 +37,8 @@ class LatencyStats {
     uint64_t seen = 0;
     for (std::size_t i = 0; i < bins_.size(); ++i) {
       seen += bins_[i];
-      if (seen >= need) return std::min(static_cast<int64_t>(i), max_);
+      if (seen >= need)
+        return i == static_cast<std::size_t>(kMaxUs) ? max_ : std::min(static_cast<int64_t>(i), max_);
     }
     return max_;
   }

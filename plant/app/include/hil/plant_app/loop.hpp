@@ -112,7 +112,9 @@ class PlantLoop {
 
   plant::Plant& plant() noexcept { return plant_; }
   const plant::Plant& plant() const noexcept { return plant_; }
+  PlantNodes& nodes() noexcept { return nodes_; }
   const PlantNodes& nodes() const noexcept { return nodes_; }
+  BusPort& vehicle_port() noexcept { return vehicle_port_; }
   const BusPort& vehicle_port() const noexcept { return vehicle_port_; }
   const BusPort* instrument_port() const noexcept {
     return instrument_port_ ? &*instrument_port_ : (shared_instrument_ ? &vehicle_port_ : nullptr);
