@@ -31,3 +31,26 @@ hil_project_target(hil_control_params)
 install(TARGETS hil_control hil_control_params ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES params/pelican.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/params)
+
+# hil_controller_node: the hil-controller binary without main() (controller/app/): the DroneCAN
+# node and its conversions (no I/O, no clock; what the in-process tests and benchmarks run), the
+# event loop, the command line and the exit report.
+add_library(hil_controller_node STATIC
+  app/src/cli.cpp
+  app/src/convert.cpp
+  app/src/node.cpp
+  app/src/report.cpp
+  app/src/run.cpp
+)
+target_include_directories(hil_controller_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
+target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan
+  PRIVATE hil_control_params spdlog::spdlog CLI11::CLI11)
+target_compile_definitions(hil_controller_node PRIVATE HIL_VERSION="${PROJECT_VERSION}"
+  HIL_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} HIL_VERSION_MINOR=${PROJECT_VERSION_MINOR})
+hil_project_target(hil_controller_node)
+
+add_executable(hil-controller app/main.cpp)
+target_link_libraries(hil-controller PRIVATE hil_controller_node)
+hil_project_target(hil-controller)
+add_dependencies(hil_apps hil-controller)
+install(TARGETS hil-controller RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,42 @@
+// hil-controller's command line.
+//
+//   hil-controller --bus URI --node-id N --params FILE [--ground-station-node M] [--report FILE.json]
+//                  [--fd] [--spin-us U] [--state-rate HZ] [--print-params] [--help] [--version]
+//
+// --print-params prints the parameter table (with the values of --params when given) and exits 0;
+// otherwise --bus, --node-id and --params are required. Exit codes of the binary: 0 after SIGINT or
+// SIGTERM (and for --help, --version, --print-params); 1 when the report cannot be written; 2 for bad
+// arguments, a bad parameter file (the message names FILE:LINE:COLUMN and the key), or a bus that
+// cannot be opened.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace hil::controller_node {
+
+/// spin_us default: 0 (sleep at once), by measurement (README, hil-controller figures): the
+/// scheduler keeps the plant and the controller on one core, where spinning delays the peer.
+inline constexpr int kDefaultControllerSpinUs = 0;
+
+struct CliOptions {
+  std::string bus;
+  int node_id = 0;
+  std::string params;
+  std::optional<int> ground_station_node;
+  std::string report;
+  bool fd = false;
+  int spin_us = kDefaultControllerSpinUs;
+  double state_rate_hz = 50.0;  ///< hil.interaction.State rate in sensor time; 0 = on changes only
+  bool print_params = false;
+};
+
+struct CliResult {
+  CliOptions options;
+  std::optional<int> exit_code;  ///< set when the program should exit now (help, version, error)
+};
+
+/// Parses argv; prints help/version to stdout and errors to stderr.
+[[nodiscard]] CliResult parse_cli(int argc, char** argv);
+
+}  // namespace hil::controller_node

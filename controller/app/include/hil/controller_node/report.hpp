@@ -1,0 +1,44 @@
+// hil-controller's exit report: every counter of the node, the library, the DroneCAN receiver and
+// the transport, as JSON (--report FILE) and as a short text summary (stderr). Built at exit only
+// (it allocates); the file is written atomically (temporary file in the same folder, fsync, rename),
+// so a reader never sees a half-written report.
+//
+// JSON layout (keys are stable; the harness reads them):
+//   program, version, bus, node_id, params, fd, spin_us, exit_reason, wall_time_s,
+//   cycles                 control cycles run (= IMU samples answered)
+//   raw_commands_sent      RawCommand transfers (cycles + watchdog + the final zero command)
+//   rejections_total       sum of every rejection counter below
+//   final_state            {t_us, mode, armed, failsafe_reason, failsafe_action, active_reasons[]}
+//   node                   {NodeCounter names: imu_cycles, ..., cmd_repeated, imu_foreign_source, ...}
+//   controller             {the library's counter names: imu_non_finite, ..., cmd_foreign_source, ...}
+//   dronecan_rx            {RxStatus keys (accepted, complete, crc_mismatch, ...), abandoned, evicted}
+//   dronecan_decode        {DecodeStatus keys: ok, truncated, ...}
+//   transport              {bus counter names: tx_frames, rx_frames, rx_overrun, ...}
+#pragma once
+
+#include <string>
+
+#include "hil/bus/transport.hpp"
+#include "hil/controller_node/node.hpp"
+
+namespace hil::controller_node {
+
+struct RunInfo {
+  std::string version;
+  std::string bus_uri;
+  std::string params_file;
+  bool fd = false;
+  int spin_us = 0;
+  std::string exit_reason;  ///< e.g. "SIGTERM"
+  double wall_time_s = 0.0;
+};
+
+[[nodiscard]] std::string report_json(const ControllerNode& node, const bus::TransportStats& transport,
+                                      const RunInfo& info);
+/// A few lines for stderr: cycles, state, and every non-zero rejection counter by name.
+[[nodiscard]] std::string report_summary(const ControllerNode& node, const bus::TransportStats& transport,
+                                         const RunInfo& info);
+/// Writes `text` to `path` atomically. Throws std::runtime_error naming the path and the OS error.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+}  // namespace hil::controller_node

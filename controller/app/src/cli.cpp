@@ -1,0 +1,57 @@
+#include "hil/controller_node/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+namespace hil::controller_node {
+
+CliResult parse_cli(int argc, char** argv) {
+  CliResult r;
+  CliOptions& o = r.options;
+  CLI::App app{
+      "hil-controller: the vehicle's DroneCAN controller node (the paper's modified impedance control)",
+      "hil-controller"};
+  app.set_version_flag("--version", HIL_VERSION);
+  app.add_option("--bus", o.bus, "bus URI: simbus:NAME, socketcan:IFNAME or an interface name (vcan0, can0)");
+  app.add_option("--node-id", o.node_id, "this node's DroneCAN node ID")->check(CLI::Range(1, 127));
+  app.add_option("--params", o.params, "controller parameter file (YAML; --print-params lists the keys)");
+  app.add_option("--ground-station-node", o.ground_station_node,
+                 "node ID of the only accepted command source (overrides nodes.ground_station)")
+      ->check(CLI::Range(1, 127));
+  app.add_option("--report", o.report, "write the counters as JSON to this file at exit (atomically)");
+  app.add_flag("--fd", o.fd,
+               "CAN FD: send FD frames (one frame per transfer) and accept FD and classic frames");
+  app.add_option("--spin-us", o.spin_us, "simbus: busy-wait this long before sleeping in receive [us]")
+      ->check(CLI::Range(0, 1'000'000));
+  app.add_option("--state-rate", o.state_rate_hz,
+                 "hil.interaction.State rate in sensor time [Hz] (also sent on every mode/failsafe change); "
+                 "0 = on changes only")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_flag("--print-params", o.print_params,
+               "print the parameter table (key, unit, default, range, meaning) and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {  // --help, --version
+      (void)app.exit(e);
+      r.exit_code = 0;
+      return r;
+    }
+    std::cerr << "hil-controller: " << e.what() << " (see --help)\n";
+    r.exit_code = 2;
+    return r;
+  }
+  if (!o.print_params) {
+    std::string missing;
+    if (o.bus.empty()) missing += " --bus";
+    if (o.node_id == 0) missing += " --node-id";
+    if (o.params.empty()) missing += " --params";
+    if (!missing.empty()) {
+      std::cerr << "hil-controller: missing required option(s):" << missing << " (see --help)\n";
+      r.exit_code = 2;
+    }
+  }
+  return r;
+}
+
+}  // namespace hil::controller_node
