@@ -258,6 +258,30 @@ class Simbus final : public Transport {
     return Status::kOk;
   }
 
+  Status send_burst(std::span<const CanFrame> frames, std::size_t& sent) noexcept override {
+    sent = 0;
+    if (frames.empty()) return Status::kOk;
+    Status result = Status::kOk;
+    const Status st = lock();
+    if (st != Status::kOk) return st;
+    for (const CanFrame& f : frames) {
+      if (f.error() || validate(f) != FrameError::kNone) {
+        result = reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
+        break;
+      }
+      if (f.fd() && !options_.fd) {
+        result = reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
+        break;
+      }
+      append(f);
+      ++sent;
+    }
+    pthread_mutex_unlock(&seg_.h->lock);
+    if (sent > 0) wake();
+    stats_.add(Counter::kTxFrames, sent);
+    return result;
+  }
+
   Status receive(CanFrame& out, int64_t timeout_us) noexcept override {
     Header* h = seg_.h;
     int64_t deadline = 0;  // CLOCK_MONOTONIC µs, computed when first needed

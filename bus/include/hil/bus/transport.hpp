@@ -172,6 +172,21 @@ class Transport {
   /// kIoError (each counted).
   [[nodiscard]] virtual Status send(const CanFrame& frame) noexcept = 0;
 
+  /// Sends `frames` in order, as send() would one by one (each validated and counted; the first
+  /// failure stops the burst and is returned, `sent` = frames sent before it), but hands them over
+  /// at once where the transport can: simbus appends them under one lock and wakes the sleeping
+  /// readers once, so a reader is woken once per burst instead of once per frame. Never blocks,
+  /// allocates or throws.
+  [[nodiscard]] virtual Status send_burst(std::span<const CanFrame> frames, std::size_t& sent) noexcept {
+    sent = 0;
+    for (const CanFrame& f : frames) {
+      const Status s = send(f);
+      if (s != Status::kOk) return s;
+      ++sent;
+    }
+    return Status::kOk;
+  }
+
   /// Takes the next frame for this endpoint into `out`. timeout_us == 0 polls, > 0 waits at most
   /// that long, < 0 waits forever. Returns kOk (data frame), kErrorFrame (error frame, only with
   /// `error_frames`), kTimeout, kInterrupted, kNetworkDown or kIoError. On anything but kOk and
