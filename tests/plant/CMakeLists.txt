@@ -30,3 +30,24 @@ add_dependencies(test_plant_bin hil-plant)
 # Units of the hil-plant shell, and its per-step no-allocation check (own binary: replaces operator new).
 hil_add_gtest(test_plant_node SOURCES test_plant_node.cpp LIBS hil_plant_node yaml-cpp LABELS plant)
 hil_add_gtest(test_plant_node_no_alloc SOURCES test_plant_node_no_alloc.cpp LIBS hil_plant_node LABELS plant)
+
+# Benchmark of hil-plant's loop (not in ctest): the per-step cost split and lockstep with a peer.
+add_executable(bench_plant_loop bench_plant_loop.cpp)
+target_link_libraries(bench_plant_loop PRIVATE hil_plant_node yaml-cpp benchmark::benchmark)
+target_compile_definitions(bench_plant_loop PRIVATE HIL_PLANT_WORLDS_DIR="${PROJECT_SOURCE_DIR}/plant/worlds"
+                                                    HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
+add_dependencies(bench_plant_loop hil-plant)
+hil_project_target(bench_plant_loop)
+
+# The same over SocketCAN: skipped (with the reason) where vcan is missing; the VM tier runs it.
+add_executable(test_plant_bin_socketcan test_plant_bin_socketcan.cpp)
+target_link_libraries(test_plant_bin_socketcan PRIVATE hil_dronecan yaml-cpp GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_plant_bin_socketcan PRIVATE HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
+add_dependencies(test_plant_bin_socketcan hil-plant)
+hil_project_target(test_plant_bin_socketcan)
+gtest_discover_tests(test_plant_bin_socketcan DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "plant;socketcan;unit" RESOURCE_LOCK vcan SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+add_test(NAME vm_plant_lockstep
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh $<TARGET_FILE:test_plant_bin_socketcan>)
+set_tests_properties(vm_plant_lockstep PROPERTIES
+  LABELS "vm;socketcan;plant" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)

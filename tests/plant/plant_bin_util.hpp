@@ -4,6 +4,8 @@
 #pragma once
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -204,6 +206,8 @@ struct ControllerScript {
   /// arrived meanwhile (a plant in lockstep sends nothing until the reply).
   int probe_every = 0;
   int64_t probe_wait_us = 2000;
+  int32_t spin_us = 0;  ///< BusOptions::spin_us of the controller's endpoint
+  int cpu = -1;         ///< pin the controller's thread to this CPU (-1: no)
 };
 
 class ScriptedController {
@@ -251,6 +255,12 @@ class ScriptedController {
     ++status_sent;
   }
   void loop() {
+    if (script_.cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(script_.cpu, &set);
+      pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    }
     bus::CanFrame f;
     int64_t last_activity = mono_us();
     int64_t next_status_t = 1'000'000;

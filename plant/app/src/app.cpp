@@ -21,18 +21,20 @@ void say(const std::string& s) {
   std::fprintf(stderr, "hil-plant: %s\n", s.c_str());
 }
 
-// The folder of an output file must exist and be writable before the run starts: a run whose
-// report cannot be written is a setup error, found before anything is created.
-void check_output(const std::optional<std::string>& path, const char* flag) {
+// Output files are checked before the run starts: a run whose report cannot be written is a setup
+// error, found before anything is created. The report is written next to itself and renamed, so
+// its folder must be writable; the telemetry may also be an existing writable file (/dev/null).
+void check_output(const std::optional<std::string>& path, const char* flag, bool need_folder) {
   if (!path) return;
   if (path->empty()) throw ConfigError(std::string(flag) + ": empty path");
+  std::error_code ec;
+  if (std::filesystem::is_directory(*path, ec))
+    throw ConfigError(std::string(flag) + ": " + *path + " is a folder");
+  if (!need_folder && ::access(path->c_str(), W_OK) == 0) return;
   std::filesystem::path dir = std::filesystem::path(*path).parent_path();
   if (dir.empty()) dir = ".";
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw ConfigError(std::string(flag) + ": " + *path + ": folder not writable: " + std::strerror(errno));
-  std::error_code ec;
-  if (std::filesystem::is_directory(*path, ec))
-    throw ConfigError(std::string(flag) + ": " + *path + " is a folder");
 }
 
 const char* signal_name(int s) {
@@ -50,11 +52,11 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
   bool shared = false;
   std::optional<PlantLoop> loop;
   try {
-    check_output(o.report_path, "--report");
-    check_output(o.telemetry_path, "--telemetry");
+    check_output(o.report_path, "--report", true);
+    check_output(o.telemetry_path, "--telemetry", false);
     bus::BusOptions vo;
     vo.fd = c.fd;
-    vo.spin_us = o.spin_us;
+    vo.spin_us = c.spin_us;
     vehicle = bus::open_bus(o.bus, vo);
     if (o.instrument_bus) {
       bus::BusOptions io;

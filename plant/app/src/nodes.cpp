@@ -1,5 +1,6 @@
 #include "hil/plant_app/nodes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -98,6 +99,39 @@ Status BusPort::send(TxKind kind, std::span<const CanFrame> frames) noexcept {
   return Status::kOk;
 }
 
+Status BusPort::queue(TxKind kind, std::span<const CanFrame> frames) noexcept {
+  Status s = Status::kOk;
+  if (n_frames_ + frames.size() > kBurstFrames || n_transfers_ == kBurstTransfers) s = flush();
+  if (frames.size() > kBurstFrames) return send(kind, frames);  // cannot happen: kBurstFrames > any transfer
+  std::copy(frames.begin(), frames.end(), burst_.begin() + static_cast<std::ptrdiff_t>(n_frames_));
+  n_frames_ += frames.size();
+  queued_[n_transfers_++] = {kind, static_cast<uint16_t>(frames.size())};
+  return s;
+}
+
+Status BusPort::flush() noexcept {
+  if (n_frames_ == 0) return Status::kOk;
+  std::size_t sent = 0;
+  const Status s = transport_->send_burst(std::span<const CanFrame>(burst_.data(), n_frames_), sent);
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < n_transfers_; ++i) {
+    const auto k = static_cast<std::size_t>(queued_[i].kind);
+    const std::size_t n = queued_[i].frames;
+    if (first + n <= sent) {
+      ++counters.tx_transfers[k];
+      counters.tx_frames[k] += n;
+    } else {
+      ++counters.tx_failed_transfers[k];  // not (or partly) sent: receivers drop a partial transfer
+      if (sent > first) counters.tx_frames[k] += sent - first;
+    }
+    first += n;
+  }
+  if (s != Status::kOk) counters.last_tx_failure = s;
+  n_frames_ = 0;
+  n_transfers_ = 0;
+  return s;
+}
+
 std::vector<CanFilter> vehicle_filters(const NodeIds& ids, std::span<const uint8_t> local_nodes) {
   std::vector<CanFilter> f;
   f.push_back(message_filter(dc::RawCommand::kDefaultDtid, 0));
@@ -173,16 +207,18 @@ PlantNodes::Node& PlantNodes::add_node(uint8_t id, BusPort* port, std::string_vi
 void PlantNodes::send_status(Node& n, int64_t t_us, Status& worst) noexcept {
   const std::size_t k = n.status.poll(t_us, frames_);
   if (k == 0) return;
-  const Status s = n.port->send(TxKind::kNodeStatus, std::span<const CanFrame>(frames_.data(), k));
+  const Status s = n.port->queue(TxKind::kNodeStatus, std::span<const CanFrame>(frames_.data(), k));
   if (s != Status::kOk && worst == Status::kOk) worst = s;
 }
 
 PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) noexcept {
   EmitResult r;
+  auto note = [&](Status st) {
+    if (st != Status::kOk && r.worst == Status::kOk) r.worst = st;
+  };
   auto send = [&](BusPort& port, TxKind kind, const dc::EncodeResult& e) {
     if (!e.ok()) return;  // cannot happen with the fixed buffers; counted by the absence of the transfer
-    const Status st = port.send(kind, std::span<const CanFrame>(frames_.data(), e.frames));
-    if (st != Status::kOk && r.worst == Status::kOk) r.worst = st;
+    note(port.queue(kind, std::span<const CanFrame>(frames_.data(), e.frames)));
   };
 
   // Instrument bus.
@@ -230,8 +266,13 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
     m.specific_force_B = f3(s.imu.accel_B_m_s2);
     const uint64_t before = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)];
     send(*vehicle_, TxKind::kImuSample, imu_pub_.publish(m, frames_));
+    if (instrument_ != nullptr && instrument_ != vehicle_) note(instrument_->flush());
+    note(vehicle_->flush());
     r.imu_sent = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)] != before;
+    return r;
   }
+  if (instrument_ != nullptr && instrument_ != vehicle_) note(instrument_->flush());
+  note(vehicle_->flush());
   return r;
 }
 

@@ -58,7 +58,9 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option("--bitrate", o.bitrate, "nominal bit rate of the latency model [bit/s]");
   app.add_option("--data-bitrate", o.data_bitrate,
                  "CAN FD data bit rate of the latency model [bit/s] (0 = nominal)");
-  app.add_option("--spin-us", o.spin_us, "simbus: spin this long before sleeping in a receive [us]");
+  app.add_option(
+      "--spin-us", o.spin_us,
+      "simbus: spin this long before sleeping in a receive [us] (default: 50 in lockstep, 0 in real time)");
   app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
   try {
     app.parse(argc, argv);
@@ -70,7 +72,8 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   }
   if (o.controller_node < 1 || o.controller_node > 127)
     throw ConfigError("--controller-node: must be in 1..127");
-  if (o.spin_us < 0 || o.spin_us > 1'000'000) throw ConfigError("--spin-us: must be in [0, 1000000]");
+  if (o.spin_us && (*o.spin_us < 0 || *o.spin_us > 1'000'000))
+    throw ConfigError("--spin-us: must be in [0, 1000000]");
   if (o.bitrate < 10'000 || o.bitrate > 1'000'000)
     throw ConfigError("--bitrate: must be in [10000, 1000000]");
   if (o.data_bitrate != 0 && (o.data_bitrate < o.bitrate || o.data_bitrate > 16'000'000))
@@ -121,6 +124,7 @@ RunConfig make_run_config(const Options& o) {
   // The run ends at the first step boundary at or after the duration.
   c.duration_us = (w.duration_us + dt - 1) / dt * dt;
   c.fd = o.fd;
+  c.spin_us = o.spin_us.value_or(o.realtime ? 0 : kDefaultLockstepSpinUs);
   c.controller_node = static_cast<uint8_t>(o.controller_node);
   c.latency_from_bus_model = !o.latency_us.has_value();
   c.latency_us = o.latency_us ? *o.latency_us : default_command_latency_us(o.fd, o.bitrate, o.data_bitrate);

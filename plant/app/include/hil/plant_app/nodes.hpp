@@ -15,7 +15,9 @@
 // Order of the frames of one step boundary (fixed, so lockstep logs are reproducible): instrument
 // bus first (wall F/T sensors in wall order, hand F/T, their NodeStatus), then the vehicle bus
 // (NodeStatus of ESC 0..3, IMU, mocap, ground station; esc.Status 0..3; interaction commands;
-// MocapPose; the ImuSample LAST, since it starts the controller's cycle).
+// MocapPose; the ImuSample LAST, since it starts the controller's cycle). The frames of one bus and
+// boundary go out as one burst (Transport::send_burst): on simbus the controller is woken once per
+// boundary, not once per frame, which is most of the bus cost of a lockstep cycle (README).
 //
 // Nothing here allocates, throws or logs after construction: every Publisher encodes into a fixed
 // frame buffer and BusPort sends from it.
@@ -73,9 +75,18 @@ class BusPort {
  public:
   BusPort(bus::Transport& transport, const dronecan::Receiver::Config& rx_config);
 
-  /// Sends the frames of one transfer in order; stops at the first failure (the receivers drop a
-  /// partial transfer) and returns its status. Counted per kind.
+  /// Sends the frames of one transfer in order now; stops at the first failure (the receivers drop
+  /// a partial transfer) and returns its status. Counted per kind.
   bus::Status send(TxKind kind, std::span<const bus::CanFrame> frames) noexcept;
+  /// Queues the frames of one transfer for the burst of the current boundary (sent by flush(); a
+  /// full queue is flushed first). Returns the status of such an early flush.
+  bus::Status queue(TxKind kind, std::span<const bus::CanFrame> frames) noexcept;
+  /// Sends the queued frames as one Transport::send_burst (on simbus: one lock, one wake-up of the
+  /// sleeping readers, instead of one per frame) and counts them per kind. Returns the first failure.
+  bus::Status flush() noexcept;
+
+  static constexpr std::size_t kBurstFrames = 128;
+  static constexpr std::size_t kBurstTransfers = 64;
 
   bus::Transport& transport() noexcept { return *transport_; }
   const bus::Transport& transport() const noexcept { return *transport_; }
@@ -96,6 +107,13 @@ class BusPort {
  private:
   bus::Transport* transport_;
   dronecan::Receiver receiver_;
+  struct Queued {
+    TxKind kind;
+    uint16_t frames;
+  };
+  std::array<bus::CanFrame, kBurstFrames> burst_{};
+  std::array<Queued, kBurstTransfers> queued_{};
+  std::size_t n_frames_ = 0, n_transfers_ = 0;
 };
 
 struct NodesConfig {

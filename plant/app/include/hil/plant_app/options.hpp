@@ -46,9 +46,16 @@ struct Options {
   std::optional<int64_t> latency_us;      ///< lockstep command latency; default from the bus-load model
   int64_t bitrate = 1'000'000;            ///< nominal bit rate of the latency model [bit/s]
   int64_t data_bitrate = 0;               ///< FD data-phase bit rate [bit/s]; 0 = nominal
-  int32_t spin_us = 0;                    ///< simbus: spin before sleeping in receive (BusOptions::spin_us)
+  std::optional<int32_t> spin_us;         ///< simbus: spin before sleeping in receive (BusOptions::spin_us)
   double gs_repeat_hz = 10.0;             ///< ground-station heartbeat rate; 0 = no repeats
 };
+
+/// Default --spin-us in lockstep [µs], by measurement (README, "hil-plant", bench_plant_loop): the
+/// plant waits for a reply that is usually a few µs away; sleeping on the futex and being woken costs
+/// more than that on these machines (lockstep 49× instead of 31× real time with a peer that sleeps
+/// between samples). The spin is bounded, and only spent when the reply is not in yet. In real time
+/// the default is 0: there the plant waits for a deadline, not for a reply.
+inline constexpr int32_t kDefaultLockstepSpinUs = 50;
 
 /// A flag or world-file error; what() is the message to print (exit 2).
 class ConfigError : public std::runtime_error {
@@ -74,6 +81,7 @@ struct RunConfig {
   int64_t gs_repeat_period_us = 0;  ///< 0: no repeats
   uint8_t controller_node = 10;
   bool fd = false;
+  int32_t spin_us = 0;  ///< of the vehicle endpoint
 };
 
 /// Loads the world file (errors carry file:line:column: key) and derives the run configuration;
