@@ -416,26 +416,29 @@ TEST(PlantBin, CommandActsAfterTheConfiguredLatency) {
   }
 }
 
-TEST(PlantBin, SigtermFlushesAndExits143) {
-  Rig rig;
-  WorldText w;
-  w.duration_s = 0;  // until stopped
-  write_text(rig.world, w.text());
-  PlantProcess plant(rig.args(), rig.dir.file("stderr.txt"));
-  ASSERT_TRUE(plant.wait_ready());
-  ScriptedController ctl(rig.vehicle.uri(), hover_script());
-  while (ctl.samples.load() < 2000) ::usleep(1000);  // at least 4 s of simulated time
-  plant.signal(SIGTERM);
-  ASSERT_EQ(plant.wait_exit(kExitWaitMs), std::optional<int>(143)) << plant.stderr_text();
-  ctl.stop();
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "signal");
-  EXPECT_EQ(rep["signal"].as<int>(), SIGTERM);
-  const std::string tel = read_text(rig.telemetry);
-  ASSERT_FALSE(tel.empty());
-  EXPECT_EQ(tel.back(), '\n') << "the last row is complete";
-  EXPECT_EQ(read_csv(rig.telemetry).rows.size(), rep["telemetry"]["rows"].as<std::size_t>());
-  EXPECT_GE(rep["sim_time_us"].as<int64_t>(), 4'000'000);
+TEST(PlantBin, SigtermAndSigintFlushAndExit143And130) {
+  for (const auto& [sig, code] : std::vector<std::pair<int, int>>{{SIGTERM, 143}, {SIGINT, 130}}) {
+    Rig rig;
+    WorldText w;
+    w.duration_s = 0;  // until stopped
+    write_text(rig.world, w.text());
+    PlantProcess plant(rig.args(), rig.dir.file("stderr.txt"));
+    ASSERT_TRUE(plant.wait_ready());
+    ScriptedController ctl(rig.vehicle.uri(), hover_script());
+    while (ctl.samples.load() < 2000) ::usleep(1000);  // at least 4 s of simulated time
+    plant.signal(sig);
+    ASSERT_EQ(plant.wait_exit(kExitWaitMs), std::optional<int>(code)) << plant.stderr_text();
+    ctl.stop();
+    const YAML::Node rep = rig.load_report();
+    EXPECT_EQ(rep["exit_reason"].as<std::string>(), "signal");
+    EXPECT_EQ(rep["exit_code"].as<int>(), code);
+    EXPECT_EQ(rep["signal"].as<int>(), sig);
+    const std::string tel = read_text(rig.telemetry);
+    ASSERT_FALSE(tel.empty());
+    EXPECT_EQ(tel.back(), '\n') << "the last row is complete";
+    EXPECT_EQ(read_csv(rig.telemetry).rows.size(), rep["telemetry"]["rows"].as<std::size_t>());
+    EXPECT_GE(rep["sim_time_us"].as<int64_t>(), 4'000'000);
+  }
 }
 
 TEST(PlantBin, CanFdLockstep) {

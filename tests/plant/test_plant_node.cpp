@@ -236,8 +236,8 @@ TEST(RunConfig, FlagsAndWorldCombine) {
   EXPECT_EQ(c.stall_timeout_us, 2'000'000);
   EXPECT_EQ(c.start_timeout_us, 2'000'000);
   EXPECT_EQ(c.spin_us, kDefaultLockstepSpinUs);
-  const char* rt[] = {"hil-plant", "--world", world.c_str(), "--realtime"};
-  EXPECT_EQ(make_run_config(*parse_options(4, rt)).spin_us, 0) << "no spin by default in real time";
+  const char* rt[] = {"hil-plant", "--world", world.c_str(), "--realtime", "--spin-us", "7"};
+  EXPECT_EQ(make_run_config(*parse_options(6, rt)).spin_us, 7);
   std::filesystem::remove(world);
 }
 

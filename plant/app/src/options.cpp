@@ -58,9 +58,8 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option("--bitrate", o.bitrate, "nominal bit rate of the latency model [bit/s]");
   app.add_option("--data-bitrate", o.data_bitrate,
                  "CAN FD data bit rate of the latency model [bit/s] (0 = nominal)");
-  app.add_option(
-      "--spin-us", o.spin_us,
-      "simbus: spin this long before sleeping in a receive [us] (default: 50 in lockstep, 0 in real time)");
+  app.add_option("--spin-us", o.spin_us,
+                 "simbus: spin this long before sleeping in a receive [us] (default 0)");
   app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
   try {
     app.parse(argc, argv);

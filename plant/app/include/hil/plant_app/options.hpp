@@ -50,12 +50,11 @@ struct Options {
   double gs_repeat_hz = 10.0;             ///< ground-station heartbeat rate; 0 = no repeats
 };
 
-/// Default --spin-us in lockstep [µs], by measurement (README, "hil-plant", bench_plant_loop): the
-/// plant waits for a reply that is usually a few µs away; sleeping on the futex and being woken costs
-/// more than that on these machines (lockstep 49× instead of 31× real time with a peer that sleeps
-/// between samples). The spin is bounded, and only spent when the reply is not in yet. In real time
-/// the default is 0: there the plant waits for a deadline, not for a reply.
-inline constexpr int32_t kDefaultLockstepSpinUs = 50;
+/// Default --spin-us in lockstep [µs]: 0, by measurement (README, "hil-plant"). Against the real
+/// hil-controller (which sleeps between samples) a 50 µs spin made no run faster (median real-time
+/// factor 65× with 0 against 49× with 50, 10 alternating runs) and it burns CPU that parallel runs
+/// of a sweep need; against a minimal scripted peer it helped (49× against 31×). Real time: 0.
+inline constexpr int32_t kDefaultLockstepSpinUs = 0;
 
 /// A flag or world-file error; what() is the message to print (exit 2).
 class ConfigError : public std::runtime_error {
