@@ -10,6 +10,22 @@ target_include_directories(hil_bench1d PUBLIC src)
 target_link_libraries(hil_bench1d PUBLIC hil_control)
 hil_project_target(hil_bench1d)
 
+# hil_harness_core: scenarios, expectations, recording, judging, reports (everything the verbs share).
+add_library(hil_harness_core STATIC
+  src/yaml_reader.cpp
+  src/series.cpp
+  src/scenario.cpp
+  src/process.cpp
+  src/recorder.cpp
+  src/run.cpp
+  src/json_writer.cpp
+  src/evaluate.cpp
+  src/report.cpp
+)
+target_include_directories(hil_harness_core PUBLIC src)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_control_params yaml-cpp)
+hil_project_target(hil_harness_core)
+
 add_executable(hil
   src/main.cpp
   src/verbs.cpp
@@ -25,7 +41,7 @@ add_executable(hil
   src/verb_preflight.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_harness_core hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,158 @@
+// hil run SCENARIO: runs one scenario (plant and controller on the scenario's buses), records every
+// frame, judges the expectations and writes the run folder. Exit 0 pass, 1 an expectation or a run
+// check failed, 2 bad scenario or setup.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "evaluate.hpp"
+#include "report.hpp"
+#include "run.hpp"
+#include "scenario.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
+namespace {
 
-int verb_run(int /*argc*/, char** /*argv*/) { return not_built_yet("run", "the harness is not implemented yet"); }
+std::string default_out_dir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
+  std::string dir = "runs/" + name + "-" + b;
+  // Two runs in the same second get distinct folders.
+  for (int k = 2; std::filesystem::exists(dir); ++k) dir = "runs/" + name + "-" + b + "-" + std::to_string(k);
+  return dir;
+}
+
+/// Adds series derived from the decoded ones: the controller's force estimate along the first
+/// sensed wall's normal (what the wall F/T measures).
+void add_derived(const Scenario& sc, SeriesTable& decoded) {
+  const plant::WallParams* wall = nullptr;
+  for (const auto& w : sc.world.walls)
+    if (w.ft_sensor) {
+      wall = &w;
+      break;
+    }
+  if (wall == nullptr || !decoded.count("ctl_fext_x_N")) return;
+  const plant::Vec3 n = wall->normal_W.normalized();
+  const Series& x = decoded["ctl_fext_x_N"];
+  const Series& y = decoded["ctl_fext_y_N"];
+  const Series& z = decoded["ctl_fext_z_N"];
+  Series out;
+  for (std::size_t i = 0; i < x.v.size() && i < y.v.size() && i < z.v.size(); ++i)
+    out.push(x.t_us[i], n.x() * x.v[i] + n.y() * y.v[i] + n.z() * z.v[i]);
+  decoded["ctl_fext_normal_N"] = std::move(out);
+}
+
+}  // namespace
+
+int verb_run(int argc, char** argv) {
+  CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report", "hil run"};
+  std::string file, out, bus_override, plant_exe, ctl_exe;
+  std::optional<uint64_t> seed;
+  bool realtime = false, lockstep = false, quiet = false;
+  app.add_option("SCENARIO", file, "scenario file (YAML)")->required();
+  app.add_option("--out", out, "run folder (default runs/<scenario>-<time>/)");
+  app.add_option("--seed", seed, "override the scenario's seed");
+  app.add_option("--bus", bus_override,
+                 "override the buses: VEHICLE[,INSTRUMENT], e.g. vcan0,vcan1 (simbus = a private simbus)");
+  app.add_flag("--realtime", realtime, "run in real time (override the scenario's mode)");
+  app.add_flag("--lockstep", lockstep, "run in lockstep (override the scenario's mode)");
+  app.add_flag("-q,--quiet", quiet, "print only the verdict line");
+  app.add_option("--plant-exe", plant_exe, "the hil-plant to run (default: next to hil)");
+  app.add_option("--controller-exe", ctl_exe, "the hil-controller to run (default: next to hil)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  ScenarioOverrides ov;
+  ov.seed = seed;
+  if (realtime && lockstep) {
+    std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
+    return 2;
+  }
+  if (realtime) ov.mode = RunMode::kRealtime;
+  if (lockstep) ov.mode = RunMode::kLockstep;
+  if (!bus_override.empty()) {
+    const auto c = bus_override.find(',');
+    ov.vehicle_bus = bus_override.substr(0, c);
+    ov.instrument_bus = c == std::string::npos ? std::string("vehicle") : bus_override.substr(c + 1);
+  }
+  Scenario sc;
+  try {
+    sc = load_scenario(file, ov);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  RunOptions opt;
+  opt.out_dir = out.empty() ? default_out_dir(sc.name) : out;
+  opt.plant_exe = plant_exe;
+  opt.controller_exe = ctl_exe;
+  opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
+  install_interrupt_handlers();
+  RunOutcome run;
+  try {
+    run = execute_run(sc, opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return 2;
+  }
+  if (run.end == RunEnd::kSetupFailed) {
+    std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    return 2;
+  }
+
+  // Judge from the record.
+  BusLogSummary bus;
+  SeriesTable series, decoded;
+  std::string record_note;
+  try {
+    if (std::filesystem::exists(run.truth_csv)) series = read_truth_csv(run.truth_csv);
+  } catch (const std::exception& e) {
+    record_note = e.what();
+  }
+  try {
+    decoded = decode_bus_series(run.bus_log, bus);
+  } catch (const std::exception& e) {
+    record_note += (record_note.empty() ? "" : "; ") + std::string(e.what());
+  }
+  add_derived(sc, decoded);
+  SeriesTable all = series;
+  for (const auto& [k, v] : decoded) all[k] = v;
+  const Judgement j = judge(sc, all);
+  Report rep;
+  rep.scenario = &sc;
+  rep.run = &run;
+  rep.bus = &bus;
+  rep.judgement = &j;
+  rep.checks = run_checks(run, bus);
+  if (!record_note.empty()) rep.checks.push_back({"record readable", false, record_note});
+  const std::string telemetry = opt.out_dir + "/telemetry.csv";
+  std::string plot_note;
+  try {
+    write_telemetry_csv(series, decoded, telemetry);
+    write_result_json(rep, opt.out_dir + "/result.json");
+    write_junit_xml(rep, opt.out_dir + "/junit.xml");
+    (void)write_plots(rep, telemetry, opt.out_dir, plot_note);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: cannot write the report: %s\n", e.what());
+    return 2;
+  }
+  if (quiet) {
+    std::printf("%s %s\n", rep.pass() ? "PASS" : "FAIL", sc.name.c_str());
+  } else {
+    std::fputs(summary_text(rep, opt.out_dir).c_str(), stdout);
+    if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
+  }
+  if (run.end == RunEnd::kInterrupted) return 130;
+  return rep.pass() ? 0 : 1;
+}
 
 }  // namespace hil::harness

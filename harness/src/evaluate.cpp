@@ -1,0 +1,449 @@
+#include "evaluate.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "hil/bus/candump.hpp"
+#include "hil/dronecan/node.hpp"
+
+namespace hil::harness {
+namespace {
+
+constexpr uint8_t kControllerNode = 10;
+constexpr uint8_t kWallFtFirstNode = 50;
+constexpr uint8_t kHandFtNode = 51;
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string fmt_window(const Expectation& e) {
+  char b[64];
+  std::snprintf(b, sizeof b, "[%.4g, %.4g] s", static_cast<double>(e.t0_us) / 1e6, static_cast<double>(e.t1_us) / 1e6);
+  return b;
+}
+
+int ft_index_of_node(uint8_t node) {
+  if (node == kWallFtFirstNode) return 0;
+  if (node >= 52) return node - 51;  // 52 → 1, 53 → 2, ...
+  return -1;
+}
+
+const Series* find(const SeriesTable& t, const std::string& name) {
+  const auto it = t.find(name);
+  return it == t.end() || it->second.empty() ? nullptr : &it->second;
+}
+
+/// The first wall that has an F/T sensor: its index among all walls and among sensor walls.
+std::optional<std::pair<std::size_t, int>> sensed_wall(const Scenario& sc) {
+  for (std::size_t i = 0; i < sc.world.walls.size(); ++i)
+    if (sc.world.walls[i].ft_sensor) return std::make_pair(i, 0);
+  return std::nullopt;
+}
+
+/// Ground-station state (mode and f_v) in effect at t, replaying the scripted commands.
+struct GsState {
+  std::optional<plant::GsMode> mode;
+  plant::Vec3 f_v = plant::Vec3::Zero();
+  std::optional<plant::Vec3> p_ref;
+  double force_limit = 0.0;
+};
+GsState gs_at(const Scenario& sc, int64_t t_us) {
+  GsState s;
+  for (const auto& c : sc.world.ground_station) {
+    if (c.t_us > t_us) break;
+    if (c.mode) s.mode = c.mode;
+    if (c.f_v_W_N) s.f_v = *c.f_v_W_N;
+    if (c.p_ref_W_m) s.p_ref = c.p_ref_W_m;
+    if (c.force_limit_N) s.force_limit = *c.force_limit_N;
+  }
+  return s;
+}
+
+double param(const Scenario& sc, std::string_view key) {
+  return sc.params.get(*control::find_param(key));
+}
+
+std::array<double, 3> axis_ratio_kr_over_kv(const Scenario& sc) {
+  std::array<double, 3> r{};
+  const char* ax[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    const double kr = param(sc, std::string("imp.") + ax[i] + ".kp");
+    const double kv = param(sc, std::string("vm.") + ax[i] + ".stiffness");
+    r[static_cast<std::size_t>(i)] = kv > 0 ? kr / kv : std::nan("");
+  }
+  return r;
+}
+
+MetricValue missing(std::string_view name, std::string_view unit, std::string why) {
+  return {std::string(name), std::string(unit), std::nullopt, std::move(why)};
+}
+
+/// Computes one built-in metric over [t0, t1].
+MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string& name, int64_t t0, int64_t t1) {
+  const auto wall = sensed_wall(sc);
+  const std::string ftz = wall ? "ft" + std::to_string(wall->second) + "_fz_N" : "";
+  if (name == "contact_force" || name == "peak_contact_force" || name == "contact_force_error") {
+    if (!wall) return missing(name, "N", "no wall with an F/T sensor");
+    const Series* f = find(s, ftz);
+    if (!f) return missing(name, "N", "no F/T readings in the bus log");
+    if (name == "peak_contact_force") {
+      auto v = window_stat(*f, Stat::kMax, t0, t1);
+      return {name, "N", v, "max of " + ftz};
+    }
+    auto mean = window_stat(*f, Stat::kMean, t0, t1);
+    if (name == "contact_force") return {name, "N", mean, "mean of " + ftz};
+    const auto pred = predicted_contact_force(sc, t0);
+    if (!pred || *pred <= 0) return missing(name, "-", "no virtual force toward the wall is commanded at the window start");
+    if (!mean) return missing(name, "-", "no F/T readings in the window");
+    return {name, "-", std::abs(*mean - *pred) / *pred,
+            "|mean " + ftz + " (" + fmt(*mean) + " N) - (K_p^r/K_p^v)|f_v| (" + fmt(*pred) + " N)| / " + fmt(*pred)};
+  }
+  if (name == "max_penetration") {
+    const Series* p = find(s, "penetration_m");
+    if (!p) return missing(name, "m", "no penetration_m in the truth");
+    return {name, "m", window_stat(*p, Stat::kMax, t0, t1), "max of penetration_m"};
+  }
+  if (name == "contact_losses") {
+    if (sc.world.walls.empty()) return missing(name, "-", "no wall");
+    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_contact";
+    const Series* c = find(s, col);
+    if (!c) return missing(name, "-", "no " + col + " in the truth");
+    double losses = 0;
+    bool prev = false, first = true;
+    for (std::size_t i = 0; i < c->v.size(); ++i) {
+      if (c->t_us[i] < t0 || c->t_us[i] > t1) continue;
+      const bool on = c->v[i] > 0.5;
+      if (!first && prev && !on) losses += 1;
+      prev = on;
+      first = false;
+    }
+    return {name, "-", losses, "contact-to-no-contact transitions of " + col};
+  }
+  if (name == "settling_time") {
+    if (sc.world.walls.empty()) return missing(name, "s", "no wall");
+    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_fn_N";
+    const Series* f = find(s, col);
+    if (!f) return missing(name, "s", "no " + col + " in the truth");
+    const auto final_mean = window_stat(*f, Stat::kMean, t0, t1);
+    std::optional<int64_t> first_contact;
+    for (std::size_t i = 0; i < f->v.size(); ++i)
+      if (f->v[i] > 0) {
+        first_contact = f->t_us[i];
+        break;
+      }
+    if (!first_contact || !final_mean || *final_mean <= 0) return missing(name, "s", "no contact");
+    const double band = 0.05 * *final_mean;
+    int64_t settled = *first_contact;
+    for (std::size_t i = 0; i < f->v.size() && f->t_us[i] <= t1; ++i)
+      if (f->t_us[i] >= *first_contact && std::abs(f->v[i] - *final_mean) > band) settled = f->t_us[i];
+    return {name, "s", static_cast<double>(settled - *first_contact) / 1e6,
+            "from first contact (" + fmt(static_cast<double>(*first_contact) / 1e6) + " s) until " + col +
+                " stays within 5% of its mean over the window"};
+  }
+  if (name == "force_estimate_error") {
+    if (!wall) return missing(name, "N", "no wall with an F/T sensor");
+    const Series* f = find(s, ftz);
+    const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
+    const Series* ex = find(s, "ctl_fext_x_N");
+    const Series* ey = find(s, "ctl_fext_y_N");
+    const Series* ez = find(s, "ctl_fext_z_N");
+    if (!f || !ex || !ey || !ez) return missing(name, "N", "no F/T readings or no controller state in the bus log");
+    double acc = 0;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < ex->v.size(); ++i) {
+      const int64_t t = ex->t_us[i];
+      if (t < t0 || t > t1) continue;
+      const auto ft = value_at(*f, t);
+      const auto y = value_at(*ey, t);
+      const auto z = value_at(*ez, t);
+      if (!ft || !y || !z) continue;
+      // The wall pushes the vehicle along +n with the force the vehicle applies to the wall (ft).
+      const double est = n.x() * ex->v[i] + n.y() * *y + n.z() * *z;
+      acc += (est - *ft) * (est - *ft);
+      ++k;
+    }
+    if (k == 0) return missing(name, "N", "no controller state in the window");
+    return {name, "N", std::sqrt(acc / static_cast<double>(k)),
+            "RMS of (n . f_ext estimate) - " + ftz + " at the controller's state times"};
+  }
+  if (name == "rest_displacement" || name == "rest_displacement_error") {
+    if (sc.world.pushes.empty()) return missing(name, "m", "no push");
+    const auto& push = sc.world.pushes.front();
+    const plant::Vec3 d = push.direction.normalized();
+    const Series* px = find(s, "p_x_m");
+    const Series* py = find(s, "p_y_m");
+    const Series* pz = find(s, "p_z_m");
+    if (!px || !py || !pz) return missing(name, "m", "no position in the truth");
+    const int64_t b0 = std::max<int64_t>(0, push.start_us - 500000);
+    const auto x0 = window_stat(*px, Stat::kMean, b0, push.start_us);
+    const auto y0 = window_stat(*py, Stat::kMean, b0, push.start_us);
+    const auto z0 = window_stat(*pz, Stat::kMean, b0, push.start_us);
+    const auto x1 = window_stat(*px, Stat::kMean, t0, t1);
+    const auto y1 = window_stat(*py, Stat::kMean, t0, t1);
+    const auto z1 = window_stat(*pz, Stat::kMean, t0, t1);
+    if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1) return missing(name, "m", "no position before the push or in the window");
+    const double disp = d.x() * (*x1 - *x0) + d.y() * (*y1 - *y0) + d.z() * (*z1 - *z0);
+    if (name == "rest_displacement") return {name, "m", disp, "mean position in the window minus before the push, along the push"};
+    const auto pred = predicted_rest_displacement(sc, s);
+    if (!pred || *pred == 0) return missing(name, "-", "no closed form (no push impulse, or an anchor on the push axis)");
+    return {name, "-", std::abs(disp - *pred) / std::abs(*pred),
+            "|" + fmt(disp) + " m - closed form " + fmt(*pred) + " m| / " + fmt(std::abs(*pred))};
+  }
+  if (name == "position_error") {
+    const Series* px = find(s, "p_x_m");
+    const Series* py = find(s, "p_y_m");
+    const Series* pz = find(s, "p_z_m");
+    if (!px || !py || !pz) return missing(name, "m", "no position in the truth");
+    double acc = 0;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < px->v.size(); ++i) {
+      const int64_t t = px->t_us[i];
+      if (t < t0 || t > t1) continue;
+      const GsState g = gs_at(sc, t);
+      if (!g.p_ref) continue;
+      const double dx = px->v[i] - g.p_ref->x(), dy = py->v[i] - g.p_ref->y(), dz = pz->v[i] - g.p_ref->z();
+      acc += dx * dx + dy * dy + dz * dz;
+      ++k;
+    }
+    if (k == 0) return missing(name, "m", "no reference commanded in the window");
+    return {name, "m", std::sqrt(acc / static_cast<double>(k)), "RMS |p - p_ref| over the window"};
+  }
+  return missing(name, "", "unknown metric");
+}
+
+Verdict judge_one(const Expectation& e, std::optional<double> v, const std::string& what, const std::string& unit) {
+  Verdict r;
+  r.expectation = &e;
+  r.value = v;
+  if (!v) {
+    r.pass = false;
+    r.detail = what + ": no value (" + (unit.empty() ? std::string("no data") : unit) + ")";
+    return r;
+  }
+  std::string bound;
+  bool ok = true;
+  if (e.near) {
+    const double tol = e.relative ? std::abs(*e.near) * e.tol : e.tol;
+    ok = std::abs(*v - *e.near) <= tol;
+    bound = "expected " + fmt(*e.near) + " ± " + (e.relative ? fmt(100 * e.tol) + "%" : fmt(e.tol));
+  } else {
+    if (e.min) ok = ok && *v >= *e.min;
+    if (e.max) ok = ok && *v <= *e.max;
+    if (e.min && e.max)
+      bound = "expected in [" + fmt(*e.min) + ", " + fmt(*e.max) + "]";
+    else if (e.min)
+      bound = "expected >= " + fmt(*e.min);
+    else
+      bound = "expected <= " + fmt(*e.max);
+  }
+  r.pass = ok;
+  r.detail = what + " = " + fmt(*v) + (unit.empty() || unit == "-" ? "" : " " + unit) + ", " + bound;
+  return r;
+}
+
+}  // namespace
+
+bool Judgement::all_pass() const {
+  return std::all_of(verdicts.begin(), verdicts.end(), [](const Verdict& v) { return v.pass; });
+}
+
+SeriesTable read_truth_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the telemetry file");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty telemetry file");
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) names.push_back(c);
+  }
+  if (names.empty() || names[0] != "t_s") throw std::runtime_error(path + ":1: the first column must be t_s");
+  SeriesTable t;
+  std::vector<Series*> cols(names.size(), nullptr);
+  for (std::size_t i = 1; i < names.size(); ++i) cols[i] = &t[names[i]];
+  uint64_t ln = 1;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (line.empty()) continue;
+    const char* p = line.data();
+    const char* end = p + line.size();
+    int64_t t_us = 0;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      double v = 0;
+      const auto r = std::from_chars(p, end, v);
+      if (r.ec != std::errc())
+        throw std::runtime_error(path + ":" + std::to_string(ln) + ": column " + names[i] + " is not a number");
+      p = r.ptr;
+      if (i + 1 < names.size()) {
+        if (p == end || *p != ',')
+          throw std::runtime_error(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) +
+                                   " columns");
+        ++p;
+      }
+      if (i == 0)
+        t_us = static_cast<int64_t>(std::llround(v * 1e6));
+      else
+        cols[i]->push(t_us, v);
+    }
+  }
+  return t;
+}
+
+SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary) {
+  SeriesTable t;
+  bus::CandumpReader reader(bus_log, bus::CandumpReader::Mode::kLenient);
+  std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
+  bus::CandumpRecord rec;
+  auto push3 = [&](const std::string& prefix, const char* suffix, int64_t ts, const std::array<float, 3>& v) {
+    const char* ax[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) t[prefix + ax[i] + suffix].push(ts, v[static_cast<std::size_t>(i)]);
+  };
+  while (reader.next(rec)) {
+    ++summary.frames;
+    auto it = rx.find(rec.iface());
+    if (it == rx.end()) {
+      dronecan::Receiver::Config cfg;
+      cfg.local_node_id = 0;
+      cfg.transport = rec.frame.fd() ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+      it = rx.emplace(std::string(rec.iface()), std::make_unique<dronecan::Receiver>(cfg)).first;
+    }
+    const auto& ev = it->second->on_frame(rec.frame, rec.frame.timestamp_us);
+    if (!ev.has_message()) continue;
+    ++summary.transfers;
+    const uint8_t src = ev.transfer.can_id.source_node_id;
+    const int64_t ts = rec.frame.timestamp_us;
+    if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
+      ++summary.messages["hil.interaction.State"];
+      if (src != kControllerNode) continue;
+      const int64_t tm = m->timestamp_us;
+      t["ctl_mode"].push(tm, static_cast<double>(m->mode));
+      t["ctl_armed"].push(tm, m->armed ? 1.0 : 0.0);
+      t["ctl_failsafe_action"].push(tm, static_cast<double>(m->failsafe_action));
+      t["ctl_failsafe_reason"].push(tm, static_cast<double>(m->failsafe_reason));
+      push3("ctl_vm_", "_m", tm, m->p_v_W);
+      push3("ctl_vm_v", "_m_s", tm, m->v_v_W);
+      push3("ctl_fext_", "_N", tm, m->f_ext_W);
+    } else if (const auto* w = std::get_if<dronecan::Wrench>(&ev.message)) {
+      ++summary.messages["hil.sensors.Wrench"];
+      std::string prefix;
+      if (src == kHandFtNode)
+        prefix = "hand_";
+      else if (const int k = ft_index_of_node(src); k >= 0)
+        prefix = "ft" + std::to_string(k) + "_";
+      else
+        continue;
+      const int64_t tm = w->timestamp_us;
+      push3(prefix + "f", "_N", tm, w->force_S);
+      push3(prefix + "t", "_N_m", tm, w->torque_S);
+    } else if (const auto* r = std::get_if<dronecan::RawCommand>(&ev.message)) {
+      ++summary.messages["uavcan.equipment.esc.RawCommand"];
+      for (std::size_t i = 0; i < r->count && i < 4; ++i)
+        t["esc_cmd" + std::to_string(i) + "_bus"].push(ts, static_cast<double>(r->cmd[i]));
+    } else if (std::holds_alternative<dronecan::ImuSample>(ev.message)) {
+      ++summary.messages["hil.sensors.ImuSample"];
+    } else if (std::holds_alternative<dronecan::MocapPose>(ev.message)) {
+      ++summary.messages["hil.sensors.MocapPose"];
+    } else if (std::holds_alternative<dronecan::NodeStatus>(ev.message)) {
+      ++summary.messages["uavcan.protocol.NodeStatus"];
+    } else if (std::holds_alternative<dronecan::EscStatus>(ev.message)) {
+      ++summary.messages["uavcan.equipment.esc.Status"];
+    } else if (std::holds_alternative<dronecan::InteractionCommand>(ev.message)) {
+      ++summary.messages["hil.interaction.Command"];
+    }
+  }
+  for (const auto& [iface, r] : rx) {
+    for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) {
+      const auto st = static_cast<dronecan::RxStatus>(i);
+      if (dronecan::is_rejection(st) && r->rx_counters()[st] > 0)
+        summary.rejected[iface + ": " + dronecan::to_string(st)] += r->rx_counters()[st];
+    }
+    for (std::size_t i = 1; i < dronecan::kDecodeStatusCount; ++i)
+      if (r->decode_counters()[i] > 0)
+        summary.rejected[iface + ": decode " + dronecan::to_string(static_cast<dronecan::DecodeStatus>(i))] +=
+            r->decode_counters()[i];
+  }
+  summary.bad_lines = reader.errors();
+  return t;
+}
+
+std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) {
+  const auto wall = sensed_wall(sc);
+  if (!wall) return std::nullopt;
+  const GsState g = gs_at(sc, t_us);
+  if (!g.mode || *g.mode != plant::GsMode::kInteraction) return std::nullopt;
+  const auto r = axis_ratio_kr_over_kv(sc);
+  const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
+  // Steady state of eq. 20: K_p^r (p_r - p_v) = f_ext and K_p^v (p_v - p_r) = f_v per axis, so the
+  // force on the vehicle is -diag(K_p^r/K_p^v) f_v; the wall pushes along +n.
+  const plant::Vec3 f_ext(-r[0] * g.f_v.x(), -r[1] * g.f_v.y(), -r[2] * g.f_v.z());
+  double f = n.dot(f_ext);
+  if (g.force_limit > 0) f = std::min(f, g.force_limit);
+  return f;
+}
+
+std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& s) {
+  if (sc.world.pushes.empty()) return std::nullopt;
+  const plant::Vec3 d = sc.world.pushes.front().direction.normalized();
+  // The impulse along d from the plant's truth push force.
+  const Series* fx = find(s, "push_x_N");
+  const Series* fy = find(s, "push_y_N");
+  const Series* fz = find(s, "push_z_N");
+  if (!fx || !fy || !fz) return std::nullopt;
+  double impulse = 0;
+  for (std::size_t i = 1; i < fx->v.size(); ++i) {
+    const double dt = static_cast<double>(fx->t_us[i] - fx->t_us[i - 1]) / 1e6;
+    const double a = d.x() * fx->v[i - 1] + d.y() * fy->v[i - 1] + d.z() * fz->v[i - 1];
+    const double b = d.x() * fx->v[i] + d.y() * fy->v[i] + d.z() * fz->v[i];
+    impulse += 0.5 * (a + b) * dt;
+  }
+  // Per axis: Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v); along a general direction, the axes add.
+  const char* ax[3] = {"x", "y", "z"};
+  plant::Vec3 disp = plant::Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const std::string a = ax[i];
+    if (param(sc, "vm." + a + ".anchor") > 0) continue;  // anchored axes return to the anchor
+    const double kdr = param(sc, "imp." + a + ".kd");
+    const double kpr = param(sc, "imp." + a + ".kp");
+    const double kpv = param(sc, "vm." + a + ".stiffness");
+    const double kdv = param(sc, "vm." + a + ".damping_abs");
+    const double c = sc.world.vehicle.drag_linear_N_s_m[i];
+    disp[i] = d[i] * impulse / (kdr + c + (kpr / kpv) * kdv);
+  }
+  return d.dot(disp);
+}
+
+Judgement judge(const Scenario& sc, const SeriesTable& series) {
+  Judgement j;
+  for (const auto& e : sc.expect) {
+    if (is_builtin_metric(e.metric)) {
+      MetricValue m = builtin(sc, series, e.metric, e.t0_us, e.t1_us);
+      Verdict v = judge_one(e, m.value, e.metric + " over " + fmt_window(e), m.value ? m.unit : m.note);
+      if (m.value) v.detail += " (" + m.note + ")";
+      j.metrics.push_back(std::move(m));
+      j.verdicts.push_back(std::move(v));
+      continue;
+    }
+    const Series* s = find(series, e.metric);
+    const std::string what = std::string(to_string(e.stat)) + " of " + e.metric + " over " + fmt_window(e);
+    if (!s) {
+      Verdict v;
+      v.expectation = &e;
+      v.detail = "no signal '" + e.metric + "' in this run's record";
+      j.verdicts.push_back(std::move(v));
+      continue;
+    }
+    j.verdicts.push_back(judge_one(e, window_stat(*s, e.stat, e.t0_us, e.t1_us), what, s->unit));
+  }
+  return j;
+}
+
+}  // namespace hil::harness

@@ -1,0 +1,72 @@
+// Judging a run: its record (the plant's ground truth CSV and the bus log) becomes named series, the
+// series become metrics, the metrics are judged against the scenario's expectations.
+//
+// Series names (all times are simulated time):
+// - every column of the plant's truth CSV under its own name (p_x_m, wall0_fn_N, push_x_N, ...);
+// - from the bus log, decoded: the controller's hil.interaction.State as ctl_mode, ctl_armed,
+//   ctl_failsafe_action, ctl_failsafe_reason, ctl_vm_{x,y,z}_m, ctl_vm_v{x,y,z}_m_s, ctl_fext_{x,y,z}_N;
+//   the wall F/T sensor readings (node 50, then 52, 53, ... for further walls with a sensor) as
+//   ft<i>_{fx,fy,fz}_N and ft<i>_{tx,ty,tz}_N_m (i = the index among walls with a sensor); the hand
+//   tool's (node 51) as hand_{fx,fy,fz}_N; the ESC commands as esc_cmd{0..3}_bus.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scenario.hpp"
+#include "series.hpp"
+
+namespace hil::harness {
+
+/// What the decoder found in the bus log.
+struct BusLogSummary {
+  uint64_t frames = 0;
+  uint64_t transfers = 0;
+  std::map<std::string, uint64_t> messages;   ///< per type name
+  std::map<std::string, uint64_t> rejected;   ///< per reason (reassembly or decoding)
+  uint64_t bad_lines = 0;
+};
+
+/// Reads a CSV with a header line whose first column is t_s; one series per other column. Throws
+/// std::runtime_error naming file:line for a malformed line.
+SeriesTable read_truth_csv(const std::string& path);
+
+/// Decodes the bus log into series (names above). Never throws on bad frames: they are counted.
+SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary);
+
+struct MetricValue {
+  std::string name;
+  std::string unit;
+  std::optional<double> value;  ///< nullopt when the run holds nothing to compute it from
+  std::string note;             ///< how it was computed, or why it is missing
+};
+
+struct Verdict {
+  const Expectation* expectation = nullptr;
+  std::optional<double> value;
+  bool pass = false;
+  std::string detail;  ///< "mean of wall0_fn_N over [12, 20] s = 2.013 N, expected 2 ± 5%"
+};
+
+struct Judgement {
+  std::vector<MetricValue> metrics;  ///< every built-in metric over the expectations' windows
+  std::vector<Verdict> verdicts;
+  [[nodiscard]] bool all_pass() const;
+};
+
+/// Computes the built-in metrics needed by the expectations (each over its expectation's window) and
+/// judges every expectation.
+Judgement judge(const Scenario& sc, const SeriesTable& series);
+
+/// The closed form of the steady contact force (K_p^r/K_p^v)|f_v| along the wall normal, for the
+/// virtual force commanded at t; nullopt without a wall or outside interaction mode.
+std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us);
+
+/// The closed form of the rest displacement after the pushes (README: integrating eq. 20 over the
+/// push): Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) along the push direction.
+std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& series);
+
+}  // namespace hil::harness

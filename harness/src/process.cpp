@@ -1,0 +1,170 @@
+#include "process.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace hil::harness {
+
+std::string ExitInfo::describe() const {
+  if (!signaled) return "exit " + std::to_string(code);
+  const char* name = sigabbrev_np(signal);
+  return std::string("killed by SIG") + (name ? name : std::to_string(signal).c_str());
+}
+
+Child Child::spawn(const SpawnSpec& spec) {
+  if (access(spec.exe.c_str(), X_OK) != 0)
+    throw std::runtime_error("cannot run " + spec.exe + ": " + std::strerror(errno));
+  // Everything the child needs is prepared before fork(): after it only async-signal-safe calls.
+  std::vector<std::string> argv_s{spec.exe};
+  argv_s.insert(argv_s.end(), spec.args.begin(), spec.args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string kv = *e;
+    const std::string key = kv.substr(0, kv.find('='));
+    bool replaced = false;
+    for (const auto& [k, v] : spec.env) replaced = replaced || k == key;
+    if (!replaced) env_s.push_back(kv);
+  }
+  for (const auto& [k, v] : spec.env) env_s.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  int out_fd = -1;
+  if (!spec.output_path.empty()) {
+    out_fd = ::open(spec.output_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (out_fd < 0) throw std::runtime_error("cannot open " + spec.output_path + ": " + std::strerror(errno));
+  }
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    if (out_fd >= 0) ::close(out_fd);
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the parent died before prctl
+    if (out_fd >= 0) {
+      dup2(out_fd, STDOUT_FILENO);
+      dup2(out_fd, STDERR_FILENO);
+    }
+    if (spec.pass_fd >= 0) {
+      if (spec.pass_fd == 3) {
+        const int fl = fcntl(3, F_GETFD);
+        fcntl(3, F_SETFD, fl & ~FD_CLOEXEC);
+      } else {
+        dup2(spec.pass_fd, 3);
+      }
+    }
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    execve(argv[0], argv.data(), envp.data());
+    _exit(127);
+  }
+  if (out_fd >= 0) ::close(out_fd);
+  Child c;
+  c.pid_ = pid;
+  return c;
+}
+
+Child::Child(Child&& o) noexcept : pid_(o.pid_), exit_(o.exit_) { o.pid_ = -1; }
+
+Child& Child::operator=(Child&& o) noexcept {
+  if (this != &o) {
+    if (running()) (void)stop(0);
+    pid_ = o.pid_;
+    exit_ = o.exit_;
+    o.pid_ = -1;
+  }
+  return *this;
+}
+
+Child::~Child() {
+  if (running()) (void)stop(0);
+}
+
+const std::optional<ExitInfo>& Child::poll() {
+  if (pid_ <= 0 || exit_) return exit_;
+  int st = 0;
+  const pid_t r = waitpid(pid_, &st, WNOHANG);
+  if (r == pid_) {
+    ExitInfo e;
+    if (WIFSIGNALED(st)) {
+      e.signaled = true;
+      e.signal = WTERMSIG(st);
+    } else {
+      e.code = WEXITSTATUS(st);
+    }
+    exit_ = e;
+  }
+  return exit_;
+}
+
+const std::optional<ExitInfo>& Child::wait_for(int64_t timeout_ms) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (!poll() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return exit_;
+}
+
+void Child::signal(int sig) const {
+  if (pid_ > 0 && !exit_) ::kill(pid_, sig);
+}
+
+ExitInfo Child::stop(int64_t grace_ms) {
+  if (!running()) return exit_.value_or(ExitInfo{});
+  signal(SIGTERM);
+  if (grace_ms > 0 && wait_for(grace_ms)) return *exit_;
+  signal(SIGKILL);
+  int st = 0;
+  while (waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
+  }
+  if (!exit_) {
+    ExitInfo e;
+    e.signaled = WIFSIGNALED(st);
+    e.signal = e.signaled ? WTERMSIG(st) : 0;
+    e.code = e.signaled ? 0 : WEXITSTATUS(st);
+    exit_ = e;
+  }
+  return *exit_;
+}
+
+std::string find_program(const std::string& name, const std::string& build_subdir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path dir = self.parent_path();
+    for (const fs::path& p : {dir / name, dir.parent_path() / build_subdir / name})
+      if (access(p.c_str(), X_OK) == 0) return p.string();
+  }
+  if (const char* path = std::getenv("PATH")) {
+    std::string_view ps(path);
+    while (!ps.empty()) {
+      const auto c = ps.find(':');
+      const fs::path p = fs::path(std::string(ps.substr(0, c))) / name;
+      if (access(p.c_str(), X_OK) == 0) return p.string();
+      if (c == std::string_view::npos) break;
+      ps.remove_prefix(c + 1);
+    }
+  }
+  return "";
+}
+
+}  // namespace hil::harness

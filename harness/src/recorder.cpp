@@ -1,0 +1,166 @@
+#include "recorder.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <time.h>
+
+#include "hil/bus/candump.hpp"
+
+namespace hil::harness {
+namespace {
+
+constexpr std::size_t kBatchBytes = 64 * 1024;
+
+bool write_all(int fd, const char* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+void sleep_us(int64_t us) {
+  timespec ts{static_cast<time_t>(us / 1000000), static_cast<long>((us % 1000000) * 1000)};
+  while (nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+  }
+}
+
+}  // namespace
+
+struct Recorder::Lane {
+  RecordedBus bus;
+  std::unique_ptr<bus::Transport> endpoint;
+  int fd = -1;
+  std::thread thread;
+  std::vector<char> buf = std::vector<char>(kBatchBytes + bus::kCandumpLineBuf);
+  std::size_t used = 0;
+  std::atomic<uint64_t> frames{0}, error_frames{0}, write_errors{0};
+  std::atomic<int64_t> last_ts{-1};
+  RecorderStats final_stats;
+
+  void flush() {
+    if (used == 0) return;
+    if (!write_all(fd, buf.data(), used)) write_errors.fetch_add(1, std::memory_order_relaxed);
+    used = 0;
+  }
+};
+
+Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us) : poll_us_(poll_us) {
+  for (auto& b : buses) {
+    auto lane = std::make_unique<Lane>();
+    lane->bus = b;
+    bus::BusOptions opt;
+    opt.fd = true;
+    opt.error_frames = true;
+    opt.spin_us = 0;
+    lane->endpoint = bus::open_bus(b.uri, opt);
+    lane->fd = ::open(b.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (lane->fd < 0) throw std::runtime_error("cannot create " + b.log_path + ": " + std::strerror(errno));
+    lanes_.push_back(std::move(lane));
+  }
+}
+
+Recorder::~Recorder() {
+  stop();
+  for (auto& l : lanes_)
+    if (l->fd >= 0) ::close(l->fd);
+}
+
+void Recorder::start() {
+  for (auto& l : lanes_) l->thread = std::thread([this, &l] { run(*l); });
+}
+
+void Recorder::run(Lane& lane) {
+  bus::CanFrame f;
+  for (;;) {
+    const bool stopping = stop_.load(std::memory_order_acquire);
+    bool got_any = false;
+    for (;;) {
+      const bus::Status s = lane.endpoint->receive(f, 0);
+      if (s != bus::Status::kOk && s != bus::Status::kErrorFrame) break;
+      got_any = true;
+      const std::size_t n = bus::format_candump_line(
+          f, lane.bus.label, std::span<char>(lane.buf.data() + lane.used, lane.buf.size() - lane.used));
+      lane.used += n;
+      (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
+      lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
+      if (lane.used >= kBatchBytes) lane.flush();
+    }
+    lane.flush();
+    if (stopping && !got_any) return;
+    if (!got_any) sleep_us(poll_us_);
+  }
+}
+
+void Recorder::stop() {
+  stop_.store(true, std::memory_order_release);
+  for (auto& l : lanes_) {
+    if (l->thread.joinable()) l->thread.join();
+  }
+}
+
+std::vector<RecorderStats> Recorder::stats() const {
+  std::vector<RecorderStats> out;
+  for (const auto& l : lanes_) {
+    RecorderStats s;
+    s.frames = l->frames.load();
+    s.error_frames = l->error_frames.load();
+    s.write_errors = l->write_errors.load();
+    s.last_timestamp_us = l->last_ts.load();
+    if (!l->thread.joinable()) s.overrun = l->endpoint->stats()[bus::Counter::kRxOverrun];
+    out.push_back(s);
+  }
+  return out;
+}
+
+int64_t Recorder::last_timestamp_us() const {
+  int64_t t = -1;
+  for (const auto& l : lanes_) t = std::max(t, l->last_ts.load(std::memory_order_relaxed));
+  return t;
+}
+
+uint64_t merge_logs(const std::vector<std::string>& inputs, const std::string& out_path) {
+  std::vector<std::unique_ptr<bus::CandumpReader>> readers;
+  std::vector<bus::CandumpRecord> head(inputs.size());
+  std::vector<bool> has(inputs.size(), false);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    readers.push_back(std::make_unique<bus::CandumpReader>(inputs[i], bus::CandumpReader::Mode::kStrict));
+    has[i] = readers[i]->next(head[i]);
+  }
+  const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot create " + out_path + ": " + std::strerror(errno));
+  std::vector<char> buf(kBatchBytes + bus::kCandumpLineBuf);
+  std::size_t used = 0;
+  uint64_t lines = 0;
+  bool ok = true;
+  for (;;) {
+    std::size_t best = inputs.size();
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+      if (has[i] && (best == inputs.size() || head[i].frame.timestamp_us < head[best].frame.timestamp_us)) best = i;
+    if (best == inputs.size()) break;
+    used += bus::format_candump_line(head[best].frame, head[best].iface(),
+                                     std::span<char>(buf.data() + used, buf.size() - used));
+    ++lines;
+    if (used >= kBatchBytes) {
+      ok = ok && write_all(fd, buf.data(), used);
+      used = 0;
+    }
+    has[best] = readers[best]->next(head[best]);
+  }
+  ok = ok && write_all(fd, buf.data(), used);
+  ::close(fd);
+  if (!ok) throw std::runtime_error("write error on " + out_path + ": " + std::strerror(errno));
+  return lines;
+}
+
+}  // namespace hil::harness

@@ -1,0 +1,366 @@
+#include "report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "json_writer.hpp"
+#include "plot.hpp"
+
+namespace hil::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    o << text;
+    o.flush();
+    if (!o) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string xml_escape(std::string_view s) {
+  std::string o;
+  for (const char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&apos;"; break;
+      default:
+        if (static_cast<unsigned char>(c) >= 0x20 || c == '\n' || c == '\t') o += c;
+    }
+  }
+  return o;
+}
+
+const char* mode_name(RunMode m) { return m == RunMode::kLockstep ? "lockstep" : "realtime"; }
+
+/// A child's JSON report as it wrote it, if it is one JSON object (yaml-cpp reads JSON); else "null"
+/// (a process that crashed may have written none).
+std::string json_report_or_null(const std::string& path) {
+  std::string raw = read_text(path);
+  try {
+    if (raw.empty() || !YAML::Load(raw).IsMap()) return "null";
+  } catch (const std::exception&) {
+    return "null";
+  }
+  while (!raw.empty() && (raw.back() == '\n' || raw.back() == ' ')) raw.pop_back();
+  return raw;
+}
+
+void process_json(JsonWriter& w, const ProcessOutcome& p) {
+  w.begin_object();
+  w.field("name", p.name);
+  if (p.exit) {
+    w.field("exit", p.exit->describe());
+    w.field("exit_code", p.exit->signaled ? -p.exit->signal : p.exit->code);
+  } else {
+    w.key("exit").null();
+  }
+  w.field("stopped_by_harness", p.stopped_by_harness);
+  w.field("log", fs::path(p.log_path).filename().string());
+  w.end_object();
+}
+
+}  // namespace
+
+std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus) {
+  std::vector<RunCheck> c;
+  c.push_back({"run completed", run.ran_to_end(), std::string(to_string(run.end)) + ": " + run.message});
+  uint64_t lost = 0;
+  for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
+  c.push_back({"record complete", lost == 0 && bus.bad_lines == 0,
+               lost == 0 && bus.bad_lines == 0
+                   ? std::to_string(bus.frames) + " frames recorded, none lost"
+                   : std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
+                         " unreadable lines in bus.log"});
+  return c;
+}
+
+bool Report::pass() const {
+  if (!judgement->all_pass()) return false;
+  return std::all_of(checks.begin(), checks.end(), [](const RunCheck& c) { return c.pass; });
+}
+
+void write_result_json(const Report& r, const std::string& path) {
+  const Scenario& sc = *r.scenario;
+  const RunOutcome& run = *r.run;
+  JsonWriter w;
+  w.begin_object();
+  w.field("scenario", sc.name);
+  w.field("file", sc.file);
+  w.field("description", sc.description);
+  w.field("seed", static_cast<uint64_t>(sc.world.seed));
+  w.field("mode", mode_name(sc.mode));
+  w.field("duration_s", static_cast<double>(sc.duration_us()) / 1e6);
+  w.field("pass", r.pass());
+  w.key("outcome").begin_object();
+  w.field("end", to_string(run.end));
+  w.field("message", run.message);
+  w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
+  w.field("wall_time_s", run.wall_s);
+  w.field("real_time_factor", run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
+  w.end_object();
+  w.key("checks").begin_array();
+  for (const auto& c : r.checks) {
+    w.begin_object().field("name", c.name).field("pass", c.pass).field("detail", c.detail).end_object();
+  }
+  w.end_array();
+  w.key("expectations").begin_array();
+  for (const auto& v : r.judgement->verdicts) {
+    const Expectation& e = *v.expectation;
+    w.begin_object();
+    w.field("name", e.name);
+    w.field("metric", e.metric);
+    if (!is_builtin_metric(e.metric)) w.field("stat", to_string(e.stat));
+    w.key("window_s").begin_array().value(static_cast<double>(e.t0_us) / 1e6).value(static_cast<double>(e.t1_us) / 1e6).end_array();
+    if (e.min) w.field("min", *e.min);
+    if (e.max) w.field("max", *e.max);
+    if (e.near) {
+      w.field("near", *e.near).field("tol", e.tol).field("relative", e.relative);
+    }
+    if (v.value)
+      w.field("value", *v.value);
+    else
+      w.key("value").null();
+    w.field("pass", v.pass);
+    w.field("detail", v.detail);
+    w.field("where", e.where);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("metrics").begin_array();
+  for (const auto& m : r.judgement->metrics) {
+    w.begin_object().field("name", m.name).field("unit", m.unit);
+    if (m.value)
+      w.field("value", *m.value);
+    else
+      w.key("value").null();
+    w.field("note", m.note).end_object();
+  }
+  w.end_array();
+  w.key("bus").begin_object();
+  w.field("frames", r.bus->frames);
+  w.field("transfers", r.bus->transfers);
+  w.key("messages").begin_object();
+  for (const auto& [k, n] : r.bus->messages) w.field(k, n);
+  w.end_object();
+  w.key("rejected").begin_object();
+  for (const auto& [k, n] : r.bus->rejected) w.field(k, n);
+  w.end_object();
+  w.key("recorder").begin_array();
+  for (std::size_t i = 0; i < run.recorder.size() && i < run.buses.size(); ++i) {
+    const auto& s = run.recorder[i];
+    w.begin_object()
+        .field("bus", run.buses[i].label)
+        .field("uri", run.buses[i].uri)
+        .field("frames", s.frames)
+        .field("error_frames", s.error_frames)
+        .field("overrun", s.overrun)
+        .field("write_errors", s.write_errors)
+        .end_object();
+  }
+  w.end_array();
+  w.end_object();
+  w.key("processes").begin_array();
+  process_json(w, run.plant);
+  process_json(w, run.controller);
+  w.end_array();
+  w.end_object();
+  // The processes' own reports (their counters by reason), embedded as they wrote them.
+  std::string text = w.str();
+  std::string reports;
+  for (const auto* p : {&run.plant, &run.controller}) {
+    reports += std::string(reports.empty() ? "" : ",\n") + "    \"" + p->name + "\": " + json_report_or_null(p->report_path);
+  }
+  const auto last = text.rfind('}');
+  text = text.substr(0, last);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  text += ",\n  \"reports\": {\n" + reports + "\n  }\n}\n";
+  write_atomically(path, text);
+}
+
+void write_junit_xml(const Report& r, const std::string& path) {
+  const Scenario& sc = *r.scenario;
+  std::size_t failures = 0, tests = 0;
+  std::string cases;
+  auto add = [&](const std::string& name, bool pass, const std::string& detail) {
+    ++tests;
+    cases += "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) + "\">\n";
+    if (!pass) {
+      ++failures;
+      cases += "      <failure message=\"" + xml_escape(detail) + "\">" + xml_escape(detail) + "</failure>\n";
+    } else {
+      cases += "      <system-out>" + xml_escape(detail) + "</system-out>\n";
+    }
+    cases += "    </testcase>\n";
+  };
+  for (const auto& c : r.checks) add(c.name, c.pass, c.detail);
+  for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, v.detail);
+  char head[512];
+  std::snprintf(head, sizeof head,
+                "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"hil\" tests=\"%zu\" failures=\"%zu\" "
+                "time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"0\" time=\"%.3f\">\n",
+                tests, failures, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, r.run->wall_s);
+  write_atomically(path, std::string(head) + cases + "  </testsuite>\n</testsuites>\n");
+}
+
+void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, const std::string& path) {
+  const auto t_it = truth.find("p_x_m");
+  const Series* time_base = t_it != truth.end() ? &t_it->second : (truth.empty() ? nullptr : &truth.begin()->second);
+  std::string out = "t_s";
+  std::vector<const Series*> tcols, dcols;
+  std::vector<std::string> names;
+  for (const auto& [n, s] : truth) {
+    names.push_back(n);
+    tcols.push_back(&s);
+  }
+  std::vector<std::string> dnames;
+  for (const auto& [n, s] : decoded) {
+    dnames.push_back(n);
+    dcols.push_back(&s);
+  }
+  for (const auto& n : names) out += "," + n;
+  for (const auto& n : dnames) out += "," + n;
+  out += "\n";
+  if (time_base != nullptr) {
+    std::vector<std::size_t> cursor(dcols.size(), 0);
+    char b[40];
+    for (std::size_t i = 0; i < time_base->t_us.size(); ++i) {
+      const int64_t t = time_base->t_us[i];
+      std::snprintf(b, sizeof b, "%.6f", static_cast<double>(t) / 1e6);
+      out += b;
+      for (const Series* s : tcols) {
+        std::snprintf(b, sizeof b, ",%.9g", i < s->v.size() ? s->v[i] : 0.0);
+        out += b;
+      }
+      for (std::size_t k = 0; k < dcols.size(); ++k) {
+        const Series* s = dcols[k];
+        while (cursor[k] < s->t_us.size() && s->t_us[cursor[k]] <= t) ++cursor[k];
+        if (cursor[k] == 0) {
+          out += ",";
+        } else {
+          std::snprintf(b, sizeof b, ",%.9g", s->v[cursor[k] - 1]);
+          out += b;
+        }
+      }
+      out += "\n";
+    }
+  }
+  write_atomically(path, out);
+}
+
+std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv, const std::string& dir,
+                                     std::string& note) {
+  std::vector<std::string> written;
+  if (!plot::gnuplot_available()) {
+    note = "gnuplot is not installed: no plots";
+    return written;
+  }
+  // Column numbers of telemetry.csv (1-based) by name.
+  std::ifstream in(telemetry_csv);
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  {
+    std::size_t p = 0;
+    while (p <= header.size()) {
+      const auto c = header.find(',', p);
+      cols.push_back(header.substr(p, c == std::string::npos ? std::string::npos : c - p));
+      if (c == std::string::npos) break;
+      p = c + 1;
+    }
+  }
+  auto col = [&](const std::string& n) {
+    const auto it = std::find(cols.begin(), cols.end(), n);
+    return it == cols.end() ? 0 : static_cast<int>(it - cols.begin()) + 1;
+  };
+  auto series = [&](const std::string& n, const std::string& title, bool dashed, int color, double scale = 1.0) {
+    plot::Series s;
+    s.csv_path = telemetry_csv;
+    s.x_column = 1;
+    s.y_column = col(n);
+    s.title = title;
+    s.dashed = dashed;
+    s.color = color;
+    s.y_scale = scale;
+    return s;
+  };
+  const Scenario& sc = *r.scenario;
+  // Positions: vehicle (solid) and virtual mass (dashed) per axis, as in the paper's Figures 8 and 9.
+  plot::Figure pos;
+  pos.png_path = dir + "/positions.png";
+  pos.title = sc.name + ": vehicle (solid) and virtual mass (dashed)";
+  const char* ax[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    plot::Panel p;
+    p.title = std::string(ax[i]) + " (world NED)";
+    p.x_label = "t [s]";
+    p.y_label = std::string(ax[i]) + " [m]";
+    if (col(std::string("p_") + ax[i] + "_m")) p.series.push_back(series(std::string("p_") + ax[i] + "_m", "vehicle", false, 1));
+    if (col(std::string("ctl_vm_") + ax[i] + "_m"))
+      p.series.push_back(series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
+    if (!p.series.empty()) pos.panels.push_back(p);
+  }
+  // Forces: wall F/T and truth, the controller's estimate along the wall normal, the hand tool.
+  plot::Figure frc;
+  frc.png_path = dir + "/forces.png";
+  frc.title = sc.name + ": interaction forces";
+  frc.height_px = 600;
+  plot::Panel fp;
+  fp.x_label = "t [s]";
+  fp.y_label = "force [N]";
+  if (col("ft0_fz_N")) fp.series.push_back(series("ft0_fz_N", "wall F/T (normal)", false, 1));
+  if (col("wall0_fn_N")) fp.series.push_back(series("wall0_fn_N", "wall contact (truth)", true, 3));
+  if (col("ctl_fext_normal_N")) fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
+  for (int i = 0; i < 3; ++i) {
+    const std::string n = std::string("hand_f") + ax[i] + "_N";
+    if (col(n) && !sc.world.pushes.empty()) fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
+  }
+  if (!fp.series.empty()) frc.panels.push_back(fp);
+  for (plot::Figure* f : {&pos, &frc}) {
+    if (f->panels.empty()) continue;
+    const plot::Result res = plot::render(*f);
+    if (res.ok)
+      written.push_back(f->png_path);
+    else
+      note += (note.empty() ? "" : "; ") + fs::path(f->png_path).filename().string() + ": " + res.error;
+  }
+  return written;
+}
+
+std::string summary_text(const Report& r, const std::string& out_dir) {
+  const Scenario& sc = *r.scenario;
+  const RunOutcome& run = *r.run;
+  std::string s;
+  char b[512];
+  std::snprintf(b, sizeof b, "%s  %s  seed %llu  %.2f s simulated in %.2f s wall (%.1fx real time)\n",
+                r.pass() ? "PASS" : "FAIL", sc.name.c_str(), static_cast<unsigned long long>(sc.world.seed),
+                static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6, run.wall_s,
+                run.wall_s > 0 ? static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6 / run.wall_s
+                               : 0.0);
+  s += b;
+  for (const auto& c : r.checks) s += std::string("  ") + (c.pass ? "ok  " : "FAIL") + "  " + c.name + ": " + c.detail + "\n";
+  for (const auto& v : r.judgement->verdicts)
+    s += std::string("  ") + (v.pass ? "ok  " : "FAIL") + "  " + v.expectation->name + ": " + v.detail + "\n";
+  s += "  record: " + out_dir + "/ (bus.log, telemetry.csv, result.json, junit.xml, plots)\n";
+  return s;
+}
+
+}  // namespace hil::harness

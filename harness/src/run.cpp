@@ -1,0 +1,335 @@
+#include "run.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+
+#include "hil/bus/simbus.hpp"
+
+namespace hil::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<int> g_interrupt{0};
+
+void on_signal(int sig) { g_interrupt.store(sig); }
+
+bool is_private_simbus(const std::string& spec) { return spec == "simbus"; }
+
+void write_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    o << text;
+    if (!o) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+std::string unique_scope() {
+  std::random_device rd;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "run-%d-%08x", static_cast<int>(getpid()), rd());
+  return buf;
+}
+
+/// Copies the CSV files the scenario's pushes name into the run folder (same relative path), so the
+/// world file there finds them and the run folder holds everything it used.
+void copy_push_files(const Scenario& sc, const std::string& out_dir) {
+  const YAML::Node root = YAML::Load(sc.world_text);
+  if (!root["pushes"] || !root["pushes"].IsSequence()) return;
+  for (const auto& p : root["pushes"]) {
+    if (!p["csv"]) continue;
+    const fs::path rel = p["csv"].as<std::string>();
+    if (rel.is_absolute()) continue;
+    const fs::path src = fs::path(sc.dir) / rel;
+    const fs::path dst = fs::path(out_dir) / rel;
+    const auto norm = dst.lexically_normal().string();
+    if (norm.rfind(fs::path(out_dir).lexically_normal().string(), 0) != 0)
+      throw InputError(sc.file + ": pushes: csv path " + rel.string() +
+                       " leaves the scenario's folder; use a path inside it or an absolute path");
+    fs::create_directories(dst.parent_path());
+    fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
+  }
+}
+
+std::string tail_of(const std::string& path, std::size_t max_lines) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  std::string l;
+  while (std::getline(in, l)) {
+    lines.push_back(l);
+    if (lines.size() > max_lines) lines.erase(lines.begin());
+  }
+  std::string out;
+  for (const auto& x : lines) out += "    | " + x + "\n";
+  return out;
+}
+
+std::string fmt_t(int64_t us) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f s", static_cast<double>(us) / 1e6);
+  return b;
+}
+
+/// Waits up to timeout_ms for a line on fd (the child's ready signal). False on EOF or timeout.
+bool wait_ready(int fd, int timeout_ms, const Child& child) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  std::string got;
+  while (std::chrono::steady_clock::now() < deadline && g_interrupt.load() == 0) {
+    pollfd p{fd, POLLIN, 0};
+    const int r = ::poll(&p, 1, 20);
+    if (r > 0) {
+      char buf[64];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n <= 0) return false;
+      got.append(buf, static_cast<std::size_t>(n));
+      if (got.find('\n') != std::string::npos) return true;
+    }
+    if (!child.running()) return false;
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* to_string(RunEnd e) {
+  switch (e) {
+    case RunEnd::kCompleted: return "completed";
+    case RunEnd::kControllerStalled: return "controller stalled";
+    case RunEnd::kControllerDied: return "controller died";
+    case RunEnd::kPlantFailed: return "plant failed";
+    case RunEnd::kHung: return "hung";
+    case RunEnd::kWallTimeout: return "wall-clock timeout";
+    case RunEnd::kInterrupted: return "interrupted";
+    case RunEnd::kSetupFailed: return "setup failed";
+  }
+  return "?";
+}
+
+void install_interrupt_handlers() {
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  RunOutcome out;
+  out.plant.name = "hil-plant";
+  out.controller.name = "hil-controller";
+  fs::create_directories(opt.out_dir);
+  const std::string dir = opt.out_dir;
+
+  // Programs.
+  const std::string plant_exe = opt.plant_exe.empty() ? find_program("hil-plant", "plant") : opt.plant_exe;
+  const std::string ctl_exe =
+      opt.controller_exe.empty() ? find_program("hil-controller", "controller") : opt.controller_exe;
+  if (plant_exe.empty() || ctl_exe.empty()) {
+    out.message = std::string("cannot find ") + (plant_exe.empty() ? "hil-plant" : "hil-controller") +
+                  " (next to hil, in the build tree, or on PATH); build it with ./hil build";
+    return out;
+  }
+
+  // Files the processes read.
+  copy_push_files(sc, dir);
+  write_file(dir + "/world.yaml", sc.world_text);
+  write_file(dir + "/params.yaml", params_yaml(sc.params));
+
+  // Buses.
+  const std::string scope = unique_scope();
+  setenv("HIL_SIMBUS_SCOPE", scope.c_str(), 1);
+  std::vector<std::unique_ptr<bus::SimbusOwner>> owners;
+  const std::string vehicle_uri = is_private_simbus(sc.buses.vehicle) ? "simbus:vehicle" : sc.buses.vehicle;
+  std::string instrument_uri;
+  if (sc.buses.instrument == "vehicle")
+    instrument_uri = vehicle_uri;
+  else
+    instrument_uri = is_private_simbus(sc.buses.instrument) ? "simbus:instrument" : sc.buses.instrument;
+  try {
+    if (is_private_simbus(sc.buses.vehicle)) owners.push_back(std::make_unique<bus::SimbusOwner>("vehicle"));
+    if (is_private_simbus(sc.buses.instrument)) owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
+  } catch (const std::exception& e) {
+    out.message = std::string("cannot create the simbus buses: ") + e.what();
+    return out;
+  }
+  auto label_of = [](const std::string& uri) {
+    const auto c = uri.find(':');
+    return c == std::string::npos ? uri : uri.substr(c + 1);
+  };
+  out.buses.push_back({label_of(vehicle_uri), vehicle_uri, dir + "/bus-" + label_of(vehicle_uri) + ".log"});
+  if (instrument_uri != vehicle_uri)
+    out.buses.push_back({label_of(instrument_uri), instrument_uri, dir + "/bus-" + label_of(instrument_uri) + ".log"});
+
+  std::unique_ptr<Recorder> recorder;
+  try {
+    recorder = std::make_unique<Recorder>(out.buses, opt.recorder_poll_us);
+  } catch (const std::exception& e) {
+    out.message = std::string("cannot open the buses: ") + e.what();
+    return out;
+  }
+  recorder->start();
+
+  out.truth_csv = dir + "/truth.csv";
+  out.plant.log_path = dir + "/plant.log";
+  out.plant.report_path = dir + "/plant.json";
+  out.controller.log_path = dir + "/controller.log";
+  out.controller.report_path = dir + "/controller.json";
+  for (const auto& p : {out.plant.log_path, out.controller.log_path, out.plant.report_path,
+                        out.controller.report_path, out.truth_csv})
+    fs::remove(p);
+
+  const std::vector<std::pair<std::string, std::string>> env{{"HIL_SIMBUS_SCOPE", scope}};
+  char seed[32];
+  std::snprintf(seed, sizeof seed, "%llu", static_cast<unsigned long long>(sc.world.seed));
+  char stall[32];
+  std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
+
+  Child plant, controller;
+  auto finish = [&](RunEnd end, std::string msg) {
+    if (controller.running()) {
+      out.controller.stopped_by_harness = true;
+      (void)controller.stop(3000);
+    }
+    if (plant.running()) {
+      out.plant.stopped_by_harness = true;
+      (void)plant.stop(3000);
+    }
+    out.plant.exit = plant.exit_info();
+    out.controller.exit = controller.exit_info();
+    recorder->stop();
+    out.recorder = recorder->stats();
+    out.sim_time_reached_us = recorder->last_timestamp_us();
+    std::vector<std::string> logs;
+    for (const auto& b : out.buses) logs.push_back(b.log_path);
+    out.bus_log = dir + "/bus.log";
+    try {
+      (void)merge_logs(logs, out.bus_log);
+      for (const auto& l : logs) fs::remove(l);
+    } catch (const std::exception& e) {
+      msg += std::string("; the bus logs could not be merged: ") + e.what();
+    }
+    out.end = end;
+    out.message = std::move(msg);
+    out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    return out;
+  };
+
+  // The plant first; it signals on fd 3 once its endpoints are open.
+  int ready[2];
+  if (pipe2(ready, O_CLOEXEC) != 0) return finish(RunEnd::kSetupFailed, "pipe failed");
+  SpawnSpec ps;
+  ps.exe = plant_exe;
+  ps.args = {"--bus", vehicle_uri, "--instrument-bus", instrument_uri, "--world", dir + "/world.yaml", "--seed",
+             seed, "--telemetry", out.truth_csv, "--report", out.plant.report_path, "--ready-fd", "3",
+             "--stall-timeout", stall};
+  if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
+  ps.env = env;
+  ps.output_path = out.plant.log_path;
+  ps.pass_fd = ready[1];
+  try {
+    plant = Child::spawn(ps);
+  } catch (const std::exception& e) {
+    ::close(ready[0]);
+    ::close(ready[1]);
+    return finish(RunEnd::kSetupFailed, e.what());
+  }
+  ::close(ready[1]);
+  const bool plant_ready = wait_ready(ready[0], 20000, plant);
+  ::close(ready[0]);
+  if (!plant_ready) {
+    (void)plant.wait_for(200);
+    const std::string how = plant.exit_info() ? plant.exit_info()->describe() : "no ready signal within 20 s";
+    return finish(RunEnd::kSetupFailed,
+                  "hil-plant did not start (" + how + "):\n" + tail_of(out.plant.log_path, 12));
+  }
+
+  SpawnSpec cs;
+  cs.exe = ctl_exe;
+  cs.args = {"--bus", vehicle_uri, "--node-id", "10", "--params", dir + "/params.yaml", "--ground-station-node",
+             "40", "--report", out.controller.report_path};
+  cs.env = env;
+  cs.output_path = out.controller.log_path;
+  try {
+    controller = Child::spawn(cs);
+  } catch (const std::exception& e) {
+    return finish(RunEnd::kSetupFailed, e.what());
+  }
+
+  // Supervision.
+  const double wall_bound_s =
+      sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;
+  int64_t last_progress_t = -1;
+  auto last_progress_wall = std::chrono::steady_clock::now();
+  auto last_print = last_progress_wall;
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    if (g_interrupt.load() != 0) {
+      if (opt.progress) std::fprintf(stderr, "\n");
+      return finish(RunEnd::kInterrupted, std::string("interrupted by ") + sigabbrev_np(g_interrupt.load()) +
+                                              " at t=" + fmt_t(recorder->last_timestamp_us()));
+    }
+    if (const auto& e = plant.poll()) {
+      (void)controller.poll();
+      if (opt.progress) std::fprintf(stderr, "\n");
+      if (e->ok()) return finish(RunEnd::kCompleted, "completed " + fmt_t(sc.duration_us()));
+      if (!e->signaled && e->code == 3)
+        return finish(RunEnd::kControllerStalled,
+                      "controller stalled at t=" + fmt_t(recorder->last_timestamp_us()) +
+                          " (no RawCommand within " + stall + " s; hil-plant exit 3)");
+      if (controller.exit_info())
+        return finish(RunEnd::kControllerDied, "hil-controller ended first (" + controller.exit_info()->describe() +
+                                                   ") at t=" + fmt_t(recorder->last_timestamp_us()));
+      return finish(RunEnd::kPlantFailed, "hil-plant failed (" + e->describe() + ") at t=" +
+                                              fmt_t(recorder->last_timestamp_us()) + ":\n" +
+                                              tail_of(out.plant.log_path, 12));
+    }
+    if (const auto& e = controller.poll()) {
+      if (opt.progress) std::fprintf(stderr, "\n");
+      return finish(RunEnd::kControllerDied, "hil-controller died (" + e->describe() + ") at t=" +
+                                                 fmt_t(recorder->last_timestamp_us()) + ":\n" +
+                                                 tail_of(out.controller.log_path, 12));
+    }
+    const int64_t t = recorder->last_timestamp_us();
+    if (t != last_progress_t) {
+      last_progress_t = t;
+      last_progress_wall = now;
+    } else if (sc.mode == RunMode::kLockstep &&
+               std::chrono::duration<double>(now - last_progress_wall).count() > sc.harness.stall_timeout_s + 2.0) {
+      if (opt.progress) std::fprintf(stderr, "\n");
+      return finish(RunEnd::kHung, "no simulated-time progress for " +
+                                       std::to_string(static_cast<int>(sc.harness.stall_timeout_s + 2.0)) +
+                                       " s of wall time at t=" + fmt_t(t) +
+                                       " (a process is stopped or hung; neither exited)");
+    }
+    const double wall = std::chrono::duration<double>(now - wall_start).count();
+    if (wall > wall_bound_s) {
+      if (opt.progress) std::fprintf(stderr, "\n");
+      return finish(RunEnd::kWallTimeout, "the run exceeded its wall-clock bound of " +
+                                              std::to_string(static_cast<int>(wall_bound_s)) + " s at t=" + fmt_t(t));
+    }
+    if (opt.progress && std::chrono::duration<double>(now - last_print).count() > 0.2) {
+      last_print = now;
+      const double frac = t > 0 ? static_cast<double>(t) / static_cast<double>(sc.duration_us()) : 0.0;
+      std::fprintf(stderr, "\r  %s  t = %7.2f / %.2f s  (%3.0f%%)  %.1fx real time ", sc.name.c_str(),
+                   static_cast<double>(std::max<int64_t>(t, 0)) / 1e6, static_cast<double>(sc.duration_us()) / 1e6,
+                   100.0 * std::min(frac, 1.0), wall > 0 ? std::max<int64_t>(t, 0) / 1e6 / wall : 0.0);
+    }
+    ::usleep(5000);
+  }
+}
+
+}  // namespace hil::harness

@@ -1,0 +1,71 @@
+// Running one scenario: buses, the two processes, the recorder, supervision.
+//
+// execute_run() follows the README's start-up / lockstep / shutdown contract: it creates the buses
+// (private simbus buses in a fresh scope, or the SocketCAN interfaces the scenario names), opens the
+// recorder on each, starts hil-plant and waits for its ready signal, starts hil-controller, and
+// supervises both until the plant ends the run. Every way a run can end has a named outcome; no
+// process outlives the run and no simbus segment is left behind.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "process.hpp"
+#include "recorder.hpp"
+#include "scenario.hpp"
+
+namespace hil::harness {
+
+struct RunOptions {
+  std::string out_dir;          ///< the run folder (created)
+  std::string plant_exe;        ///< "" = find hil-plant next to hil or in the build tree
+  std::string controller_exe;   ///< "" = find hil-controller likewise
+  bool progress = false;        ///< a progress line on stderr (a terminal)
+  int64_t recorder_poll_us = 500;
+};
+
+/// How the run ended, from the harness's point of view.
+enum class RunEnd {
+  kCompleted,          ///< the plant reached the scenario's duration and exited 0
+  kControllerStalled,  ///< lockstep: the controller stopped answering (plant exit 3)
+  kControllerDied,     ///< the controller exited or crashed before the end
+  kPlantFailed,        ///< the plant exited non-zero (other than a stall) or crashed
+  kHung,               ///< no progress of simulated time within the stall bound (a stopped process)
+  kWallTimeout,        ///< the whole run exceeded its wall-clock bound
+  kInterrupted,        ///< SIGINT/SIGTERM to hil
+  kSetupFailed,        ///< buses, files or processes could not be set up
+};
+const char* to_string(RunEnd e);
+
+struct ProcessOutcome {
+  std::string name;
+  std::string log_path;     ///< its stdout+stderr
+  std::string report_path;  ///< its --report JSON (may be missing after a crash)
+  std::optional<ExitInfo> exit;
+  bool stopped_by_harness = false;  ///< the harness sent SIGTERM/SIGKILL (normal for the controller)
+};
+
+struct RunOutcome {
+  RunEnd end = RunEnd::kSetupFailed;
+  std::string message;  ///< one line: what happened, which process, when
+  ProcessOutcome plant;
+  ProcessOutcome controller;
+  std::vector<RecordedBus> buses;
+  std::vector<RecorderStats> recorder;
+  std::string bus_log;           ///< the merged candump log of every bus
+  std::string truth_csv;         ///< the plant's ground-truth telemetry
+  int64_t sim_time_reached_us = -1;
+  double wall_s = 0.0;
+  [[nodiscard]] bool ran_to_end() const { return end == RunEnd::kCompleted; }
+};
+
+/// Runs the scenario; never throws for what happens to the processes (that is the outcome), throws
+/// InputError/std::runtime_error only for setup problems found before anything starts.
+RunOutcome execute_run(const Scenario& sc, const RunOptions& opt);
+
+/// Installs SIGINT/SIGTERM handlers that make a running execute_run() stop cleanly.
+void install_interrupt_handlers();
+
+}  // namespace hil::harness

@@ -1,0 +1,111 @@
+// A scenario file: what one `hil run` does and how it is judged.
+//
+// One YAML file holds two kinds of keys at its top level:
+// - the harness's own keys: name, description, mode, buses, controller, expect, faults, harness;
+// - every key of a plant world file (seed, duration_s, physics, vehicle, initial, walls, pushes,
+//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands these to
+//   the plant's own world loader, with its own keys blanked out line for line, so an error in any
+//   of them names the scenario file, line and column.
+// The `controller` section overrides controller parameters (keys of `hil-controller --print-params`,
+// nested as in controller/params/pelican.yaml); it is checked against the parameter table here.
+//
+// Every error is an InputError "file:line:col: key.path: message"; `hil check` and `hil run` exit 2
+// on it and start nothing.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hil/control/params.hpp"
+#include "hil/plant/world.hpp"
+#include "series.hpp"
+#include "yaml_reader.hpp"
+
+namespace hil::harness {
+
+enum class RunMode { kLockstep, kRealtime };
+
+/// A logical bus of the scenario. "simbus" (the default) is a private simbus of the run; anything
+/// else is a bus URI (socketcan:vcan0, vcan0, can0, simbus:NAME). The instrument bus may be "vehicle":
+/// the instrument nodes then share the vehicle bus.
+struct BusSpec {
+  std::string vehicle = "simbus";
+  std::string instrument = "simbus";
+};
+
+/// One judged expectation: a metric (a built-in one, or a statistic of a signal over a window)
+/// against bounds. At least one bound; `near` comes with a tolerance, absolute or relative.
+struct Expectation {
+  std::string name;    ///< label in reports (defaults to a description of the metric)
+  std::string metric;  ///< built-in metric name or signal name
+  Stat stat = Stat::kMean;
+  bool stat_given = false;
+  int64_t t0_us = 0;
+  int64_t t1_us = 0;
+  std::optional<double> min;
+  std::optional<double> max;
+  std::optional<double> near;
+  double tol = 0.0;
+  bool relative = false;
+  std::string where;  ///< file:line:col of the entry, for messages
+};
+
+struct HarnessOptions {
+  double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
+  double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
+  int64_t telemetry_period_us = 0;  ///< plant truth decimation (0: the plant's default)
+};
+
+struct Scenario {
+  std::string file;  ///< as given
+  std::string dir;   ///< directory of the file (relative paths inside resolve against it)
+  std::string name;
+  std::string description;
+  RunMode mode = RunMode::kLockstep;
+  BusSpec buses;
+  HarnessOptions harness;
+
+  /// The world part: the scenario text with the harness's keys blanked (same line numbers), and its
+  /// parsed, validated form.
+  std::string world_text;
+  plant::World world;
+
+  /// Effective controller parameters (defaults + scenario overrides), and the overrides as written.
+  control::ParamValues params;
+  std::vector<std::pair<std::string, double>> param_overrides;
+
+  std::vector<Expectation> expect;
+
+  [[nodiscard]] int64_t duration_us() const { return world.duration_us; }
+};
+
+/// What a caller may override on top of the file (sweeps, the CLI).
+struct ScenarioOverrides {
+  std::optional<uint64_t> seed;
+  std::optional<RunMode> mode;
+  std::optional<std::string> vehicle_bus;
+  std::optional<std::string> instrument_bus;
+};
+
+/// Loads and validates a scenario file completely. Throws InputError.
+Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrides = {});
+/// The same from text (tests, sweeps); `file` names it in messages, `dir` resolves relative paths.
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::string& dir,
+                        const ScenarioOverrides& overrides = {});
+
+/// The built-in metrics an expectation may name (besides signals), with a one-line meaning.
+struct MetricInfo {
+  std::string_view name;
+  std::string_view unit;
+  std::string_view meaning;
+};
+std::span<const MetricInfo> builtin_metrics();
+[[nodiscard]] bool is_builtin_metric(std::string_view name);
+
+/// The controller parameter file text for a scenario: every parameter, nested as the loader expects.
+[[nodiscard]] std::string params_yaml(const control::ParamValues& values);
+
+}  // namespace hil::harness
