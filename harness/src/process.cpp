@@ -130,6 +130,7 @@ void Child::signal(int sig) const {
 ExitInfo Child::stop(int64_t grace_ms) {
   if (!running()) return exit_.value_or(ExitInfo{});
   signal(SIGTERM);
+  signal(SIGCONT);  // a stopped process handles its SIGTERM only once it runs again
   if (grace_ms > 0 && wait_for(grace_ms)) return *exit_;
   signal(SIGKILL);
   int st = 0;

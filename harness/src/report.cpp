@@ -178,6 +178,21 @@ void write_result_json(const Report& r, const std::string& path) {
   }
   w.end_array();
   w.end_object();
+  w.key("faults").begin_array();
+  for (std::size_t k = 0; k < sc.process_faults.size(); ++k) {
+    const ProcessFault& f = sc.process_faults[k];
+    w.begin_object().field("at_s", static_cast<double>(f.at_us) / 1e6).field("process", f.process);
+    w.field("signal", "SIG" + f.signal_name);
+    bool applied = false;
+    for (const auto& [idx, t] : run.faults_applied)
+      if (idx == k) {
+        w.field("applied_at_s", static_cast<double>(t) / 1e6);
+        applied = true;
+      }
+    if (!applied) w.key("applied_at_s").null();
+    w.end_object();
+  }
+  w.end_array();
   w.key("processes").begin_array();
   process_json(w, run.plant);
   process_json(w, run.controller);

@@ -273,6 +273,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   const double wall_bound_s =
       sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;
   int64_t last_progress_t = -1;
+  std::vector<bool> fault_done(sc.process_faults.size(), false);
+  bool stopped_by_fault = false;
   auto last_progress_wall = std::chrono::steady_clock::now();
   auto last_print = last_progress_wall;
   for (;;) {
@@ -304,10 +306,18 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                                                  tail_of(out.controller.log_path, 12));
     }
     const int64_t t = recorder->last_timestamp_us();
+    for (std::size_t k = 0; k < sc.process_faults.size(); ++k) {
+      const ProcessFault& pf = sc.process_faults[k];
+      if (t < pf.at_us || fault_done[k]) continue;
+      fault_done[k] = true;
+      (pf.process == "controller" ? controller : plant).signal(pf.signal);
+      out.faults_applied.emplace_back(k, t);
+      if (pf.signal == SIGSTOP) stopped_by_fault = true;
+    }
     if (t != last_progress_t) {
       last_progress_t = t;
       last_progress_wall = now;
-    } else if (sc.mode == RunMode::kLockstep &&
+    } else if ((sc.mode == RunMode::kLockstep || stopped_by_fault) &&
                std::chrono::duration<double>(now - last_progress_wall).count() > sc.harness.stall_timeout_s + 2.0) {
       if (opt.progress) std::fprintf(stderr, "\n");
       return finish(RunEnd::kHung, "no simulated-time progress for " +

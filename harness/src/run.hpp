@@ -57,6 +57,8 @@ struct RunOutcome {
   std::string bus_log;           ///< the merged candump log of every bus
   std::string truth_csv;         ///< the plant's ground-truth telemetry
   int64_t sim_time_reached_us = -1;
+  /// Process faults applied: (fault index, simulated time at which the signal was sent).
+  std::vector<std::pair<std::size_t, int64_t>> faults_applied;
   double wall_s = 0.0;
   [[nodiscard]] bool ran_to_end() const { return end == RunEnd::kCompleted; }
 };

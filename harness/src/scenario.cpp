@@ -183,6 +183,44 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   return x;
 }
 
+ProcessFault read_process_fault(const YAML::Node& n, const std::string& file, const std::string& path,
+                                int64_t duration_us) {
+  MapReader f(n, file, path);
+  f.only({"at_s", "process", "signal"});
+  ProcessFault pf;
+  pf.where = where(file, n);
+  pf.at_us = to_us(f.required_number("at_s", 0.0, static_cast<double>(duration_us) / 1e6));
+  pf.process = f.required_enum("process", {"controller", "plant"});
+  pf.signal_name = f.optional_enum("signal", "KILL", {"KILL", "SEGV", "ABRT", "TERM", "INT", "STOP"});
+  const std::pair<const char*, int> sigs[] = {{"KILL", 9}, {"SEGV", 11}, {"ABRT", 6}, {"TERM", 15}, {"INT", 2}, {"STOP", 19}};
+  for (const auto& [name, num] : sigs)
+    if (pf.signal_name == name) pf.signal = num;
+  f.finish();
+  return pf;
+}
+
+/// Scripted times (ground-station commands, push starts) must fall inside the run.
+void check_times_in_duration(const YAML::Node& root, const std::string& file, const plant::World& w) {
+  const double d = static_cast<double>(w.duration_us) / 1e6;
+  auto check = [&](const char* list, std::size_t i, int64_t t_us, std::initializer_list<const char*> keys) {
+    if (t_us >= 0 && t_us <= w.duration_us) return;
+    YAML::Node at = root[list][i];
+    std::string key = "t";
+    for (const char* k : keys)
+      if (at[k]) {
+        at = at[k];
+        key = k;
+        break;
+      }
+    throw InputError(where(file, at) + ": " + list + "[" + std::to_string(i) + "]." + key + ": at " +
+                     std::to_string(static_cast<double>(t_us) / 1e6) + " s, outside the run (duration_s " +
+                     std::to_string(d) + ")");
+  };
+  for (std::size_t i = 0; i < w.ground_station.size(); ++i)
+    check("ground_station", i, w.ground_station[i].t_us, {"t_s", "t_us"});
+  for (std::size_t i = 0; i < w.pushes.size(); ++i) check("pushes", i, w.pushes[i].start_us, {"start_s", "start_us"});
+}
+
 }  // namespace
 
 std::span<const MetricInfo> builtin_metrics() { return kMetrics; }
@@ -210,6 +248,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   if (sc.world.duration_us <= 0)
     throw InputError(where(file, root) + ": duration_s: a scenario needs a duration > 0 (duration_s)");
   if (overrides.seed) sc.world.seed = *overrides.seed;
+  check_times_in_duration(root, file, sc.world);
 
   MapReader top(root, file, "");
   for (const auto& kv : root) {
@@ -233,9 +272,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     throw InputError(where(file, top.node("controller")) + ": controller: " + e.what());
   }
   if (top.has("faults")) {
-    const YAML::Node f = top.node("faults");
-    if (!(f.IsSequence() && f.size() == 0))
-      throw InputError(where(file, f) + ": faults: fault injection is not available in this version");
+    for (const auto& [n, path] : read_sequence(top.node("faults"), file, "faults"))
+      sc.process_faults.push_back(read_process_fault(n, file, path, sc.world.duration_us));
   }
   if (top.has("expect")) {
     for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect"))

@@ -53,6 +53,16 @@ struct Expectation {
   std::string where;  ///< file:line:col of the entry, for messages
 };
 
+/// A fault the harness itself injects: a signal to one of the processes once simulated time reaches
+/// at_us (as seen on the bus). SIGKILL/SIGSEGV = a crash, SIGSTOP = a hang.
+struct ProcessFault {
+  int64_t at_us = 0;
+  std::string process;  ///< "controller" or "plant"
+  int signal = 9;
+  std::string signal_name;  ///< "KILL", "STOP", ...
+  std::string where;
+};
+
 struct HarnessOptions {
   double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
   double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
@@ -78,6 +88,7 @@ struct Scenario {
   std::vector<std::pair<std::string, double>> param_overrides;
 
   std::vector<Expectation> expect;
+  std::vector<ProcessFault> process_faults;
 
   [[nodiscard]] int64_t duration_us() const { return world.duration_us; }
 };

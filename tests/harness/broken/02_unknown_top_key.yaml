@@ -1,0 +1,4 @@
+# error: expct: unknown key
+name: x
+duration_s: 5
+expct: []

@@ -1,0 +1,3 @@
+# error: duration_s
+name: x
+duration_s: five

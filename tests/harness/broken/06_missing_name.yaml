@@ -1,0 +1,2 @@
+# error: missing required key 'name'
+duration_s: 5

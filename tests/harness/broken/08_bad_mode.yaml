@@ -1,0 +1,4 @@
+# error: mode: must be one of lockstep, realtime
+name: x
+duration_s: 5
+mode: fast

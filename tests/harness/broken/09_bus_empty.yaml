@@ -1,0 +1,5 @@
+# error: buses.vehicle: must name a bus
+name: x
+duration_s: 5
+buses:
+  vehicle: ''

@@ -1,0 +1,5 @@
+# error: missing required key 'metric'
+name: x
+duration_s: 5
+expect:
+  - max: 1

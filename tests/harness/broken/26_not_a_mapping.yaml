@@ -1,0 +1,2 @@
+# error: a scenario is a mapping
+- name: x
