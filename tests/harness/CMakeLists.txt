@@ -1,6 +1,47 @@
-# Tests of the hil CLI through its real interface.
+# Tests of the hil CLI and the harness core.
 add_test(NAME harness.cli_lists_verbs COMMAND hil --help)
 set_tests_properties(harness.cli_lists_verbs PROPERTIES PASS_REGULAR_EXPRESSION "bench1d" LABELS "harness;cli")
 add_test(NAME harness.cli_unknown_verb_exits_2 COMMAND sh -c "$<TARGET_FILE:hil> no-such-verb; test $? -eq 2")
 set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness;cli")
+
+hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
+
+# The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.
+file(GLOB HIL_BROKEN_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/broken/*.yaml)
+foreach(f ${HIL_BROKEN_SCENARIOS})
+  get_filename_component(n ${f} NAME_WE)
+  add_test(NAME harness.broken.${n}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_broken.sh $<TARGET_FILE:hil> ${f}
+                   ${CMAKE_CURRENT_BINARY_DIR}/broken-runs/${n})
+  set_tests_properties(harness.broken.${n} PROPERTIES LABELS "harness;scenario-errors")
+endforeach()
+
 add_subdirectory(bench1d)
+
+# Every scenario passes in lockstep (sweep files, which name a base scenario, are run by their own tests).
+file(GLOB HIL_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.yaml ${CMAKE_SOURCE_DIR}/scenarios/faults/*.yaml)
+foreach(f ${HIL_SCENARIOS})
+  file(STRINGS ${f} is_sweep REGEX "^sweep:")
+  if(is_sweep)
+    continue()
+  endif()
+  get_filename_component(n ${f} NAME_WE)
+  add_test(NAME harness.scenario.${n} COMMAND hil run ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario-runs/${n})
+  set_tests_properties(harness.scenario.${n} PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
+endforeach()
+
+# Same scenario and seed => byte-identical bus log; another seed => another log, same verdicts.
+add_test(NAME harness.determinism_fig8
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/determinism.sh $<TARGET_FILE:hil>
+                 ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_CURRENT_BINARY_DIR}/determinism)
+set_tests_properties(harness.determinism_fig8 PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
+
+# Supervision: a crash or a hang of either process ends the run with its reason and a complete log.
+file(GLOB HIL_SUPERVISION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/supervision/*.yaml)
+foreach(f ${HIL_SUPERVISION})
+  get_filename_component(n ${f} NAME_WE)
+  add_test(NAME harness.supervision.${n}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_outcome.sh $<TARGET_FILE:hil> ${f}
+                   ${CMAKE_CURRENT_BINARY_DIR}/supervision-runs/${n})
+  set_tests_properties(harness.supervision.${n} PROPERTIES LABELS "harness;supervision" TIMEOUT 120)
+endforeach()

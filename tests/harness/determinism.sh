@@ -1,0 +1,13 @@
+#!/bin/sh
+# determinism.sh HIL SCENARIO SCRATCH: the same scenario and seed twice give byte-identical bus.log
+# (and truth telemetry); another seed gives a different bus.log and the same verdicts.
+hil=$1 file=$2 scratch=$3
+rm -rf "$scratch"; mkdir -p "$scratch"
+for r in a b; do "$hil" run "$file" --out "$scratch/$r" -q || { echo "run $r failed"; exit 1; }; done
+"$hil" run "$file" --out "$scratch/c" --seed 12345 -q || { echo "run with another seed failed"; exit 1; }
+cmp "$scratch/a/bus.log" "$scratch/b/bus.log" || { echo "same seed, different bus.log"; exit 1; }
+cmp "$scratch/a/truth.csv" "$scratch/b/truth.csv" || { echo "same seed, different truth"; exit 1; }
+if cmp -s "$scratch/a/bus.log" "$scratch/c/bus.log"; then echo "another seed gave the same bus.log"; exit 1; fi
+verdicts() { grep -o '"name": "[^"]*",\|"pass": [a-z]*' "$1/result.json" | tr -d '\n'; }
+[ "$(verdicts "$scratch/a")" = "$(verdicts "$scratch/c")" ] || { echo "verdicts differ between seeds"; exit 1; }
+echo "ok: $(wc -l < "$scratch/a/bus.log") frames byte-identical; seed 12345 differs, same verdicts"

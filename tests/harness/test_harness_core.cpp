@@ -1,0 +1,187 @@
+// Unit tests of the harness core: the strict YAML reader, the scenario loader, window statistics,
+// the judge (against closed forms written here), the JSON writer and the log merge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "evaluate.hpp"
+#include "hil/control/params_yaml.hpp"
+#include "json_writer.hpp"
+#include "recorder.hpp"
+#include "scenario.hpp"
+#include "series.hpp"
+
+using namespace hil::harness;
+
+namespace {
+
+const char* kBase = R"(name: unit
+duration_s: 10
+walls:
+  - name: plate
+    point_W_m: [0.95, 0.0, 0.0]
+    normal_W: [-1.0, 0.0, 0.0]
+    ft_sensor: {rate_hz: 500}
+controller:
+  vm:
+    x: {stiffness: 7.2}
+ground_station:
+  - t_s: 0.5
+    arm: true
+    mode: hold
+    p_ref_W_m: [0, 0, -1]
+  - t_s: 2.0
+    mode: interaction
+    f_v_W_N: [1.5, 0, 0]
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_scenario(text, "s.yaml", ".");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Scenario, LoadsWorldAndHarnessKeys) {
+  const Scenario sc = parse_scenario(kBase, "s.yaml", ".");
+  EXPECT_EQ(sc.name, "unit");
+  EXPECT_EQ(sc.duration_us(), 10'000'000);
+  ASSERT_EQ(sc.world.walls.size(), 1U);
+  EXPECT_DOUBLE_EQ(sc.world.walls[0].point_W_m.x(), 0.95);
+  EXPECT_EQ(sc.world.ground_station.size(), 2U);
+  // The override, and a default untouched.
+  EXPECT_DOUBLE_EQ(sc.params.get(*hil::control::find_param("vm.x.stiffness")), 7.2);
+  EXPECT_DOUBLE_EQ(sc.params.get(*hil::control::find_param("imp.x.kp")), 14.4);
+  ASSERT_EQ(sc.param_overrides.size(), 1U);
+  EXPECT_EQ(sc.param_overrides[0].first, "vm.x.stiffness");
+}
+
+TEST(Scenario, WorldTextKeepsLineNumbers) {
+  const Scenario sc = parse_scenario(kBase, "s.yaml", ".");
+  // Same number of lines; the controller block is blank, the walls block intact.
+  auto lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
+  EXPECT_EQ(lines(sc.world_text), lines(std::string(kBase)));
+  EXPECT_EQ(sc.world_text.find("controller"), std::string::npos);
+  EXPECT_NE(sc.world_text.find("point_W_m: [0.95"), std::string::npos);
+}
+
+TEST(Scenario, ErrorsNameFileLineColumnAndKey) {
+  std::string t = kBase;
+  t.replace(t.find("stiffness: 7.2"), 14, "stiffnes: 7.2");
+  EXPECT_EQ(error_of(t).rfind("s.yaml:10:9: controller.vm.x.stiffnes: unknown controller parameter", 0), 0U)
+      << error_of(t);
+  t = kBase;
+  t.replace(t.find("normal_W"), 8, "normal");
+  EXPECT_EQ(error_of(t).rfind("s.yaml:6:5: walls[0].normal: unknown key", 0), 0U) << error_of(t);
+  EXPECT_NE(error_of(std::string(kBase) + "expect:\n  - metric: p_x_m\n    window_s: [1, 11]\n    max: 1\n")
+                .find("s.yaml:21:19: expect[0].window_s[1]: must be in [0, 10]"),
+            std::string::npos);
+}
+
+TEST(Scenario, ParamsFileRoundTripsThroughTheControllerLoader) {
+  const Scenario sc = parse_scenario(kBase, "s.yaml", ".");
+  const std::string text = params_yaml(sc.params);
+  const auto path = std::filesystem::temp_directory_path() / "hil_params_roundtrip.yaml";
+  std::ofstream(path) << text;
+  const hil::control::ParamValues back = hil::control::load_params_file(path.string());
+  for (const auto& s : hil::control::param_table()) EXPECT_DOUBLE_EQ(back.get(s.id), sc.params.get(s.id)) << s.key;
+  std::filesystem::remove(path);
+}
+
+TEST(Series, WindowStatisticsMatchClosedForms) {
+  Series s;
+  for (int i = 0; i <= 100; ++i) s.push(i * 1000, static_cast<double>(i));  // v = i at t = i ms
+  // Samples 10..20 inclusive.
+  EXPECT_DOUBLE_EQ(*window_stat(s, Stat::kMean, 10000, 20000), 15.0);
+  EXPECT_DOUBLE_EQ(*window_stat(s, Stat::kMax, 10000, 20000), 20.0);
+  EXPECT_DOUBLE_EQ(*window_stat(s, Stat::kMin, 10000, 20000), 10.0);
+  EXPECT_DOUBLE_EQ(*window_stat(s, Stat::kFinal, 10000, 20000), 20.0);
+  // Population std of 11 consecutive integers: sqrt((n^2 - 1)/12) with n = 11.
+  EXPECT_NEAR(*window_stat(s, Stat::kStd, 10000, 20000), std::sqrt(120.0 / 12.0), 1e-12);
+  double sq = 0;
+  for (int i = 10; i <= 20; ++i) sq += i * i;
+  EXPECT_NEAR(*window_stat(s, Stat::kRms, 10000, 20000), std::sqrt(sq / 11.0), 1e-12);
+  EXPECT_FALSE(window_stat(s, Stat::kMean, 200000, 300000).has_value());
+  EXPECT_DOUBLE_EQ(*value_at(s, 10500), 10.0);
+  EXPECT_FALSE(value_at(s, -1).has_value());
+}
+
+TEST(Judge, PredictedContactForceIsTheSteadyStateOfEq20) {
+  const Scenario sc = parse_scenario(kBase, "s.yaml", ".");
+  // K_p^r / K_p^v = 14.4 / 7.2 = 2 on x; f_v = 1.5 N toward the wall (normal -x): 3 N.
+  EXPECT_NEAR(*predicted_contact_force(sc, 5'000'000), 3.0, 1e-12);
+  EXPECT_FALSE(predicted_contact_force(sc, 1'000'000).has_value());  // still in hold
+}
+
+TEST(Judge, ContactForceErrorAndBounds) {
+  std::string t = std::string(kBase) +
+                  "expect:\n  - metric: contact_force_error\n    window_s: [5, 10]\n    max: 0.05\n"
+                  "  - metric: ft0_fz_N\n    stat: mean\n    window_s: [5, 10]\n    near: 3.0\n    tol: 0.01\n"
+                  "    relative: true\n";
+  const Scenario sc = parse_scenario(t, "s.yaml", ".");
+  SeriesTable s;
+  for (int64_t k = 0; k <= 10000; ++k) s["ft0_fz_N"].push(k * 1000, k >= 5000 ? 3.09 : 0.0);
+  Judgement j = judge(sc, s);
+  ASSERT_EQ(j.verdicts.size(), 2U);
+  EXPECT_NEAR(*j.verdicts[0].value, 0.03, 1e-12);  // |3.09 - 3| / 3
+  EXPECT_TRUE(j.verdicts[0].pass);
+  EXPECT_FALSE(j.verdicts[1].pass);  // 3.09 is 3% off, the bound is 1%
+  for (auto& [t_, v] : s) std::fill(v.v.begin(), v.v.end(), 3.2);
+  j = judge(sc, s);
+  EXPECT_FALSE(j.verdicts[0].pass);  // 6.7% > 5%
+}
+
+TEST(Judge, RestDisplacementClosedForm) {
+  // Integrating eq. 20 (with linear drag c) over a push of impulse I from rest to rest:
+  // K_p^v (K_d^r + c) Δ + K_p^r K_d^v Δ = K_p^v I  ⇒  Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v).
+  const std::string t = R"(name: push
+duration_s: 10
+pushes:
+  - profile: half_sine
+    start_s: 2.0
+    duration_s: 1.0
+    magnitude_N: 4.0
+    direction: [1, 0, 0]
+)";
+  const Scenario sc = parse_scenario(t, "s.yaml", ".");
+  SeriesTable s;
+  for (int64_t k = 0; k <= 10000; ++k) {
+    const double tau = (static_cast<double>(k) / 1000.0) - 2.0;
+    const double f = (tau >= 0 && tau <= 1.0) ? 4.0 * std::sin(std::numbers::pi * tau) : 0.0;
+    s["push_x_N"].push(k * 1000, f);
+    s["push_y_N"].push(k * 1000, 0.0);
+    s["push_z_N"].push(k * 1000, 0.0);
+  }
+  const double impulse = 4.0 * 2.0 / std::numbers::pi;  // ∫ A sin(π τ / T) dτ over [0, T] = 2 A T / π
+  const double expected = impulse / (9.6 + 0.2 + (14.4 / 14.4) * 9.6);
+  EXPECT_NEAR(*predicted_rest_displacement(sc, s), expected, 1e-5 * expected);
+}
+
+TEST(JsonWriter, EscapesAndRoundTripsNumbers) {
+  JsonWriter w;
+  w.begin_object().field("a\"b", std::string("x\ny")).field("v", 0.1).field("n", std::nan("")).end_object();
+  EXPECT_EQ(w.str(), "{\n  \"a\\\"b\": \"x\\ny\",\n  \"v\": 0.1,\n  \"n\": null\n}\n");
+}
+
+TEST(Recorder, MergeIsOrderedByTimeAndStableOnTies) {
+  const auto dir = std::filesystem::temp_directory_path() / "hil_merge_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "a.log") << "(0.000001) vehicle 123#01\n(0.000003) vehicle 123#02\n(0.000003) vehicle 123#03\n";
+  std::ofstream(dir / "b.log") << "(0.000002) instrument 456#01\n(0.000003) instrument 456#02\n";
+  EXPECT_EQ(merge_logs({(dir / "a.log").string(), (dir / "b.log").string()}, (dir / "out.log").string()), 5U);
+  std::ifstream in(dir / "out.log");
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The writer pads seconds to 10 digits as candump -L does.
+  EXPECT_EQ(all,
+            "(0000000000.000001) vehicle 123#01\n(0000000000.000002) instrument 456#01\n"
+            "(0000000000.000003) vehicle 123#02\n(0000000000.000003) vehicle 123#03\n"
+            "(0000000000.000003) instrument 456#02\n");
+  std::filesystem::remove_all(dir);
+}
