@@ -96,7 +96,7 @@ std::string script(const Figure& fig, std::string_view terminal, const std::stri
   char line[256];
   std::snprintf(line, sizeof line, "set terminal %.*s size %d,%d%s\n", static_cast<int>(terminal.size()),
                 terminal.data(), fig.width_px, fig.height_px,
-                terminal == "pngcairo" ? " enhanced font 'Sans,10'" : "");
+                terminal == "pngcairo" ? " noenhanced font 'Sans,10'" : "");
   s += line;
   s += "set output " + quote(output_path) + "\n";
   s += "set datafile separator ','\nset grid\nset key outside right top\n";
