@@ -56,6 +56,8 @@ att:
   omega_n_roll_pitch: 20.0   # rad/s
   omega_n_yaw: 6.0
   zeta: 0.8
+  integral_gain: 4.0         # 1/s, k_i (< 2 zeta omega_n = 9.6 for yaw)
+  integral_limit: 0.3        # N*m per axis
 
 thrust:
   tilt_max: 0.6          # rad

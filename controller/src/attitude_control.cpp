@@ -16,6 +16,14 @@ AttitudeControl::AttitudeControl(const AttitudeControlParams& p) : inertia_(p.in
   const Vec3 wn(p.omega_n_roll_pitch_rad_s, p.omega_n_roll_pitch_rad_s, p.omega_n_yaw_rad_s);
   k_R_ = inertia_.cwiseProduct(wn.cwiseProduct(wn));
   k_omega_ = 2.0 * p.zeta * inertia_.cwiseProduct(wn);
+  if (!(std::isfinite(p.integral_gain_1_s) && p.integral_gain_1_s >= 0))
+    throw std::invalid_argument("attitude: integral_gain_1_s must be >= 0");
+  if (!(p.integral_gain_1_s < 2.0 * p.zeta * std::min(p.omega_n_roll_pitch_rad_s, p.omega_n_yaw_rad_s)))
+    throw std::invalid_argument("attitude: integral_gain_1_s must be below 2 zeta omega_n (Routh) on every axis");
+  if (!(std::isfinite(p.integral_limit_N_m) && p.integral_limit_N_m >= 0))
+    throw std::invalid_argument("attitude: integral_limit_N_m must be >= 0");
+  k_i_ = p.integral_gain_1_s;
+  m_i_max_ = p.integral_limit_N_m;
 }
 
 Vec3 AttitudeControl::attitude_error(const Mat3& R, const Mat3& R_d) {
@@ -23,12 +31,17 @@ Vec3 AttitudeControl::attitude_error(const Mat3& R, const Mat3& R_d) {
   return {e(2, 1), e(0, 2), e(1, 0)};                                // vee
 }
 
-Vec3 AttitudeControl::moments(const Quat& q_WB, const Vec3& omega_B, const Quat& q_WB_des) const {
+Vec3 AttitudeControl::moments(const Quat& q_WB, const Vec3& omega_B, const Quat& q_WB_des, double dt,
+                              bool integrate) {
   const Mat3 R = q_WB.toRotationMatrix();
   const Mat3 R_d = q_WB_des.toRotationMatrix();
   const Vec3 e_R = attitude_error(R, R_d);
+  if (integrate && dt > 0 && all_finite(e_R)) {
+    m_i_ -= (k_i_ * dt) * k_R_.cwiseProduct(e_R);
+    m_i_ = m_i_.cwiseMax(Vec3::Constant(-m_i_max_)).cwiseMin(Vec3::Constant(m_i_max_));
+  }
   const Vec3 J_omega = inertia_.cwiseProduct(omega_B);
-  return -k_R_.cwiseProduct(e_R) - k_omega_.cwiseProduct(omega_B) + omega_B.cross(J_omega);
+  return -k_R_.cwiseProduct(e_R) - k_omega_.cwiseProduct(omega_B) + m_i_ + omega_B.cross(J_omega);
 }
 
 }  // namespace hil::control

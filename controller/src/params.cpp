@@ -186,6 +186,8 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.att.omega_n_roll_pitch_rad_s = g(P::att_wn_rp);
   c.att.omega_n_yaw_rad_s = g(P::att_wn_yaw);
   c.att.zeta = g(P::att_zeta);
+  c.att.integral_gain_1_s = g(P::att_ki);
+  c.att.integral_limit_N_m = g(P::att_ki_limit);
 
   c.fo.mass_kg = c.mass_kg;
   c.fo.tau_s = g(P::fo_tau);

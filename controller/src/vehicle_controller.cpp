@@ -188,6 +188,7 @@ void VehicleController::disarm() {
   last_cmd_ = {0, 0, 0, 0};
   landed_since_us_ = kNever;
   fl_.reset();
+  att_.reset_integral();
   u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
 }
 
@@ -383,7 +384,10 @@ void VehicleController::compute_armed(double dt) {
   if (ta.flags &
       (thrust_flags::kTiltLimited | thrust_flags::kThrustClampedHigh | thrust_flags::kThrustClampedLow))
     bump(Counter::kThrustLimited);
-  const Vec3 M_B = att_.moments(e.q_WB, e.omega_B, ta.q_WB_des);
+  // The attitude integral runs only while the thrust could carry the vehicle (airborne), so floor
+  // contact before take-off does not wind it up.
+  const bool airborne = ta.thrust_N > 0.5 * cfg_.mass_kg * cfg_.gravity_m_s2;
+  const Vec3 M_B = att_.moments(e.q_WB, e.omega_B, ta.q_WB_des, dt, airborne);
   const MixerOutput mix = mixer_.mix(ta.thrust_N, M_B);
   out_.mixer_flags = mix.flags;
   if (mix.flags != 0) bump(Counter::kMixerSaturated);

@@ -107,9 +107,11 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
             "|mean " + ftz + " (" + fmt(*mean) + " N) - (K_p^r/K_p^v)|f_v| (" + fmt(*pred) + " N)| / " + fmt(*pred)};
   }
   if (name == "max_penetration") {
-    const Series* p = find(s, "penetration_m");
-    if (!p) return missing(name, "m", "no penetration_m in the truth");
-    return {name, "m", window_stat(*p, Stat::kMax, t0, t1), "max of penetration_m"};
+    // The wall being pressed (the first with an F/T sensor), else the deepest of all walls.
+    const std::string col = wall ? "wall" + std::to_string(wall->first) + "_penetration_m" : "penetration_m";
+    const Series* p = find(s, col);
+    if (!p) return missing(name, "m", "no " + col + " in the truth");
+    return {name, "m", window_stat(*p, Stat::kMax, t0, t1), "max of " + col};
   }
   if (name == "contact_losses") {
     if (sc.world.walls.empty()) return missing(name, "-", "no wall");

@@ -342,7 +342,12 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
   fp.x_label = "t [s]";
   fp.y_label = "force [N]";
   if (col("ft0_fz_N")) fp.series.push_back(series("ft0_fz_N", "wall F/T (normal)", false, 1));
-  if (col("wall0_fn_N")) fp.series.push_back(series("wall0_fn_N", "wall contact (truth)", true, 3));
+  for (std::size_t i = 0; i < sc.world.walls.size(); ++i) {
+    if (!sc.world.walls[i].ft_sensor) continue;  // the pressed wall: the first with an F/T sensor
+    const std::string n = "wall" + std::to_string(i) + "_fn_N";
+    if (col(n)) fp.series.push_back(series(n, "wall contact (truth)", true, 3));
+    break;
+  }
   if (col("ctl_fext_normal_N")) fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
   for (int i = 0; i < 3; ++i) {
     const std::string n = std::string("hand_f") + ax[i] + "_N";

@@ -23,7 +23,7 @@ constexpr std::array<MetricInfo, 10> kMetrics{{
      "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|"},
     {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
     {"peak_contact_force", "N", "largest wall F/T normal force"},
-    {"max_penetration", "m", "largest penetration of the probe into any wall (plant truth)"},
+    {"max_penetration", "m", "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
     {"contact_losses", "-", "times the contact opened after first being made (plant truth)"},
     {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
     {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},

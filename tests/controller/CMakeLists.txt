@@ -2,6 +2,7 @@
 # test, the failsafe table, the parameter loader; bench_controller (not in ctest).
 hil_add_gtest(test_control_stages
   SOURCES test_thrust_attitude.cpp test_mixer.cpp test_virtual_mass.cpp test_force_observer.cpp test_estimator.cpp
+          test_attitude_integral.cpp
   LIBS hil_control LABELS controller)
 hil_add_gtest(test_control_loop
   SOURCES test_closed_loop.cpp test_failsafe.cpp

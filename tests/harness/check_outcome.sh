@@ -4,7 +4,7 @@
 # bus log that `hil decode` reads completely, with frames up to the fault.
 hil=$1 file=$2 scratch=$3
 want=$(head -n 1 "$file" | sed -n 's/^# expect-end: //p')
-rm -rf "$scratch"
+rm -rf "$scratch"; mkdir -p "$(dirname "$scratch")"
 "$hil" run "$file" --out "$scratch" > "$scratch.out" 2>&1; rc=$?
 cat "$scratch.out"
 [ $rc -eq 1 ] || { echo "hil run exited $rc, want 1"; exit 1; }

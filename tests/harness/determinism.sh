@@ -3,8 +3,9 @@
 # (and truth telemetry); another seed gives a different bus.log and the same verdicts.
 hil=$1 file=$2 scratch=$3
 rm -rf "$scratch"; mkdir -p "$scratch"
-for r in a b; do "$hil" run "$file" --out "$scratch/$r" -q || { echo "run $r failed"; exit 1; }; done
-"$hil" run "$file" --out "$scratch/c" --seed 12345 -q || { echo "run with another seed failed"; exit 1; }
+# A run may pass (0) or fail an expectation (1); a bad scenario or setup (2) ends the test.
+run() { "$hil" run "$file" --out "$scratch/$1" -q $2; [ $? -le 1 ] || { echo "run $1 could not run"; exit 1; }; }
+run a; run b; run c "--seed 12345"
 cmp "$scratch/a/bus.log" "$scratch/b/bus.log" || { echo "same seed, different bus.log"; exit 1; }
 cmp "$scratch/a/truth.csv" "$scratch/b/truth.csv" || { echo "same seed, different truth"; exit 1; }
 if cmp -s "$scratch/a/bus.log" "$scratch/c/bus.log"; then echo "another seed gave the same bus.log"; exit 1; fi

@@ -4,7 +4,13 @@
 //
 // Law (R = R_WB from the estimate, R_d = R_WB_des from eq. 16, ω = body rate in B, ω_d = 0):
 //   e_R = ½ vee(R_dᵀ R − Rᵀ R_d),   e_ω = ω − Rᵀ R_d ω_d = ω
-//   M_B = −K_R e_R − K_ω e_ω + ω × J ω                                     [N·m, body FRD]
+//   M_I ← clamp(M_I − k_i K_R e_R dt, ±M_I,max)      (only while integrating: airborne)
+//   M_B = −K_R e_R − K_ω e_ω + M_I + ω × J ω                               [N·m, body FRD]
+// The integral term is what makes the loop "high-gain" against a constant moment: without it a
+// disturbance M_d (the contact force at the probe, offset from the centre of mass) leaves a steady
+// attitude error e_R = M_d / K_R, which tilts the thrust and biases the contact force; with it the
+// steady error is zero. Stability of the linearised loop J s³ + K_ω s² + K_R s + k_i K_R needs
+// k_i < K_ω / J = 2 ζ ω_n (Routh), checked at construction.
 // with diagonal gains set from a natural frequency and damping ratio per axis on the linearised
 // J ė_ω = −K_R e_R − K_ω e_ω: K_R = J ω_n², K_ω = 2 ζ ω_n J. e_R is the sine-like SO(3) error; it is
 // continuous everywhere and the law is almost-globally stable (the equilibrium 180° away is unstable).
@@ -19,6 +25,8 @@ struct AttitudeControlParams {
   double omega_n_roll_pitch_rad_s = 20.0;          ///< > 0
   double omega_n_yaw_rad_s = 6.0;                  ///< > 0
   double zeta = 0.8;                               ///< > 0
+  double integral_gain_1_s = 4.0;                  ///< k_i >= 0, < 2 ζ ω_n on every axis (0: PD only)
+  double integral_limit_N_m = 0.3;                 ///< per-axis bound of M_I, >= 0
 };
 
 class AttitudeControl {
@@ -27,7 +35,13 @@ class AttitudeControl {
   explicit AttitudeControl(const AttitudeControlParams& params);
 
   /// Body moments M_B [N·m] for the attitude q_WB, body rate omega_B [rad/s] and setpoint q_WB_des.
-  Vec3 moments(const Quat& q_WB, const Vec3& omega_B, const Quat& q_WB_des) const;
+  /// With integrate (the vehicle is airborne) the integral term advances by dt [s]; otherwise it is
+  /// held.
+  Vec3 moments(const Quat& q_WB, const Vec3& omega_B, const Quat& q_WB_des, double dt = 0.0,
+               bool integrate = false);
+  /// Clears the integral term (disarm, mode changes that restart flight).
+  void reset_integral() { m_i_.setZero(); }
+  [[nodiscard]] const Vec3& integral_moment() const { return m_i_; }
 
   /// The SO(3) error e_R (exposed for tests).
   static Vec3 attitude_error(const Mat3& R, const Mat3& R_d);
@@ -39,6 +53,9 @@ class AttitudeControl {
   Vec3 inertia_;
   Vec3 k_R_;
   Vec3 k_omega_;
+  double k_i_ = 0.0;
+  double m_i_max_ = 0.0;
+  Vec3 m_i_ = Vec3::Zero();
 };
 
 }  // namespace hil::control

@@ -85,6 +85,8 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(att_wn_rp,           "att.omega_n_roll_pitch","rad/s", 20.0,    0.5,   200.0, kReal, "attitude loop natural frequency, roll/pitch") \
   X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  6.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw") \
   X(att_zeta,            "att.zeta",            "-",      0.8,      0.1,   3.0,   kReal, "attitude loop damping ratio") \
+  X(att_ki,              "att.integral_gain",   "1/s",    4.0,      0.0,   50.0,  kReal, "attitude integral k_i (M_I += -k_i K_R e_R dt), < 2 zeta omega_n") \
+  X(att_ki_limit,        "att.integral_limit",  "N*m",    0.3,      0.0,   5.0,   kReal, "per-axis bound of the attitude integral moment") \
   X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical") \
   X(thrust_min,          "thrust.min",          "N",      0.5,      0.0,   100.0, kReal, "lower clamp of the collective thrust f") \
   X(thrust_max_fraction, "thrust.max_fraction", "-",      0.9,      0.1,   1.0,   kReal, "upper clamp of f as a fraction of 4 k_f omega_max^2") \
