@@ -23,3 +23,18 @@ hil_add_gtest(test_controller_bus SOURCES test_controller_bus.cpp
 target_compile_definitions(test_controller_bus PRIVATE HIL_CONTROLLER_BIN="$<TARGET_FILE:hil-controller>"
   HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_controller_bus hil-controller)
+
+# hil_controller_node in process: conversions and the node's rules.
+hil_add_gtest(test_controller_node SOURCES test_controller_node.cpp LIBS hil_controller_node LABELS controller)
+# Replaces operator new for its whole binary: the node's per-frame path allocates nothing.
+hil_add_gtest(test_controller_node_no_alloc SOURCES test_controller_node_no_alloc.cpp
+  LIBS hil_controller_node LABELS controller)
+
+# Frame in -> frame out through the node (in process) and through the binary on simbus, next to the
+# bare simbus round trip (not in ctest; `./hil bench ControllerNode|RoundTrip`).
+add_executable(bench_controller_node bench_controller_node.cpp)
+target_link_libraries(bench_controller_node PRIVATE hil_controller_node benchmark::benchmark)
+target_compile_definitions(bench_controller_node PRIVATE HIL_CONTROLLER_BIN="$<TARGET_FILE:hil-controller>"
+  HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+hil_project_target(bench_controller_node)
+add_dependencies(bench_controller_node hil-controller)

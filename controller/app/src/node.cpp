@@ -187,6 +187,7 @@ uint64_t ControllerNode::total_rejections() const noexcept {
 std::span<const CanFrame> ControllerNode::start() noexcept {
   n_out_ = 0;
   cycle_ran_ = false;
+  transfer_completed_ = false;
   emit_node_status(0, false);
   return output();
 }
@@ -194,6 +195,7 @@ std::span<const CanFrame> ControllerNode::start() noexcept {
 std::span<const CanFrame> ControllerNode::heartbeat(uint32_t uptime_s) noexcept {
   n_out_ = 0;
   cycle_ran_ = false;
+  transfer_completed_ = false;
   emit_node_status(uptime_s > last_uptime_s_ ? uptime_s : last_uptime_s_, false);
   return output();
 }
@@ -201,6 +203,7 @@ std::span<const CanFrame> ControllerNode::heartbeat(uint32_t uptime_s) noexcept 
 std::span<const CanFrame> ControllerNode::final_command() noexcept {
   n_out_ = 0;
   cycle_ran_ = false;
+  transfer_completed_ = false;
   emit_raw_command({0, 0, 0, 0});
   return output();
 }
@@ -209,7 +212,8 @@ std::span<const CanFrame> ControllerNode::on_frame(const CanFrame& frame) noexce
   n_out_ = 0;
   cycle_ran_ = false;
   const dc::Receiver::Event& ev = rx_.on_frame(frame, frame.timestamp_us);
-  if (ev.rx != dc::RxStatus::kComplete || ev.decode != dc::DecodeStatus::kOk) return {};
+  transfer_completed_ = ev.rx == dc::RxStatus::kComplete;
+  if (!transfer_completed_ || ev.decode != dc::DecodeStatus::kOk) return {};
   const uint8_t src = ev.transfer.can_id.source_node_id;
   const auto& nodes = ctl_.config().nodes;
   if (const auto* imu = std::get_if<dc::ImuSample>(&ev.message)) {

@@ -180,6 +180,7 @@ int run_controller(const CliOptions& o) {
   uint64_t logged_changes = 0;
   uint64_t logged_conflicts = 0;
   LogLimiter limiter;
+  int frames_since_clock = 0;
   bus::CanFrame frame;
 
   while (g_signal == 0) {
@@ -188,6 +189,10 @@ int run_controller(const CliOptions& o) {
     const bus::Status s = bus->receive(frame, wait);
     if (s == bus::Status::kOk) {
       send_all(*bus, node->on_frame(frame));
+      // A frame in the middle of a transfer changes nothing the clock is needed for: skip the
+      // read (2 of an IMU sample's 3 frames), but read at least every 32 frames.
+      if (!node->transfer_completed() && ++frames_since_clock < 32) continue;
+      frames_since_clock = 0;
       now = monotonic_us();  // after the reply is out: the plant is not waiting for this
       if (node->cycle_ran()) {
         last_sample_us = now;

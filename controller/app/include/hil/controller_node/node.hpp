@@ -115,6 +115,8 @@ class ControllerNode {
 
   /// True if the last on_frame() ran a control cycle.
   [[nodiscard]] bool cycle_ran() const noexcept { return cycle_ran_; }
+  /// True if the last on_frame() completed a transfer (the other frames only add to one).
+  [[nodiscard]] bool transfer_completed() const noexcept { return transfer_completed_; }
   /// Incremented whenever a State was sent because mode, armed or failsafe changed.
   [[nodiscard]] uint64_t state_changes() const noexcept { return state_changes_; }
   [[nodiscard]] const control::InteractionStateOut& last_state() const noexcept { return last_sent_; }
@@ -160,6 +162,7 @@ class ControllerNode {
   std::array<bus::CanFrame, kMaxOutFrames> out_{};
   std::size_t n_out_ = 0;
   bool cycle_ran_ = false;
+  bool transfer_completed_ = false;
 
   bool have_cycle_ = false;
   int64_t first_cycle_t_us_ = 0;
