@@ -10,11 +10,11 @@
 //   the other traffic), per period.
 // Through the real binary on a private simbus (two processes):
 // - BM_BinaryRoundTrip/ctl_spin/plant_spin/placement/gap: this process plays the plant: it sends
-//   the period's other frames, then (timed) the IMU sample, and waits for the RawCommand that
-//   answers it; then it busy-waits `gap` µs (untimed) as the plant's physics would before the next
-//   sample. hil-controller runs with --spin-us ctl_spin, this endpoint spins plant_spin.
-//   placement: 0 = left to the scheduler, 1 = pinned to different cores (plant CPU 0, controller
-//   CPU 1), 2 = both pinned to CPU 0.
+//   (timed) the frames of one boundary in one burst, as hil-plant does (the period's other frames,
+//   the IMU sample last), and waits for the RawCommand that answers it; then it busy-waits `gap`
+//   µs (untimed) as the plant's physics would before the next sample. hil-controller runs with --spin-us
+//   ctl_spin, this endpoint spins plant_spin. placement: 0 = left to the scheduler, 1 = pinned to different
+//   cores (plant CPU 0, controller CPU 1), 2 = both pinned to CPU 0.
 // - BM_BareSimbusRoundTrip/...: the same handoff (3 frames out, 1 frame back after the third) with
 //   a forked echo peer instead of the controller: the bus's share, measured in the same run.
 #include <benchmark/benchmark.h>
@@ -189,10 +189,15 @@ struct RoundTripArgs {
   }
 };
 
+// As the plant does: the frames of one boundary in one burst.
 bool send_all(bus::Transport& bus, const std::vector<CanFrame>& fs) {
-  for (const auto& f : fs)
-    if (bus.send(f) != bus::Status::kOk) return false;
-  return true;
+  std::size_t sent = 0;
+  return bus.send_burst(fs, sent) == bus::Status::kOk && sent == fs.size();
+}
+std::vector<CanFrame> boundary(const Schedule::Period& p) {
+  std::vector<CanFrame> v = p.before;
+  v.insert(v.end(), p.imu.begin(), p.imu.end());
+  return v;
 }
 
 void BM_BinaryRoundTrip(benchmark::State& state) {
@@ -221,7 +226,7 @@ void BM_BinaryRoundTrip(benchmark::State& state) {
   bool ok = true;
   for (; t < 1'500'000 && ok; t += 2000) {  // warm-up: healthy, then armed
     const auto p = Schedule::period(enc, t, t >= 1'200'000 ? &cmd : nullptr);
-    ok = send_all(*bus, p.before) && send_all(*bus, p.imu) && wait_raw(*bus, f);
+    ok = send_all(*bus, boundary(p)) && wait_raw(*bus, f);
   }
   dc::RawCommand raw;
   if (!ok || dc::decode(std::span<const uint8_t>(f.data.data(), f.len - 1U), raw) != dc::DecodeStatus::kOk ||
@@ -235,10 +240,9 @@ void BM_BinaryRoundTrip(benchmark::State& state) {
   ns.reserve(1 << 20);
   for (auto _ : state) {
     if (b.next == b.periods.size()) b = make_batch(enc, t, 5000, cmd);
-    const Schedule::Period& p = b.periods[b.next++];
-    if (!send_all(*bus, p.before)) ok = false;
+    const std::vector<CanFrame> frames = boundary(b.periods[b.next++]);
     const auto t0 = Clock::now();
-    if (!send_all(*bus, p.imu) || !wait_raw(*bus, f)) ok = false;
+    if (!send_all(*bus, frames) || !wait_raw(*bus, f)) ok = false;
     const auto t1 = Clock::now();
     if (!ok) break;
     const double d = std::chrono::duration<double>(t1 - t0).count();
@@ -288,7 +292,7 @@ void BM_BareSimbusRoundTrip(benchmark::State& state) {
   pin_self(a.place.code != 0, 0);
   CanFrame f;
   bool ok = bus->receive(f, 5'000'000) == bus::Status::kOk;
-  // Three frames of an IMU sample's size, as the plant sends them.
+  // Three frames of an IMU sample's size, in one burst as the plant sends them.
   Encoder enc;
   const std::vector<CanFrame> sample = enc.frames(Schedule::hover_imu(0), 30);
   std::vector<double> ns;
@@ -316,18 +320,18 @@ void BM_BareSimbusRoundTrip(benchmark::State& state) {
 BENCHMARK_CAPTURE(BM_NodeImuToRawCommand, hold, Mode::kHold)->UseManualTime();
 BENCHMARK_CAPTURE(BM_NodeImuToRawCommand, interaction, Mode::kInteraction)->UseManualTime();
 BENCHMARK_CAPTURE(BM_NodePeriod, interaction, Mode::kInteraction);
-// {controller spin, plant spin, placement, physics gap}: the defaults first, then spinning that
-// covers the gap (controller) and the control step (plant), on free, separate and shared cores.
+// {controller spin, plant spin, placement, physics gap [µs]}. 0/50 is the project's lockstep
+// default (hil-controller 0, hil-plant 50); the others show what spinning in the controller buys
+// (it must outlast the plant's physics between samples) and costs (on a shared core).
 #define HIL_ROUND_TRIP_ARGS   \
   ->Args({0, 0, 0, 0})        \
       ->Args({0, 0, 0, 20})   \
-      ->Args({20, 20, 0, 0})  \
-      ->Args({20, 20, 0, 20}) \
-      ->Args({50, 20, 0, 20}) \
-      ->Args({50, 20, 1, 20}) \
-      ->Args({0, 0, 2, 20})   \
-      ->Args({50, 20, 2, 20}) \
-      ->Args({0, 20, 0, 20})  \
+      ->Args({0, 50, 0, 20})  \
+      ->Args({50, 50, 0, 20}) \
+      ->Args({0, 50, 1, 20})  \
+      ->Args({50, 50, 1, 20}) \
+      ->Args({0, 50, 2, 20})  \
+      ->Args({50, 50, 2, 20}) \
       ->UseManualTime()       \
       ->Unit(benchmark::kMicrosecond)
 BENCHMARK(BM_BareSimbusRoundTrip) HIL_ROUND_TRIP_ARGS;

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <exception>
@@ -46,8 +47,15 @@ int64_t monotonic_us() noexcept {
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
 }
 
+// One burst per reply: on simbus one lock and one wake-up of a sleeping reader (the plant) instead
+// of one per frame. A frame the transport refuses (counted there) is skipped, so that the
+// RawCommand, last, still goes out.
 void send_all(bus::Transport& bus, std::span<const bus::CanFrame> frames) noexcept {
-  for (const bus::CanFrame& f : frames) (void)bus.send(f);  // failures are counted by the transport
+  while (!frames.empty()) {
+    std::size_t sent = 0;
+    const bus::Status s = bus.send_burst(frames, sent);
+    frames = frames.subspan(s == bus::Status::kOk ? frames.size() : std::min(frames.size(), sent + 1));
+  }
 }
 
 // Receive filters: the message types the node consumes, and service requests addressed to it.
