@@ -27,6 +27,8 @@ bool ForceObserver::update(const Vec3& vdot_r_W, const Vec3& u_applied_W, double
 ForceLimit::ForceLimit(const ForceLimitParams& p) : p_(p) {
   if (!(std::isfinite(p.max_force_N) && p.max_force_N >= 0))
     throw std::invalid_argument("force limit: max_force_N must be >= 0");
+  gains_allow_limit_ = all_finite(p.kp_r_N_m) && p.kp_r_N_m.minCoeff() > 0 && all_finite(p.kp_v_N_m) &&
+                       p.kp_v_N_m.minCoeff() > 0 && std::isfinite(p.tau_s) && p.tau_s > 0;
   if (p.max_force_N > 0) {
     if (!(all_finite(p.kp_r_N_m) && p.kp_r_N_m.minCoeff() > 0))
       throw std::invalid_argument("force limit: needs imp.*.kp > 0 on every axis");
@@ -41,10 +43,25 @@ Vec3 ForceLimit::predicted_f_ext(const Vec3& f_v_W) const {
   return -p_.kp_r_N_m.cwiseQuotient(p_.kp_v_N_m).cwiseProduct(f_v_W);
 }
 
+bool ForceLimit::accepts_operator_bound(double f_op_N) const {
+  return std::isfinite(f_op_N) && f_op_N >= 0 && (f_op_N == 0 || gains_allow_limit_);
+}
+
+bool ForceLimit::set_operator_bound(double f_op_N) {
+  if (!accepts_operator_bound(f_op_N)) return false;
+  operator_bound_N_ = f_op_N;
+  return true;
+}
+
+double ForceLimit::bound_N() const {
+  if (operator_bound_N_ > 0 && p_.max_force_N > 0) return std::min(operator_bound_N_, p_.max_force_N);
+  return operator_bound_N_ > 0 ? operator_bound_N_ : p_.max_force_N;
+}
+
 Vec3 ForceLimit::limit(const Vec3& f_v_cmd_W, const Vec3& f_ext_hat_W, double dt_s) {
   active_ = false;
   if (!enabled()) return f_v_cmd_W;
-  const double fmax = p_.max_force_N;
+  const double fmax = bound_N();
   if (all_finite(f_ext_hat_W) && std::isfinite(dt_s) && dt_s > 0) {
     const double est = f_ext_hat_W.norm();
     if (est > fmax)

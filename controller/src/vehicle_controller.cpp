@@ -32,6 +32,7 @@ std::string_view counter_name(Counter c) {
     case Counter::kCmdBadMode: return "cmd_bad_mode";
     case Counter::kCmdArmUnhealthy: return "cmd_arm_unhealthy";
     case Counter::kCmdFailsafeActive: return "cmd_failsafe_active";
+    case Counter::kCmdBadForceLimit: return "cmd_bad_force_limit";
     case Counter::kFvClamped: return "f_v_clamped";
     case Counter::kThrustSingular: return "thrust_singular";
     case Counter::kThrustLimited: return "thrust_limited";
@@ -138,7 +139,8 @@ CommandResult VehicleController::on_command(const InteractionCommand& cmd) {
     bump(Counter::kCmdForeignSource);
     return CommandResult::kForeignSource;
   }
-  if (!all_finite(cmd.f_v_W_N) || !all_finite(cmd.p_ref_W_m) || !std::isfinite(cmd.yaw_ref_rad)) {
+  if (!all_finite(cmd.f_v_W_N) || !all_finite(cmd.p_ref_W_m) || !std::isfinite(cmd.yaw_ref_rad) ||
+      !std::isfinite(cmd.contact_force_limit_N)) {
     bump(Counter::kCmdNonFinite);
     non_finite_event_ = true;
     return CommandResult::kNonFinite;
@@ -153,6 +155,10 @@ CommandResult VehicleController::on_command(const InteractionCommand& cmd) {
     forced_ = FailsafeAction::kNone;
     fill_state();
     return CommandResult::kAccepted;
+  }
+  if (!fl_.accepts_operator_bound(cmd.contact_force_limit_N)) {
+    bump(Counter::kCmdBadForceLimit);
+    return CommandResult::kBadForceLimit;
   }
   const bool reasons_active = latch_.active_mask() != 0;
   if (!armed()) {
@@ -178,6 +184,7 @@ CommandResult VehicleController::on_command(const InteractionCommand& cmd) {
   f_v_cmd_W_ = f_v.cwiseMax(-lim).cwiseMin(lim);
   target_p_W_ = cmd.p_ref_W_m;
   yaw_target_ = wrap_pi(cmd.yaw_ref_rad);
+  (void)fl_.set_operator_bound(cmd.contact_force_limit_N);  // accepted above
   if (cmd.mode != mode_) enter_mode(cmd.mode, false);
   fill_state();
   return CommandResult::kAccepted;

@@ -24,6 +24,9 @@ target_compile_definitions(test_controller_bus PRIVATE HIL_CONTROLLER_BIN="$<TAR
   HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_controller_bus hil-controller)
 
+# The interaction command's contact-force limit in the library (the operator's bound).
+hil_add_gtest(test_control_force_limit_command SOURCES test_force_limit_command.cpp LIBS hil_control LABELS controller)
+
 # hil_controller_node in process: conversions and the node's rules.
 hil_add_gtest(test_controller_node SOURCES test_controller_node.cpp LIBS hil_controller_node LABELS controller)
 # Replaces operator new for its whole binary: the node's per-frame path allocates nothing.

@@ -244,7 +244,6 @@ TEST(ControllerBus, NonFiniteInAnyInputFieldNeverReachesRawCommand) {
     std::function<void(float, int64_t)> inject;  // sends the bad message (IMU: it is the step's sample)
     bool is_imu = false;
     bool rejected_if_nan = true;
-    bool failsafe = true;  // the rejection raises the library's non_finite reason
   };
   std::vector<Injection> cases;
   for (int i = 0; i < 3; ++i) {
@@ -296,13 +295,11 @@ TEST(ControllerBus, NonFiniteInAnyInputFieldNeverReachesRawCommand) {
                      c.yaw_ref = v;
                      rig.stub->send_command(c, gs);
                    }});
-  cases.push_back({"cmd.contact_force_limit",
-                   [&](float v, int64_t) {
+  cases.push_back({"cmd.contact_force_limit", [&](float v, int64_t) {
                      auto c = command(++seq, Action::kNone, Mode::kHold);
                      c.contact_force_limit = v;
                      rig.stub->send_command(c, gs);
-                   },
-                   false, true, false});
+                   }});
 
   for (const Injection& inj : cases) {
     for (const float bad : bad_values) {
@@ -321,7 +318,7 @@ TEST(ControllerBus, NonFiniteInAnyInputFieldNeverReachesRawCommand) {
           saw_non_finite |= st->failsafe_reason == dc::InteractionState::FailsafeReason::kNonFinite;
         }
       }
-      EXPECT_EQ(saw_non_finite, expect_rejection && inj.failsafe);
+      EXPECT_EQ(saw_non_finite, expect_rejection);
       // Recover: wait for the reason to clear (fs.clear_time = 1 s), re-arm in hold, settle.
       run(rig, t, t + 1'100'000);
       rig.stub->send_command(command(++seq, Action::kArm, Mode::kHold), gs);
@@ -337,10 +334,9 @@ TEST(ControllerBus, NonFiniteInAnyInputFieldNeverReachesRawCommand) {
   EXPECT_EQ(c["imu_non_finite"].as<uint64_t>(), 6u * 3u);
   EXPECT_EQ(c["mocap_non_finite"].as<uint64_t>(), 7u * 3u);
   EXPECT_EQ(c["esc_status_non_finite"].as<uint64_t>(), 3u * 3u);
-  // f_v: ±inf (NaN is 0 by the wire rule), p_ref, yaw; the contact-force limit is the node's.
-  EXPECT_EQ(c["cmd_non_finite"].as<uint64_t>(), 3u * 2u + 3u * 3u + 3u);
+  // f_v: ±inf (NaN is 0 by the wire rule), p_ref, yaw, the contact-force limit.
+  EXPECT_EQ(c["cmd_non_finite"].as<uint64_t>(), 3u * 2u + 3u * 3u + 3u + 3u);
   EXPECT_EQ(rep["node"]["cmd_f_v_nan_zeroed"].as<uint64_t>(), 3u);
-  EXPECT_EQ(rep["node"]["cmd_bad_force_limit"].as<uint64_t>(), 3u);
   EXPECT_EQ(c["output_non_finite"].as<uint64_t>(), 0u);
 }
 

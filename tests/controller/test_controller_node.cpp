@@ -74,6 +74,9 @@ TEST(ControllerNodeConvert, CommandActionsModesAndTheNanForceRule) {
   EXPECT_TRUE(std::isinf(r.cmd.f_v_W_N.z()));  // inf passes, for the library to reject
   EXPECT_EQ(r.cmd.p_ref_W_m, control::Vec3(0, 0, -1));
   EXPECT_EQ(r.cmd.yaw_ref_rad, 0.5);
+  EXPECT_EQ(r.cmd.contact_force_limit_N, 0.0);
+  c.contact_force_limit = 2.5f;
+  EXPECT_EQ(cn::to_control(c, 40, false).cmd.contact_force_limit_N, 2.5);
   EXPECT_FALSE(cn::to_control(NodeHarness::command(1, Action::kDisarm, Mode::kHold), 40, true).cmd.arm);
   EXPECT_TRUE(cn::to_control(NodeHarness::command(1, Action::kNone, Mode::kHold), 40, true).cmd.arm);
   EXPECT_FALSE(cn::to_control(NodeHarness::command(1, Action::kNone, Mode::kHold), 40, false).cmd.arm);
@@ -242,14 +245,15 @@ TEST(ControllerNode, SensorsFromForeignSourcesAndOwnIdAreRejected) {
   EXPECT_EQ(h.node.total_rejections(), 12u);
 }
 
-TEST(ControllerNode, ContactForceLimitMustBeFiniteAndNonNegative) {
+TEST(ControllerNode, ContactForceLimitGoesToTheLibraryWhichValidatesIt) {
   NodeHarness h;
-  for (float bad : {kNaN, kInf, -1.0f}) {
-    auto c = NodeHarness::command(1, Action::kNone, Mode::kHold);
+  for (float bad : {kNaN, kInf, -1.0f}) {  // (a disarm is obeyed whatever its limit says)
+    auto c = NodeHarness::command(1, Action::kArm, Mode::kHold);
     c.contact_force_limit = bad;
     h.feed(c, 40);
   }
-  EXPECT_EQ(h.node.count(NodeCounter::kCmdBadForceLimit), 3u);
+  EXPECT_EQ(h.node.controller().count(control::Counter::kCmdNonFinite), 2u);
+  EXPECT_EQ(h.node.controller().count(control::Counter::kCmdBadForceLimit), 1u);
   EXPECT_EQ(h.node.count(NodeCounter::kCommandsApplied), 0u);
 }
 

@@ -62,6 +62,7 @@ CommandConversion to_control(const dronecan::InteractionCommand& m, uint8_t sour
   }
   c.p_ref_W_m = vec(m.p_ref_W);
   c.yaw_ref_rad = m.yaw_ref;
+  c.contact_force_limit_N = m.contact_force_limit;  // 0 = no bound, as on the wire
   return r;
 }
 

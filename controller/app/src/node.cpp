@@ -23,8 +23,6 @@ std::string_view counter_name(NodeCounter c) noexcept {
     case NodeCounter::kCommandsApplied: return "commands_applied";
     case NodeCounter::kCmdRepeated: return "cmd_repeated";
     case NodeCounter::kCmdFvNanZeroed: return "cmd_f_v_nan_zeroed";
-    case NodeCounter::kCmdBadForceLimit: return "cmd_bad_force_limit";
-    case NodeCounter::kCmdForceLimitIgnored: return "cmd_force_limit_ignored";
     case NodeCounter::kImuForeignSource: return "imu_foreign_source";
     case NodeCounter::kMocapForeignSource: return "mocap_foreign_source";
     case NodeCounter::kEscStatusForeignSource: return "esc_status_foreign_source";
@@ -43,7 +41,6 @@ bool is_rejection(NodeCounter c) noexcept {
     case NodeCounter::kMocapForeignSource:
     case NodeCounter::kEscStatusForeignSource:
     case NodeCounter::kNodeIdConflict:
-    case NodeCounter::kCmdBadForceLimit:
     case NodeCounter::kEncodeFailed: return true;
     default: return false;
   }
@@ -258,10 +255,6 @@ void ControllerNode::on_command(const dc::InteractionCommand& m, uint8_t source)
     bump(NodeCounter::kCmdRepeated);
     return;
   }
-  if (from_gs && !(std::isfinite(m.contact_force_limit) && m.contact_force_limit >= 0.0f)) {
-    bump(NodeCounter::kCmdBadForceLimit);
-    return;
-  }
   const CommandConversion c = to_control(m, source, ctl_.armed());
   // Counted only for commands that are acted on; a foreign command is rejected by the library.
   if (from_gs && c.f_v_nan_zeroed) bump(NodeCounter::kCmdFvNanZeroed);
@@ -269,7 +262,6 @@ void ControllerNode::on_command(const dc::InteractionCommand& m, uint8_t source)
     have_last_seq_ = true;
     last_seq_ = m.sequence;
     bump(NodeCounter::kCommandsApplied);
-    if (m.contact_force_limit > 0.0f) bump(NodeCounter::kCmdForceLimitIgnored);
   }
 }
 

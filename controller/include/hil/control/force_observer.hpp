@@ -60,7 +60,16 @@ class ForceLimit {
   Vec3 limit(const Vec3& f_v_cmd_W, const Vec3& f_ext_hat_W, double dt_s);
   /// Predicted steady-state external force for f_v (the relation above, per axis).
   Vec3 predicted_f_ext(const Vec3& f_v_W) const;
-  bool enabled() const { return p_.max_force_N > 0.0; }
+  /// True if `f_op_N` can be the operator's bound: finite and ≥ 0, and when > 0 the gains must
+  /// allow a limit (K_p^r, K_p^v > 0 on every axis, τ_σ > 0).
+  bool accepts_operator_bound(double f_op_N) const;
+  /// The operator's bound F_op [N] (the interaction command's contact-force limit; 0 = none). The
+  /// bound in force is the smaller of F_op and max_force_N among those > 0. Returns false and
+  /// changes nothing if !accepts_operator_bound(f_op_N).
+  bool set_operator_bound(double f_op_N);
+  /// The bound in force [N]; 0 = none.
+  double bound_N() const;
+  bool enabled() const { return bound_N() > 0.0; }
   double sigma() const { return sigma_; }
   bool active() const { return active_; }
   void reset() {
@@ -70,6 +79,8 @@ class ForceLimit {
 
  private:
   ForceLimitParams p_;
+  bool gains_allow_limit_ = false;
+  double operator_bound_N_ = 0.0;
   double sigma_ = 1.0;
   bool active_ = false;
 };

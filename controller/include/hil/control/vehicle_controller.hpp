@@ -55,7 +55,9 @@
 // Commands: only from nodes.ground_station; others are rejected and counted, never acted on. arm=false
 // disarms (always accepted from the ground station). Arming needs health: a valid estimate, no active
 // failsafe reason, every ESC and (if required) every required node heard, none reporting health ≥ ERROR.
-// Arming enters kHold at the current position; the command's mode is then applied.
+// Arming enters kHold at the current position; the command's mode is then applied. A command that does
+// not disarm is rejected (kCmdBadForceLimit) if its contact-force limit is negative, or > 0 while the
+// gains cannot limit (K_p^r or K_p^v zero on an axis); once accepted it sets the operator's bound.
 #pragma once
 
 #include <array>
@@ -109,6 +111,9 @@ struct InteractionCommand {
   Vec3 f_v_W_N = Vec3::Zero();    ///< operator force on the virtual mass (interaction mode)
   Vec3 p_ref_W_m = Vec3::Zero();  ///< hold target; anchor reference in interaction mode
   double yaw_ref_rad = 0.0;       ///< ZYX yaw setpoint
+  /// The operator's bound on the sustained contact force |f_ext| [N], ≥ 0; 0 = none (fl.max_force
+  /// still applies; the smaller bound wins). See ForceLimit::set_operator_bound.
+  double contact_force_limit_N = 0.0;
 };
 
 /// A NodeStatus seen on the bus.
@@ -161,6 +166,7 @@ enum class Counter : uint8_t {
   kCmdBadMode,
   kCmdArmUnhealthy,
   kCmdFailsafeActive,
+  kCmdBadForceLimit,
   kFvClamped,
   kThrustSingular,
   kThrustLimited,
@@ -177,6 +183,7 @@ enum class CommandResult : uint8_t {
   kBadMode,
   kArmUnhealthy,
   kFailsafeActive,
+  kBadForceLimit,
 };
 
 class VehicleController {

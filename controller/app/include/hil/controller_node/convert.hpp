@@ -6,7 +6,8 @@
 // that the library does not know:
 // - hil.interaction.Command: `virtual_force_ned` NaN means 0 (the DSDL says so): a NaN component
 //   becomes 0 and is reported (f_v_nan_zeroed); ±inf is passed on, for the library to reject.
-//   `action` NONE keeps the current arming state, ARM arms, DISARM disarms (the library's `arm` flag).
+//   `action` NONE keeps the current arming state, ARM arms, DISARM disarms (the library's `arm` flag);
+//   `contact_force_limit` is the operator's bound (0 = none), which the library validates.
 // - hil.interaction.State: the library's failsafe reasons 1..5 have the same codes on the wire.
 #pragma once
 

@@ -22,9 +22,6 @@
 //   3. uavcan.equipment.esc.RawCommand, always, always last: 4 values, zeros while disarmed.
 // So in lockstep the bus log is a function of the input frames alone.
 //
-// contact_force_limit: a non-finite or negative value rejects the command (cmd_bad_force_limit);
-// a positive one is not applied (the library's bound is fl.max_force) and counted.
-//
 // Interaction commands from the ground station carry a sequence number; a command whose number
 // equals that of the last accepted command is a repeat and is not applied again (counted
 // `cmd_repeated`), so a failsafe mode is never undone by a periodic repeat of an old command.
@@ -60,8 +57,6 @@ enum class NodeCounter : uint8_t {
   kCommandsApplied,         ///< ground-station commands accepted by the library
   kCmdRepeated,             ///< repeats of the last accepted command (same sequence), not re-applied
   kCmdFvNanZeroed,          ///< commands whose NaN f_v component was read as 0 (wire rule)
-  kCmdBadForceLimit,        ///< rejected: contact_force_limit not finite or negative
-  kCmdForceLimitIgnored,    ///< a positive contact_force_limit, not applied (fl.max_force applies)
   kImuForeignSource,        ///< rejected: IMU sample from a node other than nodes.imu
   kMocapForeignSource,      ///< rejected: mocap pose from a node other than nodes.mocap
   kEscStatusForeignSource,  ///< rejected: ESC Status from a node outside nodes.esc_base + 0..3
