@@ -320,8 +320,8 @@ void BM_BareSimbusRoundTrip(benchmark::State& state) {
 BENCHMARK_CAPTURE(BM_NodeImuToRawCommand, hold, Mode::kHold)->UseManualTime();
 BENCHMARK_CAPTURE(BM_NodeImuToRawCommand, interaction, Mode::kInteraction)->UseManualTime();
 BENCHMARK_CAPTURE(BM_NodePeriod, interaction, Mode::kInteraction);
-// {controller spin, plant spin, placement, physics gap [µs]}. 0/50 is the project's lockstep
-// default (hil-controller 0, hil-plant 50); the others show what spinning in the controller buys
+// {controller spin, plant spin, placement, physics gap [µs]}. 0/0 with the gap is the project's
+// default (hil-controller and hil-plant both 0); the others show what spinning in the controller buys
 // (it must outlast the plant's physics between samples) and costs (on a shared core).
 #define HIL_ROUND_TRIP_ARGS   \
   ->Args({0, 0, 0, 0})        \
