@@ -135,6 +135,7 @@ struct Seen {
   dc::CanId can_id;
   uint8_t transfer_id = 0;
   int64_t wall_us = 0;  ///< when the test node received it (CLOCK_MONOTONIC)
+  int64_t bus_us = 0;   ///< the bus's stamp of its first frame (simbus without bus time: the send time)
 };
 
 /// The controller's frames after one IMU sample.
@@ -315,7 +316,8 @@ class VehicleStub {
       return std::nullopt;
     }
     if (ev.decode != dc::DecodeStatus::kOk) throw std::runtime_error("controller transfer does not decode");
-    return Seen{ev.message, ev.transfer.can_id, ev.transfer.transfer_id, monotonic_us()};
+    return Seen{ev.message, ev.transfer.can_id, ev.transfer.transfer_id, monotonic_us(),
+                ev.transfer.timestamp_us};
   }
   Reply collect(const CanFrame& last_of_sample) {
     Reply r;

@@ -350,13 +350,15 @@ TEST(ControllerBus, StartupNodeStatusAndHeartbeatOnlyWhileNoSamplesFlow) {
   ASSERT_NE(ns0, nullptr);
   EXPECT_EQ(ns0->uptime_sec, 0u);
   EXPECT_EQ(ns0->mode, dc::NodeStatus::kModeInitialization);
-  int64_t prev = first.wall_us;
+  // Intervals by the frames' send stamps (simbus stamps CLOCK_REALTIME at send when no bus time is
+  // set), so that a late receive in this process cannot shorten them.
+  int64_t prev = first.bus_us;
   for (int i = 0; i < 2; ++i) {
     const auto hb = rig.stub->next_from_controller(3'000'000);
     ASSERT_TRUE(hb.has_value()) << "no heartbeat " << i;
     ASSERT_TRUE(std::holds_alternative<dc::NodeStatus>(hb->msg));
-    EXPECT_GE(hb->wall_us - prev, 900'000) << "heartbeat " << i << " too early";
-    prev = hb->wall_us;
+    EXPECT_GE(hb->bus_us - prev, 990'000) << "heartbeat " << i << " too early";
+    prev = hb->bus_us;
   }
   // Samples for 2.5 s of wall time: every NodeStatus is inside a reply, one per second of sensor time.
   int64_t t = 0;
@@ -368,7 +370,7 @@ TEST(ControllerBus, StartupNodeStatusAndHeartbeatOnlyWhileNoSamplesFlow) {
     check_reply(r, t);
     ASSERT_TRUE(r.complete);
     for (const auto& s : r.reply) statuses += std::holds_alternative<dc::NodeStatus>(s.msg);
-    last_reply_us = r.reply.back().wall_us;
+    last_reply_us = r.reply.back().bus_us;
     t += kDt;
   }
   EXPECT_EQ(statuses, (t - kDt) / 1'000'000 + 1);
@@ -376,7 +378,7 @@ TEST(ControllerBus, StartupNodeStatusAndHeartbeatOnlyWhileNoSamplesFlow) {
   const auto hb = rig.stub->next_from_controller(3'000'000);
   ASSERT_TRUE(hb.has_value());
   ASSERT_TRUE(std::holds_alternative<dc::NodeStatus>(hb->msg));
-  EXPECT_GE(hb->wall_us - last_reply_us, 950'000);
+  EXPECT_GE(hb->bus_us - last_reply_us, 990'000);
   const YAML::Node rep = stop_and_read_report(rig);
   EXPECT_GE(rep["node"]["heartbeats_sent"].as<uint64_t>(), 4u);
 }
