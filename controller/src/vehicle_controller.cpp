@@ -82,8 +82,13 @@ bool VehicleController::healthy() const {
   for (auto t : esc_seen_us_)
     if (!fresh(t, cfg_.fs.esc_timeout_us)) return false;
   if (cfg_.nodes.require_node_status)
-    for (size_t i = 0; i < node_seen_us_.size(); ++i)
-      if (!fresh(node_seen_us_[i], cfg_.fs.node_status_timeout_us) || node_health_[i] >= 2) return false;
+    for (size_t i = 0; i < node_seen_us_.size(); ++i) {
+      // The shared rule of node_check.hpp (the same one `hil preflight` applies).
+      const bool seen = node_seen_us_[i] != kNever;
+      const NodeStatusObservation o{seen, seen ? now_us_ - node_seen_us_[i] : 0, node_health_[i],
+                                    node_mode_[i]};
+      if (check_required_node(o, cfg_.fs.node_status_timeout_us) != NodeProblem::kNone) return false;
+    }
   return true;
 }
 
@@ -132,6 +137,7 @@ void VehicleController::on_node_status(const NodeStatusSeen& s) {
   if (slot < 0) return;  // not a node we depend on
   stamp(node_seen_us_[static_cast<size_t>(slot)]);
   node_health_[static_cast<size_t>(slot)] = s.health;
+  node_mode_[static_cast<size_t>(slot)] = s.mode;
 }
 
 CommandResult VehicleController::on_command(const InteractionCommand& cmd) {

@@ -7,6 +7,8 @@ hil_add_gtest(test_control_stages
 hil_add_gtest(test_control_loop
   SOURCES test_closed_loop.cpp test_failsafe.cpp
   LIBS hil_control LABELS controller)
+# The required-node rule shared with `hil preflight`, and the controller's arming on it.
+hil_add_gtest(test_control_node_check SOURCES test_node_check.cpp LIBS hil_control LABELS controller)
 hil_add_gtest(test_control_params SOURCES test_params.cpp LIBS hil_control_params LABELS controller)
 target_compile_definitions(test_control_params PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

@@ -54,7 +54,9 @@
 //
 // Commands: only from nodes.ground_station; others are rejected and counted, never acted on. arm=false
 // disarms (always accepted from the ground station). Arming needs health: a valid estimate, no active
-// failsafe reason, every ESC and (if required) every required node heard, none reporting health ≥ ERROR.
+// failsafe reason, every ESC's Status fresh and (if nodes.require_node_status) every required node
+// meeting the rule of node_check.hpp — NodeStatus within fs.node_status_timeout, health OK, mode
+// OPERATIONAL — the rule `hil preflight` checks too.
 // Arming enters kHold at the current position; the command's mode is then applied. A command that does
 // not disarm is rejected (kCmdBadForceLimit) if its contact-force limit is negative, or > 0 while the
 // gains cannot limit (K_p^r or K_p^v zero on an axis); once accepted it sets the operator's bound.
@@ -70,6 +72,7 @@
 #include "hil/control/force_observer.hpp"
 #include "hil/control/impedance.hpp"
 #include "hil/control/mixer.hpp"
+#include "hil/control/node_check.hpp"
 #include "hil/control/params.hpp"
 #include "hil/control/thrust_attitude.hpp"
 #include "hil/control/virtual_mass.hpp"
@@ -250,6 +253,7 @@ class VehicleController {
   // Required nodes: 0 ground station, 1 IMU, 2 mocap, 3..6 ESC 0..3.
   std::array<int64_t, 7> node_seen_us_{kNever, kNever, kNever, kNever, kNever, kNever, kNever};
   std::array<uint8_t, 7> node_health_{};
+  std::array<uint8_t, 7> node_mode_{};
   bool non_finite_event_ = false;
 
   // Setpoints and the operator's references.
