@@ -36,6 +36,8 @@ NodesConfig nodes_config(const RunConfig& c) {
   n.ids.controller = c.controller_node;
   n.transport = c.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
   n.gs_repeat_period_us = c.gs_repeat_period_us;
+  n.disabled = c.disabled_nodes;
+  n.health = c.node_health;
   return n;
 }
 

@@ -180,9 +180,29 @@ PlantNodes::PlantNodes(const plant::World& world, const NodesConfig& config, Bus
   for (int i = 0; i < plant::kNumRotors; ++i)
     esc_nodes_[i] =
         &add_node(static_cast<uint8_t>(ids.esc_first + i), vehicle_, "org.hil.plant.esc" + std::to_string(i));
-  add_node(ids.imu, vehicle_, "org.hil.plant.imu");
-  add_node(ids.mocap, vehicle_, "org.hil.plant.mocap");
-  add_node(ids.ground_station, vehicle_, "org.hil.plant.ground_station");
+  imu_node_ = &add_node(ids.imu, vehicle_, "org.hil.plant.imu");
+  mocap_node_ = &add_node(ids.mocap, vehicle_, "org.hil.plant.mocap");
+  gs_node_ = &add_node(ids.ground_station, vehicle_, "org.hil.plant.ground_station");
+  for (const auto& [id, health] : config.health) {
+    bool found = false;
+    for (auto& n : nodes_)
+      if (n->id == id) {
+        n->status.status.health = health;
+        found = true;
+      }
+    if (!found)
+      throw std::invalid_argument("--node-health: node " + std::to_string(id) + " is not played here");
+  }
+  for (const uint8_t id : config.disabled) {
+    bool found = false;
+    for (auto& n : nodes_)
+      if (n->id == id) {
+        n->enabled = false;
+        found = true;
+      }
+    if (!found)
+      throw std::invalid_argument("--disable-node: node " + std::to_string(id) + " is not played here");
+  }
 
   // Node IDs must be unique on each bus (a shared bus counts as one).
   std::array<bool, 128> used{};
@@ -190,7 +210,7 @@ PlantNodes::PlantNodes(const plant::World& world, const NodesConfig& config, Bus
   for (const auto& n : nodes_) {
     if (used[n->id]) throw std::invalid_argument("node ID " + std::to_string(n->id) + " used twice");
     used[n->id] = true;
-    (n->port == vehicle_ ? vehicle_nodes_ : instrument_nodes_).push_back(n->id);
+    if (n->enabled) (n->port == vehicle_ ? vehicle_nodes_ : instrument_nodes_).push_back(n->id);
   }
 }
 
@@ -199,12 +219,14 @@ PlantNodes::Node& PlantNodes::add_node(uint8_t id, BusPort* port, std::string_vi
   info.software_version.major = 0;
   info.software_version.minor = 1;
   info.set_name(name);
-  nodes_.push_back(std::unique_ptr<Node>(new Node{id, port, dc::NodeStatusPublisher(id, config_.transport, 0),
-                                                  dc::GetNodeInfoServer(id, config_.transport, info)}));
+  nodes_.push_back(
+      std::unique_ptr<Node>(new Node{id, true, port, dc::NodeStatusPublisher(id, config_.transport, 0),
+                                     dc::GetNodeInfoServer(id, config_.transport, info)}));
   return *nodes_.back();
 }
 
 void PlantNodes::send_status(Node& n, int64_t t_us, Status& worst) noexcept {
+  if (!n.enabled) return;
   const std::size_t k = n.status.poll(t_us, frames_);
   if (k == 0) return;
   const Status s = n.port->queue(TxKind::kNodeStatus, std::span<const CanFrame>(frames_.data(), k));
@@ -224,10 +246,10 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
   // Instrument bus.
   if (instrument_ != nullptr) {
     for (std::size_t w = 0; w < wall_sensor_node_.size(); ++w) {
-      if (wall_sensor_node_[w] < 0 || !s.wall_ft_due[w]) continue;
+      if (wall_sensor_node_[w] < 0 || !s.wall_ft_due[w] || !nodes_[wall_sensor_node_[w]]->enabled) continue;
       send(*instrument_, TxKind::kWrench, wall_pub_[w].publish(to_wire(s.wall_ft[w]), frames_));
     }
-    if (hand_pub_ && s.hand_ft_due)
+    if (hand_pub_ && s.hand_ft_due && nodes_[hand_node_]->enabled)
       send(*instrument_, TxKind::kWrench, hand_pub_->publish(to_wire(s.hand_ft), frames_));
     for (auto& n : nodes_)
       if (n->port == instrument_ && instrument_ != vehicle_) send_status(*n, t, r.worst);
@@ -237,7 +259,7 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
   for (auto& n : nodes_)
     if (n->port == vehicle_) send_status(*n, t, r.worst);
   for (int i = 0; i < plant::kNumRotors; ++i) {
-    if (!s.esc_status_due[i]) continue;
+    if (!s.esc_status_due[i] || !esc_nodes_[i]->enabled) continue;
     const plant::EscStatusSample& e = s.esc_status[i];
     dc::EscStatus m;
     m.error_count = e.error_count;
@@ -249,9 +271,10 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
     m.esc_index = e.esc_index;
     send(*vehicle_, TxKind::kEscStatus, esc_pub_[i].publish(m, frames_));
   }
-  for (const dc::InteractionCommand& c : gs_.due(t))
-    send(*vehicle_, TxKind::kInteractionCommand, gs_pub_.publish(c, frames_));
-  if (s.mocap_due) {
+  if (gs_node_->enabled)
+    for (const dc::InteractionCommand& c : gs_.due(t))
+      send(*vehicle_, TxKind::kInteractionCommand, gs_pub_.publish(c, frames_));
+  if (s.mocap_due && mocap_node_->enabled) {
     dc::MocapPose m;
     m.timestamp_us = s.mocap.t_measured_us;
     m.p_WB_W = f3(s.mocap.p_WB_W_m);
@@ -259,7 +282,7 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
               static_cast<float>(s.mocap.q_WB.y()), static_cast<float>(s.mocap.q_WB.z())};
     send(*vehicle_, TxKind::kMocapPose, mocap_pub_.publish(m, frames_));
   }
-  if (s.imu_due) {
+  if (s.imu_due && imu_node_->enabled) {
     dc::ImuSample m;
     m.timestamp_us = s.imu.t_us;
     m.angular_velocity_B = f3(s.imu.gyro_B_rad_s);
@@ -302,7 +325,7 @@ PlantNodes::RxEvent PlantNodes::on_frame(BusPort& port, const CanFrame& frame, i
   } else if (std::holds_alternative<dc::GetNodeInfoRequest>(ev.message)) {
     const uint8_t dest = ev.transfer.can_id.destination_node_id;
     for (auto& n : nodes_) {
-      if (n->id != dest || n->port != &port) continue;
+      if (n->id != dest || n->port != &port || !n->enabled) continue;
       dc::NodeStatus st = n->status.status;
       st.uptime_sec = static_cast<uint32_t>(now_us < 0 ? 0 : now_us / 1'000'000);
       const dc::EncodeResult e = n->info.respond(ev, st, frames_);

@@ -27,6 +27,26 @@ int64_t seconds_to_us(double s, const char* flag) {
   return static_cast<int64_t>(std::llround(s * 1e6));
 }
 
+// "ID=LEVEL" of --node-health.
+std::pair<uint8_t, uint8_t> parse_node_health(const std::string& s) {
+  const auto eq = s.find('=');
+  const std::string level = eq == std::string::npos ? "" : s.substr(eq + 1);
+  int id = 0;
+  try {
+    std::size_t used = 0;
+    id = std::stoi(s.substr(0, eq), &used);
+    if (used != eq) id = 0;
+  } catch (const std::exception&) {
+    id = 0;
+  }
+  static constexpr const char* kLevels[] = {"ok", "warning", "error", "critical"};
+  for (uint8_t h = 0; h < 4; ++h)
+    if (level == kLevels[h] && id >= 1 && id <= 127) return {static_cast<uint8_t>(id), h};
+  throw ConfigError("--node-health: '" + s +
+                    "' is not ID=LEVEL with ID in 1..127 and LEVEL ok, warning, error "
+                    "or critical");
+}
+
 }  // namespace
 
 std::optional<Options> parse_options(int argc, const char* const* argv) {
@@ -61,6 +81,12 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option("--spin-us", o.spin_us,
                  "simbus: spin this long before sleeping in a receive [us] (default 0)");
   app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
+  app.add_option("--disable-node", o.disable_nodes,
+                 "an emulated node (ESC 20..23, IMU 30, mocap 31, ground station 40, F/T 50..) that does not "
+                 "exist in this run (repeatable)");
+  app.add_option(
+      "--node-health", o.node_health,
+      "ID=LEVEL: NodeStatus health of an emulated node: ok, warning, error, critical (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -85,6 +111,9 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   if (o.ready_fd >= 0 && fcntl(o.ready_fd, F_GETFD) < 0)
     throw ConfigError("--ready-fd: descriptor " + std::to_string(o.ready_fd) + " is not open");
   if (o.ready_fd < -1) throw ConfigError("--ready-fd: must be a descriptor >= 0");
+  for (const int id : o.disable_nodes)
+    if (id < 1 || id > 127)
+      throw ConfigError("--disable-node: " + std::to_string(id) + " is not a node ID (1..127)");
   return o;
 }
 
@@ -137,6 +166,8 @@ RunConfig make_run_config(const Options& o) {
     throw ConfigError("--telemetry-every-us: " + std::to_string(o.telemetry_every_us) +
                       " is not a multiple of physics.dt_us (" + std::to_string(dt) + ")");
   c.telemetry_every_us = o.telemetry_every_us;
+  for (const int id : o.disable_nodes) c.disabled_nodes.push_back(static_cast<uint8_t>(id));
+  for (const std::string& s : o.node_health) c.node_health.push_back(parse_node_health(s));
   if (o.gs_repeat_hz > 0.0) {
     try {
       c.gs_repeat_period_us = plant::period_us_for(o.gs_repeat_hz, dt, "--gs-repeat-hz");

@@ -28,6 +28,7 @@
 #include <memory>
 #include <span>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "hil/bus/transport.hpp"
@@ -121,6 +122,11 @@ struct NodesConfig {
   dronecan::Transport transport = dronecan::Transport::kClassic;
   dronecan::DataTypeIds dtids{};
   int64_t gs_repeat_period_us = 100'000;
+  /// Nodes that do not exist (hil-plant --disable-node): they send nothing and answer nothing. A
+  /// disabled IMU sends no samples (so a lockstep run stalls), a disabled ground station no commands.
+  std::vector<uint8_t> disabled;
+  /// NodeStatus health per node (hil-plant --node-health); others report OK.
+  std::vector<std::pair<uint8_t, uint8_t>> health;
 };
 
 /// The receive filters of the plant's endpoints (CAN_RAW_FILTER semantics): RawCommand from any
@@ -162,6 +168,7 @@ class PlantNodes {
  private:
   struct Node {
     uint8_t id;
+    bool enabled;
     BusPort* port;
     dronecan::NodeStatusPublisher status;
     dronecan::GetNodeInfoServer info;
@@ -174,6 +181,9 @@ class PlantNodes {
   BusPort* instrument_;
   std::vector<std::unique_ptr<Node>> nodes_;  // instrument nodes first, then vehicle nodes in ID order
   std::array<Node*, plant::kNumRotors> esc_nodes_{};
+  Node* imu_node_ = nullptr;
+  Node* mocap_node_ = nullptr;
+  Node* gs_node_ = nullptr;
   std::vector<int> wall_sensor_node_;  // per wall: index into nodes_, or -1
   int hand_node_ = -1;
   std::vector<uint8_t> vehicle_nodes_, instrument_nodes_;

@@ -4,6 +4,7 @@
 //             [--telemetry FILE.csv] [--telemetry-every-us N] [--report FILE.json] [--ready-fd FD]
 //             [--controller-node ID] [--stall-timeout S] [--start-timeout S] [--fd]
 //             [--latency-us N] [--bitrate BPS] [--data-bitrate BPS] [--spin-us N] [--gs-repeat-hz HZ]
+//             [--disable-node ID]... [--node-health ID=LEVEL]...
 //
 // Every flag is documented in the README ("hil-plant"). Everything is validated here, before any
 // file is created or any bus is opened: a bad flag or world file is an exit-2 error that names the
@@ -14,6 +15,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hil/plant/world.hpp"
 
@@ -48,6 +51,11 @@ struct Options {
   int64_t data_bitrate = 0;               ///< FD data-phase bit rate [bit/s]; 0 = nominal
   std::optional<int32_t> spin_us;         ///< simbus: spin before sleeping in receive (BusOptions::spin_us)
   double gs_repeat_hz = 10.0;             ///< ground-station heartbeat rate; 0 = no repeats
+  /// Emulated nodes that do not exist in this run (bring-up and preflight tests; an external ground
+  /// station in place of the scripted one): no NodeStatus, no messages, no GetNodeInfo answers.
+  std::vector<int> disable_nodes;
+  /// "ID=LEVEL" (ok, warning, error, critical): the NodeStatus health an emulated node reports.
+  std::vector<std::string> node_health;
 };
 
 /// Default --spin-us in lockstep [µs]: 0, by measurement (README, "hil-plant"). Against the real
@@ -80,7 +88,9 @@ struct RunConfig {
   int64_t gs_repeat_period_us = 0;  ///< 0: no repeats
   uint8_t controller_node = 10;
   bool fd = false;
-  int32_t spin_us = 0;  ///< of the vehicle endpoint
+  int32_t spin_us = 0;                                   ///< of the vehicle endpoint
+  std::vector<uint8_t> disabled_nodes;                   ///< --disable-node, validated
+  std::vector<std::pair<uint8_t, uint8_t>> node_health;  ///< --node-health (node ID, health code)
 };
 
 /// Loads the world file (errors carry file:line:column: key) and derives the run configuration;
