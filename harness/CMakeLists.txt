@@ -21,9 +21,11 @@ add_library(hil_harness_core STATIC
   src/json_writer.cpp
   src/evaluate.cpp
   src/report.cpp
+  src/vehicle/preflight.cpp
+  src/vehicle/gcs.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_control_params yaml-cpp)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_control_params yaml-cpp)
 hil_project_target(hil_harness_core)
 
 add_executable(hil

@@ -198,8 +198,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   char stall[32];
   std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
 
-  Child plant, controller;
+  Child plant, controller, gcs;
   auto finish = [&](RunEnd end, std::string msg) {
+    if (gcs.running()) (void)gcs.stop(3000);
+    out.gcs.exit = gcs.exit_info();
     if (controller.running()) {
       out.controller.stopped_by_harness = true;
       (void)controller.stop(3000);
@@ -237,6 +239,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              seed, "--telemetry", out.truth_csv, "--report", out.plant.report_path, "--ready-fd", "3",
              "--stall-timeout", stall};
   if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
+  if (opt.external_gcs) ps.args.insert(ps.args.end(), {"--disable-node", "40"});
   ps.env = env;
   ps.output_path = out.plant.log_path;
   ps.pass_fd = ready[1];
@@ -255,6 +258,34 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     const std::string how = plant.exit_info() ? plant.exit_info()->describe() : "no ready signal within 20 s";
     return finish(RunEnd::kSetupFailed,
                   "hil-plant did not start (" + how + "):\n" + tail_of(out.plant.log_path, 12));
+  }
+
+  if (opt.external_gcs) {
+    // The ground station as its own process, up before the controller (so before simulated time
+    // starts); it says "ready" once its endpoint is open.
+    out.gcs.name = "hil gcs";
+    out.gcs.log_path = dir + "/gcs.log";
+    fs::remove(out.gcs.log_path);
+    int gready[2];
+    if (pipe2(gready, O_CLOEXEC) != 0) return finish(RunEnd::kSetupFailed, "pipe failed");
+    SpawnSpec gs;
+    gs.exe = opt.hil_exe.empty() ? fs::read_symlink("/proc/self/exe").string() : opt.hil_exe;
+    gs.args = {"gcs", "--bus", vehicle_uri, "--script", dir + "/world.yaml", "--clock",
+               sc.mode == RunMode::kLockstep ? "bus" : "wall", "--ready-fd", "3"};
+    gs.env = env;
+    gs.output_path = out.gcs.log_path;
+    gs.pass_fd = gready[1];
+    try {
+      gcs = Child::spawn(gs);
+    } catch (const std::exception& e) {
+      ::close(gready[0]);
+      ::close(gready[1]);
+      return finish(RunEnd::kSetupFailed, e.what());
+    }
+    ::close(gready[1]);
+    const bool gcs_ready = wait_ready(gready[0], 20000, gcs);
+    ::close(gready[0]);
+    if (!gcs_ready) return finish(RunEnd::kSetupFailed, "hil gcs did not start:\n" + tail_of(out.gcs.log_path, 12));
   }
 
   SpawnSpec cs;

@@ -24,6 +24,11 @@ struct RunOptions {
   std::string controller_exe;   ///< "" = find hil-controller likewise
   bool progress = false;        ///< a progress line on stderr (a terminal)
   int64_t recorder_poll_us = 500;
+  /// The ground station as its own process: `hil gcs --script world.yaml` plays the scenario's
+  /// ground_station list (bus clock in lockstep, wall clock in real time) and the plant's scripted
+  /// ground-station node is disabled (--disable-node). `hil_exe` is the hil to run ("" = this one).
+  bool external_gcs = false;
+  std::string hil_exe;
 };
 
 /// How the run ended, from the harness's point of view.
@@ -52,6 +57,7 @@ struct RunOutcome {
   std::string message;  ///< one line: what happened, which process, when
   ProcessOutcome plant;
   ProcessOutcome controller;
+  ProcessOutcome gcs;  ///< only with RunOptions::external_gcs
   std::vector<RecordedBus> buses;
   std::vector<RecorderStats> recorder;
   std::string bus_log;           ///< the merged candump log of every bus

@@ -55,7 +55,7 @@ int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report", "hil run"};
   std::string file, out, bus_override, plant_exe, ctl_exe;
   std::optional<uint64_t> seed;
-  bool realtime = false, lockstep = false, quiet = false;
+  bool realtime = false, lockstep = false, quiet = false, gcs_script = false;
   app.add_option("SCENARIO", file, "scenario file (YAML)")->required();
   app.add_option("--out", out, "run folder (default runs/<scenario>-<time>/)");
   app.add_option("--seed", seed, "override the scenario's seed");
@@ -66,6 +66,9 @@ int verb_run(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "print only the verdict line");
   app.add_option("--plant-exe", plant_exe, "the hil-plant to run (default: next to hil)");
   app.add_option("--controller-exe", ctl_exe, "the hil-controller to run (default: next to hil)");
+  app.add_flag("--gcs-script", gcs_script,
+               "play the scenario's ground_station list with `hil gcs --script` as a separate process (bus "
+               "clock in lockstep, wall clock in real time) instead of the plant's scripted node");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -95,6 +98,7 @@ int verb_run(int argc, char** argv) {
   opt.out_dir = out.empty() ? default_out_dir(sc.name) : out;
   opt.plant_exe = plant_exe;
   opt.controller_exe = ctl_exe;
+  opt.external_gcs = gcs_script;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
   RunOutcome run;
