@@ -11,6 +11,7 @@ add_library(hil_control STATIC
   src/force_observer.cpp
   src/impedance.cpp
   src/mixer.cpp
+  src/node_check.cpp
   src/params.cpp
   src/thrust_attitude.cpp
   src/vehicle_controller.cpp
@@ -39,6 +40,7 @@ add_library(hil_controller_node STATIC
   app/src/cli.cpp
   app/src/convert.cpp
   app/src/node.cpp
+  app/src/realtime.cpp
   app/src/report.cpp
   app/src/run.cpp
 )
@@ -54,3 +56,7 @@ target_link_libraries(hil-controller PRIVATE hil_controller_node)
 hil_project_target(hil-controller)
 add_dependencies(hil_apps hil-controller)
 install(TARGETS hil-controller RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The systemd unit for the vehicle (controller/deploy/): installed with the binary's real path.
+configure_file(deploy/hil-controller.service.in ${CMAKE_CURRENT_BINARY_DIR}/hil-controller.service @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hil-controller.service DESTINATION lib/systemd/system)

@@ -27,6 +27,11 @@ CliResult parse_cli(int argc, char** argv) {
                  "hil.interaction.State rate in sensor time [Hz] (also sent on every mode/failsafe change); "
                  "0 = on changes only")
       ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--rt-priority", o.realtime.rt_priority,
+                 "run SCHED_FIFO at this priority (1..99; needs CAP_SYS_NICE or RLIMIT_RTPRIO)");
+  app.add_option("--cpu", o.realtime.cpu, "pin the process to this CPU (sched_setaffinity)");
+  app.add_flag("--lock-memory", o.realtime.lock_memory,
+               "mlockall(MCL_CURRENT | MCL_FUTURE); a warning if RLIMIT_MEMLOCK forbids it");
   app.add_flag("--print-params", o.print_params,
                "print the parameter table (key, unit, default, range, meaning) and exit");
   try {

@@ -169,6 +169,10 @@ int run_controller(const CliOptions& o) {
     return 2;
   }
   node->attach_transport_stats(&bus->stats());
+  if (const std::string err = apply_realtime(o.realtime); !err.empty()) {
+    spdlog::error("{}", err);
+    return 2;
+  }
   install_signal_handlers();
 
   const int64_t t0 = monotonic_us();

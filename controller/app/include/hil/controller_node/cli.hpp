@@ -1,7 +1,8 @@
 // hil-controller's command line.
 //
 //   hil-controller --bus URI --node-id N --params FILE [--ground-station-node M] [--report FILE.json]
-//                  [--fd] [--spin-us U] [--state-rate HZ] [--print-params] [--help] [--version]
+//                  [--fd] [--spin-us U] [--state-rate HZ] [--rt-priority N] [--cpu K] [--lock-memory]
+//                  [--print-params] [--help] [--version]
 //
 // --print-params prints the parameter table (with the values of --params when given) and exits 0;
 // otherwise --bus, --node-id and --params are required. Exit codes of the binary: 0 after SIGINT or
@@ -12,6 +13,8 @@
 
 #include <optional>
 #include <string>
+
+#include "hil/controller_node/realtime.hpp"
 
 namespace hil::controller_node {
 
@@ -29,6 +32,7 @@ struct CliOptions {
   int spin_us = kDefaultControllerSpinUs;
   double state_rate_hz = 50.0;  ///< hil.interaction.State rate in sensor time; 0 = on changes only
   bool print_params = false;
+  RealtimeOptions realtime;  ///< --rt-priority, --cpu, --lock-memory (realtime.hpp)
 };
 
 struct CliResult {
