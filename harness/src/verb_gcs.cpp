@@ -17,7 +17,7 @@ int verb_gcs(int argc, char** argv) {
       "The operator's ground station: its own DroneCAN node (NodeStatus, GetNodeInfo) that sends "
       "hil.interaction.Command and shows the controller's hil.interaction.State.\n"
       "Commands (join several with 'then'): arm | disarm | hover X Y Z [--yaw R] | hold | "
-      "force FX FY FZ | ramp FX FY FZ --over S | limit N | land | watch.\n"
+      "force FX FY FZ | ramp FX FY FZ --over S | limit N | land | watch | wait S.\n"
       "Runs until Ctrl-C (or --duration), re-sending the current command as the heartbeat.",
       "hil gcs"};
   GcsOptions o;

@@ -97,7 +97,7 @@ case "$what" in
     #    list) and the next locker recovers it. qemu-user does not emulate set_robust_list (it returns
     #    ENOSYS: the guest's list lives in guest memory the host kernel cannot walk), so the lock stays
     #    held by a dead thread and the native sender blocks: this test records that, bounded by a timeout.
-    { echo go | "$peer_wrap" simbus:robust crash-lock > /dev/null 2>&1; } || true
+    (echo go | "$peer_wrap" simbus:robust crash-lock > /dev/null 2>&1) 2> /dev/null || true
     if echo go | timeout 5 "$bus_peer" simbus:robust send 0x200 1 > /dev/null 2>&1; then
       echo "robust lock: recovered after the aarch64 peer died holding it (qemu emulates robust futex lists now: update the README)"
       robust=recovered
@@ -106,7 +106,7 @@ case "$what" in
       echo "robust lock: NOT recovered after an aarch64 peer under qemu-user died holding it (known: qemu-user has no robust futex lists); the native sender blocked until the 5 s timeout"
     fi
     # The same with a native peer: must be recovered (the simbus contract).
-    { echo go | "$bus_peer" simbus:robust2 crash-lock > /dev/null 2>&1; } || true
+    (echo go | "$bus_peer" simbus:robust2 crash-lock > /dev/null 2>&1) 2> /dev/null || true
     if ! echo go | timeout 5 "$bus_peer" simbus:robust2 send 0x200 1 > /dev/null 2>&1; then
       echo "FAIL: a native peer's dead lock was not recovered"
       fail=1

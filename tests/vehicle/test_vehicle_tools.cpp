@@ -19,9 +19,12 @@ std::vector<GcsCommand> parse(std::vector<std::string> w) {
 }
 
 TEST(GcsCommands, WordsJoinedByThen) {
-  const auto c = parse({"arm", "then", "hover", "0",      "0.5", "-1",   "--yaw", "0.25", "then", "ramp",
-                        "2",   "0",    "0",     "--over", "3",   "then", "limit", "1.5",  "then", "land"});
-  ASSERT_EQ(c.size(), 5u);
+  const auto c =
+      parse({"arm", "then",   "hover", "0",    "0.5",   "-1",  "--yaw", "0.25", "then", "ramp", "2",  "0",
+             "0",   "--over", "3",     "then", "limit", "1.5", "then",  "land", "then", "wait", "2.5"});
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_EQ(c[5].kind, GcsCommand::Kind::kWait);
+  EXPECT_DOUBLE_EQ(c[5].over_s, 2.5);
   EXPECT_EQ(c[0].kind, GcsCommand::Kind::kArm);
   EXPECT_EQ(c[1].kind, GcsCommand::Kind::kHover);
   EXPECT_FLOAT_EQ(c[1].v[1], 0.5f);

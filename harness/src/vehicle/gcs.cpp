@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "hil/bus/transport.hpp"
+#include "hil/control/node_check.hpp"
 #include "hil/dronecan/catalog.hpp"
 #include "hil/dronecan/node.hpp"
 #include "hil/plant/world_file.hpp"
@@ -94,9 +95,13 @@ std::vector<GcsCommand> parse_gcs_commands(std::span<const std::string> w) {
       c.kind = Kind::kLand;
     } else if (name == "watch") {
       c.kind = Kind::kWatch;
+    } else if (name == "wait") {
+      c.kind = Kind::kWait;
+      c.over_s = number(w, i++, name);
+      if (c.over_s < 0) throw std::invalid_argument("wait: must be >= 0 s");
     } else {
       throw std::invalid_argument("unknown command '" + name +
-                                  "' (arm, disarm, hover, hold, force, ramp, limit, land, watch)");
+                                  "' (arm, disarm, hover, hold, force, ramp, limit, land, watch, wait)");
     }
     out.push_back(c);
     if (i < w.size()) {
@@ -144,6 +149,7 @@ const dc::InteractionCommand& GcsContent::apply(const GcsCommand& c,
     case Kind::kLimit: cmd_.contact_force_limit = c.limit_N; break;
     case Kind::kLand: cmd_.mode = dc::InteractionMode::kLand; break;
     case Kind::kRamp:
+    case Kind::kWait:
     case Kind::kWatch: return cmd_;
   }
   return bump();
@@ -298,9 +304,10 @@ void Station::draw(bool force_line) {
                           o_.bus_clock ? "bus" : "wall");
     if (have_ctl_status_)
       n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
-                         "controller   NodeStatus health %d, mode %d, uptime %u s%s\n", ctl_status_.health,
-                         ctl_status_.mode, ctl_status_.uptime_sec,
-                         ctl_restarted_ ? "   RESTARTED: disarm sent" : "");
+                         "controller   NodeStatus health %s, mode %s, uptime %u s%s\n",
+                         std::string(control::health_name(ctl_status_.health)).c_str(),
+                         std::string(control::node_mode_name(ctl_status_.mode)).c_str(),
+                         ctl_status_.uptime_sec, ctl_restarted_ ? "   RESTARTED: disarm sent" : "");
     else
       n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
                          "controller   no NodeStatus heard yet\n");
@@ -413,6 +420,13 @@ int Station::run() {
       bool sent_new = false;
       while (next_cmd < o_.commands.size()) {
         const GcsCommand& c = o_.commands[next_cmd];
+        if (c.kind == GcsCommand::Kind::kWait) {
+          if (cmd_started == 0) cmd_started = t == 0 ? 1 : t;
+          if (static_cast<double>(t - cmd_started) < c.over_s * 1e6) break;
+          cmd_started = 0;
+          ++next_cmd;
+          continue;
+        }
         if (c.kind == GcsCommand::Kind::kRamp) {
           if (cmd_started == 0) {
             cmd_started = t == 0 ? 1 : t;

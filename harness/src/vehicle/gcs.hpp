@@ -15,6 +15,7 @@
 //   limit N                  contact-force limit N newtons (0 = none)
 //   land                     mode LAND
 //   watch                    no command: only the live view
+//   wait S                   keep the current command S seconds before the next one of the list
 // "Where the vehicle is": in idle, hold and land the controller's virtual mass follows the vehicle's
 // estimate, so the State's p_v is the vehicle's position; the station waits up to 1 s for a State.
 //
@@ -42,7 +43,8 @@
 // watch: a one-screen view of the controller's hil.interaction.State (mode, armed, failsafe reason
 // and action, p_v, v_v, estimated force) and of the station's command, refreshed at 10 Hz on a
 // terminal; plain lines otherwise (on every mode/armed/failsafe change, and once a second). Every gcs
-// run shows it (`watch` is the run without a command).
+// run shows it (`watch` is the run without a command). Without `wait`, a list's commands go out one
+// after the other at once: `arm then hover 0 0 -1 then wait 8 then force 1 0 0`.
 #pragma once
 
 #include <array>
@@ -58,11 +60,11 @@
 namespace hil::harness {
 
 struct GcsCommand {
-  enum class Kind { kArm, kDisarm, kHover, kHold, kForce, kRamp, kLimit, kLand, kWatch };
+  enum class Kind { kArm, kDisarm, kHover, kHold, kForce, kRamp, kLimit, kLand, kWatch, kWait };
   Kind kind = Kind::kWatch;
   std::array<float, 3> v{};  ///< hover point [m] or force [N]
   std::optional<float> yaw;  ///< hover --yaw [rad]
-  double over_s = 0;         ///< ramp --over
+  double over_s = 0;         ///< ramp --over; wait S
   float limit_N = 0;         ///< limit
 };
 
