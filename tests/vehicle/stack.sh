@@ -57,7 +57,12 @@ case $case_ in
 esac
 # Listen 4 s: NodeStatus comes at 1 Hz, and the controller reports OPERATIONAL from its first
 # NodeStatus after its estimate is valid (its second one).
-"$hil" preflight --bus "$bus" --timeout 4 > "$out/preflight.txt" 2>&1
+# The load budget is the real 50% only where it is the subject (busy): the default schedule is 46.5%,
+# and a real-time plant on a loaded CI machine that fell behind catches up (it keeps its schedule),
+# which can put a little more than the schedule's rate into the window.
+budget=60
+[ "$case_" = busy ] && budget=50
+"$hil" preflight --bus "$bus" --timeout 4 --budget $budget > "$out/preflight.txt" 2>&1
 rc=$?
 cat "$out/preflight.txt"
 fail=0
