@@ -43,3 +43,8 @@ add_test(NAME arm64.simbus_cross_process COMMAND ${tier} simbus ${common})
 set_tests_properties(arm64.scenario.fig8_wall_contact arm64.scenario.fig9_human_push arm64.bus_log_vs_native
                      arm64.simbus_cross_process
                      PROPERTIES LABELS "arm64;integration" SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The lockstep runs take both cores while they run (ctest -j2 starts nothing beside them): on a loaded
+# 2-core machine the harness's recorder can otherwise fall more than a ring (4096 frames, ~40 ms at
+# 35x real time) behind and the run fails its "record complete" check, whichever controller it ran.
+set_tests_properties(arm64.scenario.fig8_wall_contact arm64.scenario.fig9_human_push arm64.bus_log_vs_native
+                     PROPERTIES PROCESSORS 2)

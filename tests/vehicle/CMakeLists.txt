@@ -21,7 +21,7 @@ set_tests_properties(vehicle.preflight.gcs_commands PROPERTIES LABELS "vehicle;i
 add_test(NAME vehicle.gcs_script_fig8
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gcs_script.sh $<TARGET_FILE:hil>
                  ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_CURRENT_BINARY_DIR}/runs/gcs_script)
-set_tests_properties(vehicle.gcs_script_fig8 PROPERTIES LABELS "vehicle;integration;gcs" TIMEOUT 600)
+set_tests_properties(vehicle.gcs_script_fig8 PROPERTIES LABELS "vehicle;integration;gcs" TIMEOUT 600 PROCESSORS 2)
 add_test(NAME vehicle.controller_rt_flags
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rt_flags.sh $<TARGET_FILE:hil-controller>
                  ${CMAKE_SOURCE_DIR}/controller/params/pelican.yaml)
