@@ -62,19 +62,22 @@ TEST(PlantBinSocketCan, LockstepOverVcan) {
   ASSERT_EQ(ctl.sample_times.size(), 500u);
   for (std::size_t k = 0; k < ctl.sample_times.size(); ++k) ASSERT_EQ(ctl.sample_times[k], int64_t(2000 * k));
   // On the wire: every ImuSample is answered by one RawCommand before the next sample goes out.
+  // The recorder's own socket may see a reply just before the sample's last frame: vcan on an SMP
+  // guest delivers each frame from the sending CPU's softirq, so the controller (woken by the frame
+  // on another CPU) can get its reply to the recorder first (README, Bus). So the count of
+  // unanswered samples stays within [-1, 1], and there are exactly 500 pairs.
   int outstanding = 0, pairs = 0;
   for (const bus::CanFrame& f : rec.frames()) {
     const dronecan::CanId id = dronecan::parse_can_id(f.id);
     if (id.data_type_id == dronecan::ImuSample::kDefaultDtid &&
         dronecan::parse_tail_byte(f.data[f.len - 1]).end_of_transfer) {
-      ASSERT_EQ(outstanding, 0);
-      outstanding = 1;
+      ASSERT_LE(++outstanding, 1);
     } else if (id.data_type_id == dronecan::RawCommand::kDefaultDtid) {
-      ASSERT_EQ(outstanding, 1);
-      outstanding = 0;
+      ASSERT_GE(--outstanding, -1);
       ++pairs;
     }
   }
+  EXPECT_EQ(outstanding, 0);
   EXPECT_EQ(pairs, 500);
   // The wall F/T sensor on vcan1: 500 Wrench transfers of 3 frames and its NodeStatus of t = 0.
   EXPECT_EQ(irec.frames().size(), 500u * 3u + 1u);
