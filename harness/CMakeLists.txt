@@ -20,12 +20,13 @@ add_library(hil_harness_core STATIC
   src/run.cpp
   src/json_writer.cpp
   src/evaluate.cpp
+  src/fault_metrics.cpp
   src/report.cpp
   src/vehicle/preflight.cpp
   src/vehicle/gcs.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_control_params yaml-cpp)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_plant_faults hil_control_params yaml-cpp)
 hil_project_target(hil_harness_core)
 
 add_executable(hil

@@ -44,7 +44,15 @@ install(DIRECTORY worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/worlds)
 # run configuration, the emulated DroneCAN nodes, the scripted ground station, the lockstep /
 # real-time loop, the telemetry writer and the JSON report. app/main.cpp only parses and installs
 # the signal handlers.
+# hil_plant_faults: the fault schedule's schema and parser (app/include/hil/plant_app/fault_spec.hpp),
+# shared with the harness, which checks a scenario's faults with it.
+add_library(hil_plant_faults STATIC app/src/fault_spec.cpp)
+target_include_directories(hil_plant_faults PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
+target_link_libraries(hil_plant_faults PRIVATE yaml-cpp)
+hil_project_target(hil_plant_faults)
+
 add_library(hil_plant_node STATIC
+  app/src/faults.cpp
   app/src/options.cpp
   app/src/ground_station.cpp
   app/src/nodes.cpp
@@ -54,7 +62,7 @@ add_library(hil_plant_node STATIC
   app/src/app.cpp
 )
 target_include_directories(hil_plant_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
-target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_dronecan PRIVATE CLI11::CLI11)
+target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_plant_faults hil_dronecan PRIVATE CLI11::CLI11)
 hil_project_target(hil_plant_node)
 
 add_executable(hil-plant app/main.cpp)

@@ -19,9 +19,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -71,12 +73,17 @@ struct Header {
   std::atomic<int64_t> bus_time_us;                 // virtual time, kNoBusTime when unset
   alignas(64) std::atomic<uint32_t> next_endpoint;  // endpoint numbers, never reused in a segment
   std::atomic<uint64_t> lock_recoveries;
-  // Reserved for the bus model of issue 8, zero-initialised: a bitrate model would keep here the
-  // bus time until which the medium is busy (frames then occupy bus time and a flooding node
-  // delays the others), and fault injection the bus-off state of the endpoints. Both would be
-  // applied in append(), the single place where a frame enters the bus.
-  alignas(64) uint64_t reserved[16];
+  // The bus model (issue 8), zero-initialised = off; applied in append(), the single place where a
+  // frame enters the bus. Written under the lock (bitrates also by simbus_set_bitrate, once, before
+  // the run), read under it.
+  alignas(64) std::atomic<uint64_t> bus_off_mask[2];  // endpoints 0..127 in bus-off (fault injection)
+  std::atomic<uint32_t> bitrate;                      // medium model: nominal bit/s, 0 = no model
+  std::atomic<uint32_t> data_bitrate;                 // FD data phase (BRS frames), 0 = nominal
+  std::atomic<int64_t> busy_until_ns;                 // the medium is busy until then (stamp clock, ns)
+  std::atomic<uint64_t> frames_delayed;               // frames the model stamped later than sent
+  uint64_t reserved[11];
 };
+static_assert(sizeof(std::atomic<uint64_t>) == 8 && sizeof(std::atomic<int64_t>) == 8);
 
 struct Segment {
   Header* h = nullptr;
@@ -105,6 +112,31 @@ inline void cpu_relax() noexcept {
 #elif defined(__aarch64__)
   asm volatile("yield" ::: "memory");
 #endif
+}
+
+// Worst-case bits a frame occupies the medium, interframe space included: the formulas of
+// bus/dronecan/include/hil/dronecan/bus_load.hpp (classic_frame_bits, fd_frame_bits), repeated here
+// because bus/ must not depend on dronecan/ (tests/bus/test_simbus_model.cpp checks they agree).
+// Returns nanoseconds at the given rates.
+int64_t frame_time_ns(const CanFrame& f, uint32_t bitrate, uint32_t data_bitrate) noexcept {
+  const double nominal_ns = 1e9 / bitrate;
+  if (!f.fd()) {
+    const std::size_t n = std::min<std::size_t>(f.len, 8);
+    const std::size_t g = f.extended() ? 54 : 34;
+    const std::size_t bits = g + 8 * n + 13 + (g + 8 * n - 1) / 4;
+    return static_cast<int64_t>(std::ceil(static_cast<double>(bits) * nominal_ns));
+  }
+  const std::size_t n = f.len;  // a valid FD length (validated before append)
+  const std::size_t arb = f.extended() ? 36 : 17;
+  const std::size_t arb_stuff = (arb - 1) / 4;
+  const std::size_t data_stuff = (arb + 5 + 8 * n - 1) / 4 - arb_stuff;
+  const bool crc21 = n > 16;
+  const std::size_t nominal_bits = arb + arb_stuff + 13;
+  const std::size_t data_bits = 5 + 8 * n + data_stuff + 4 + (crc21 ? 21 : 17) + (crc21 ? 7 : 6);
+  const bool brs = (f.flags & CanFrame::kBrs) != 0;
+  const double data_ns = brs && data_bitrate != 0 ? 1e9 / data_bitrate : nominal_ns;
+  return static_cast<int64_t>(
+      std::ceil(static_cast<double>(nominal_bits) * nominal_ns + static_cast<double>(data_bits) * data_ns));
 }
 
 bool valid_name_char(char c) {
@@ -249,6 +281,7 @@ class Simbus final : public Transport {
     if (f.error() || validate(f) != FrameError::kNone)
       return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
     if (f.fd() && !options_.fd) return reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
+    if (is_bus_off()) return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
     const Status st = lock();
     if (st != Status::kOk) return st;
     append(f);
@@ -261,6 +294,7 @@ class Simbus final : public Transport {
   Status send_burst(std::span<const CanFrame> frames, std::size_t& sent) noexcept override {
     sent = 0;
     if (frames.empty()) return Status::kOk;
+    if (is_bus_off()) return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
     Status result = Status::kOk;
     const Status st = lock();
     if (st != Status::kOk) return st;
@@ -360,10 +394,56 @@ class Simbus final : public Transport {
     return seg_.h->lock_recoveries.load(std::memory_order_relaxed);
   }
 
+  // Fault injection: this endpoint leaves or rejoins the bus; the others see an error frame.
+  Status set_bus_off(bool off) noexcept {
+    if (me_ >= 128) return Status::kUnsupported;
+    if (off == is_bus_off()) return Status::kOk;
+    const Status st = lock();
+    if (st != Status::kOk) return st;
+    const uint64_t bit = uint64_t{1} << (me_ % 64);
+    std::atomic<uint64_t>& word = seg_.h->bus_off_mask[me_ / 64];
+    if (off) {
+      append(error_frame(kErrClassBusOff));
+      word.fetch_or(bit, std::memory_order_seq_cst);
+    } else {
+      word.fetch_and(~bit, std::memory_order_seq_cst);
+      append(error_frame(kErrClassRestarted));
+    }
+    pthread_mutex_unlock(&seg_.h->lock);
+    wake();
+    return Status::kOk;
+  }
+
+  // The medium model: stamps carry the end of each frame's transmission from now on.
+  void set_bitrate(uint32_t bitrate, uint32_t data_bitrate) noexcept {
+    if (lock() != Status::kOk) return;
+    seg_.h->bitrate.store(bitrate, std::memory_order_relaxed);
+    seg_.h->data_bitrate.store(data_bitrate, std::memory_order_relaxed);
+    seg_.h->busy_until_ns.store(0, std::memory_order_relaxed);
+    pthread_mutex_unlock(&seg_.h->lock);
+  }
+  [[nodiscard]] uint64_t frames_delayed() const noexcept {
+    return seg_.h->frames_delayed.load(std::memory_order_relaxed);
+  }
+
  private:
   Status reject(Counter c, Status s) noexcept {
     stats_.add(c);
     return s;
+  }
+
+  [[nodiscard]] bool is_bus_off() const noexcept {
+    return me_ < 128 && (seg_.h->bus_off_mask[me_ / 64].load(std::memory_order_relaxed) &
+                         (uint64_t{1} << (me_ % 64))) != 0;
+  }
+
+  // An error frame as a CAN controller reports it (error_event.hpp): class bits in the identifier.
+  static CanFrame error_frame(uint32_t classes) noexcept {
+    CanFrame e;
+    e.id = classes;
+    e.flags = CanFrame::kError;
+    e.len = 8;
+    return e;
   }
 
   Status lock() noexcept {
@@ -392,7 +472,19 @@ class Simbus final : public Transport {
     const uint64_t s = h->write_seq.load(std::memory_order_relaxed);
     Slot& slot = seg_.slots[s & (kSlots - 1)];
     const int64_t bus_time = h->bus_time_us.load(std::memory_order_acquire);
-    const int64_t ts = bus_time != kNoBusTime ? bus_time : clock_us(CLOCK_REALTIME);
+    int64_t ts = bus_time != kNoBusTime ? bus_time : clock_us(CLOCK_REALTIME);
+    // Medium model: a FIFO wire at the configured bit rate. A frame starts when it is sent or when
+    // the frame before it has left the wire, whichever is later, and is stamped with the end of
+    // its transmission, so frames queued behind a flood arrive later (README "Faults").
+    if (const uint32_t br = h->bitrate.load(std::memory_order_relaxed); br != 0 && !f.error()) {
+      const int64_t sent_ns = ts * 1000;
+      const int64_t busy = h->busy_until_ns.load(std::memory_order_relaxed);
+      const int64_t start = std::max(sent_ns, busy);
+      const int64_t end = start + frame_time_ns(f, br, h->data_bitrate.load(std::memory_order_relaxed));
+      h->busy_until_ns.store(end, std::memory_order_relaxed);
+      if (start > sent_ns) h->frames_delayed.fetch_add(1, std::memory_order_relaxed);
+      ts = (end + 999) / 1000;
+    }
     slot.seq.store(0, std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_release);
     slot.head.store(uint64_t{f.id} | uint64_t{f.flags} << 32 | uint64_t{f.len} << 40,
@@ -448,6 +540,7 @@ class Simbus final : public Transport {
     }
     ++cursor_;
     if (sender == me_ && !options_.receive_own) return Status::kTimeout;
+    if (is_bus_off()) return Status::kTimeout;  // a bus-off controller takes no part in the bus
     if (out.error()) {
       if (!options_.error_frames) return Status::kTimeout;
       stats_.add(Counter::kRxErrorFrames);
@@ -523,6 +616,28 @@ namespace testing {
 void crash_while_holding_lock(Transport& t) noexcept {
   if (auto* s = dynamic_cast<Simbus*>(&t)) s->crash_holding_lock();
 }
+}  // namespace testing
+
+Status simbus_set_bus_off(Transport& t, bool bus_off) noexcept {
+  auto* s = dynamic_cast<Simbus*>(&t);
+  return s != nullptr ? s->set_bus_off(bus_off) : Status::kUnsupported;
+}
+
+void simbus_set_bitrate(std::string_view name, uint32_t bitrate, uint32_t data_bitrate) {
+  if (bitrate != 0 && (bitrate < 10'000 || bitrate > 16'000'000))
+    throw std::invalid_argument("simbus: bitrate must be 0 (no model) or in [10000, 16000000] bit/s");
+  if (data_bitrate != 0 && (data_bitrate < bitrate || data_bitrate > 16'000'000))
+    throw std::invalid_argument("simbus: data bitrate must be 0 or in [bitrate, 16000000] bit/s");
+  const auto t = open_simbus(name, BusOptions{});
+  static_cast<Simbus&>(*t).set_bitrate(bitrate, data_bitrate);
+}
+
+uint64_t simbus_frames_delayed(const Transport& t) noexcept {
+  const auto* s = dynamic_cast<const Simbus*>(&t);
+  return s != nullptr ? s->frames_delayed() : 0;
+}
+
+namespace testing {
 uint64_t lock_recoveries(const Transport& t) noexcept {
   const auto* s = dynamic_cast<const Simbus*>(&t);
   return s != nullptr ? s->lock_recoveries() : 0;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fault_metrics.hpp"
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/node.hpp"
 
@@ -221,7 +222,8 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
   return missing(name, "", "unknown metric");
 }
 
-Verdict judge_one(const Expectation& e, std::optional<double> v, const std::string& what, const std::string& unit) {
+Verdict judge_one(const Expectation& e, std::optional<double> v, const std::string& what,
+                  const std::string& unit, std::optional<double> equals = std::nullopt) {
   Verdict r;
   r.expectation = &e;
   r.value = v;
@@ -232,7 +234,11 @@ Verdict judge_one(const Expectation& e, std::optional<double> v, const std::stri
   }
   std::string bound;
   bool ok = true;
-  if (e.near) {
+  if (equals) {
+    ok = *v == *equals;
+    bound =
+        "expected exactly " + fmt(*equals) + (e.equals_counter.empty() ? "" : " (" + e.equals_counter + ")");
+  } else if (e.near) {
     const double tol = e.relative ? std::abs(*e.near) * e.tol : e.tol;
     ok = std::abs(*v - *e.near) <= tol;
     bound = "expected " + fmt(*e.near) + " ± " + (e.relative ? fmt(100 * e.tol) + "%" : fmt(e.tol));
@@ -424,8 +430,42 @@ std::optional<double> predicted_rest_displacement(const Scenario& sc, const Seri
 }
 
 Judgement judge(const Scenario& sc, const SeriesTable& series) {
+  return judge(sc, series, nullptr);
+}
+
+Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* facts) {
   Judgement j;
   for (const auto& e : sc.expect) {
+    if (!e.counter.empty()) {
+      std::string why = "no reports of the run";
+      const std::optional<double> v = facts ? lookup_counter(*facts, e.counter, why) : std::nullopt;
+      std::optional<double> equals = e.equals;
+      if (!e.equals_counter.empty()) {
+        std::string why2 = "no reports of the run";
+        equals = facts ? lookup_counter(*facts, e.equals_counter, why2) : std::nullopt;
+        if (!equals) {
+          Verdict bad;
+          bad.expectation = &e;
+          bad.value = v;
+          bad.detail =
+              "counter " + e.counter + ": the bound " + e.equals_counter + " has no value (" + why2 + ")";
+          j.verdicts.push_back(std::move(bad));
+          continue;
+        }
+      }
+      j.verdicts.push_back(judge_one(e, v, "counter " + e.counter, v ? std::string() : why, equals));
+      continue;
+    }
+    if (e.metric == "controller_died_at" || e.metric == "failsafe_delay" || e.metric == "disarm_delay" ||
+        e.metric == "motors_off_delay" || e.metric == "touchdown_delay" || e.metric == "touchdown_speed" ||
+        e.metric == "loss_of_control_delay" || e.metric == "fault_applied_at") {
+      MetricValue m = fault_metric(sc, series, e, facts);
+      Verdict v = judge_one(e, m.value, e.metric, m.value ? m.unit : m.note);
+      if (m.value) v.detail += " (" + m.note + ")";
+      j.metrics.push_back(std::move(m));
+      j.verdicts.push_back(std::move(v));
+      continue;
+    }
     if (is_builtin_metric(e.metric)) {
       MetricValue m = builtin(sc, series, e.metric, e.t0_us, e.t1_us);
       Verdict v = judge_one(e, m.value, e.metric + " over " + fmt_window(e), m.value ? m.unit : m.note);

@@ -57,8 +57,12 @@ struct Judgement {
   [[nodiscard]] bool all_pass() const;
 };
 
+struct RunFacts;  // fault_metrics.hpp
+
 /// Computes the built-in metrics needed by the expectations (each over its expectation's window) and
-/// judges every expectation.
+/// judges every expectation. Counters and the fault metrics need `facts` (the outcome and the
+/// processes' reports); without them those expectations have no value (and fail).
+Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* facts);
 Judgement judge(const Scenario& sc, const SeriesTable& series);
 
 /// The closed form of the steady contact force (K_p^r/K_p^v)|f_v| along the wall normal, for the

@@ -80,9 +80,14 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
 
 }  // namespace
 
-std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus) {
+std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
+                                 const std::string& expect_end) {
   std::vector<RunCheck> c;
-  c.push_back({"run completed", run.ran_to_end(), std::string(to_string(run.end)) + ": " + run.message});
+  if (expect_end == to_string(RunEnd::kCompleted))
+    c.push_back({"run completed", run.ran_to_end(), std::string(to_string(run.end)) + ": " + run.message});
+  else
+    c.push_back({"run ended as expected (" + expect_end + ")", expect_end == to_string(run.end),
+                 std::string(to_string(run.end)) + ": " + run.message});
   uint64_t lost = 0;
   for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
   c.push_back({"record complete", lost == 0 && bus.bad_lines == 0,
@@ -178,20 +183,34 @@ void write_result_json(const Report& r, const std::string& path) {
   }
   w.end_array();
   w.end_object();
+  // Every fault of the scenario; the plant's injector counts are in reports.hil-plant.faults.
   w.key("faults").begin_array();
-  for (std::size_t k = 0; k < sc.process_faults.size(); ++k) {
-    const ProcessFault& f = sc.process_faults[k];
-    w.begin_object().field("at_s", static_cast<double>(f.at_us) / 1e6).field("process", f.process);
-    w.field("signal", "SIG" + f.signal_name);
-    bool applied = false;
-    for (const auto& [idx, t] : run.faults_applied)
-      if (idx == k) {
-        w.field("applied_at_s", static_cast<double>(t) / 1e6);
-        applied = true;
-      }
-    if (!applied) w.key("applied_at_s").null();
+  for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {
+    const plant_app::FaultEntry& f = sc.faults.entries[k];
+    w.begin_object().field("index", static_cast<uint64_t>(k)).field("kind", plant_app::to_string(f.kind));
+    w.field("label", f.label).field("at_s", static_cast<double>(f.at_us) / 1e6);
+    if (f.until_us >= 0)
+      w.field("until_s", static_cast<double>(f.until_us) / 1e6);
+    else
+      w.key("until_s").null();
+    w.field("where", f.where);
+    if (f.kind == plant_app::FaultKind::kProcess) {
+      w.field("process", f.process.process == plant_app::ProcessName::kController ? "controller" : "plant");
+      w.field("signal", "SIG" + f.process.signal_name);
+      bool applied = false;
+      for (const auto& [idx, t] : run.faults_applied)
+        if (idx < sc.process_faults.size() && sc.process_faults[idx].index == k) {
+          w.field("applied_at_s", static_cast<double>(t) / 1e6);
+          applied = true;
+        }
+      if (!applied) w.key("applied_at_s").null();
+    }
     w.end_object();
   }
+  w.end_array();
+  w.key("events").begin_array();
+  for (const RunEvent& e : r.events)
+    w.begin_object().field("t_s", static_cast<double>(e.t_us) / 1e6).field("what", e.what).end_object();
   w.end_array();
   w.key("processes").begin_array();
   process_json(w, run.plant);
@@ -379,6 +398,10 @@ std::string summary_text(const Report& r, const std::string& out_dir) {
   for (const auto& c : r.checks) s += std::string("  ") + (c.pass ? "ok  " : "FAIL") + "  " + c.name + ": " + c.detail + "\n";
   for (const auto& v : r.judgement->verdicts)
     s += std::string("  ") + (v.pass ? "ok  " : "FAIL") + "  " + v.expectation->name + ": " + v.detail + "\n";
+  for (const RunEvent& e : r.events) {
+    std::snprintf(b, sizeof b, "  event t=%.3f s: %s\n", static_cast<double>(e.t_us) / 1e6, e.what.c_str());
+    s += b;
+  }
   s += "  record: " + out_dir + "/ (bus.log, telemetry.csv, result.json, junit.xml, plots)\n";
   return s;
 }

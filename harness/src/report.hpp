@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "evaluate.hpp"
+#include "fault_metrics.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
 
@@ -21,7 +22,10 @@ struct RunCheck {
   bool pass = false;
   std::string detail;
 };
-std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus);
+/// "run completed" (or, when the scenario expects another end, "run ended as expected") and "record
+/// complete".
+std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
+                                 const std::string& expect_end = "completed");
 
 struct Report {
   const Scenario* scenario = nullptr;
@@ -29,6 +33,7 @@ struct Report {
   const BusLogSummary* bus = nullptr;
   const Judgement* judgement = nullptr;
   std::vector<RunCheck> checks;
+  std::vector<RunEvent> events;  ///< what happened when (fault_metrics.hpp), for result.json and the summary
   [[nodiscard]] bool pass() const;
 };
 

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -148,6 +149,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   copy_push_files(sc, dir);
   write_file(dir + "/world.yaml", sc.world_text);
   write_file(dir + "/params.yaml", params_yaml(sc.params));
+  if (!sc.faults_text.empty()) write_file(dir + "/faults.yaml", sc.faults_text);
 
   // Buses.
   const std::string scope = unique_scope();
@@ -162,6 +164,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   try {
     if (is_private_simbus(sc.buses.vehicle)) owners.push_back(std::make_unique<bus::SimbusOwner>("vehicle"));
     if (is_private_simbus(sc.buses.instrument)) owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
+    // The medium model (buses.bitrate) on the private buses; a real bus has its own bit rate.
+    if (sc.buses.bitrate != 0)
+      for (const auto& o : owners)
+        bus::simbus_set_bitrate(o->name(), sc.buses.bitrate, sc.buses.data_bitrate);
   } catch (const std::exception& e) {
     out.message = std::string("cannot create the simbus buses: ") + e.what();
     return out;
@@ -240,6 +246,16 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              "--stall-timeout", stall};
   if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
   if (opt.external_gcs) ps.args.insert(ps.args.end(), {"--disable-node", "40"});
+  if (!sc.faults_text.empty()) {
+    ps.args.push_back("--faults");
+    ps.args.push_back(dir + "/faults.yaml");
+  }
+  const bool medium_model = sc.buses.bitrate != 0 && is_private_simbus(sc.buses.vehicle);
+  if (medium_model) {
+    ps.args.push_back("--latency-from-stamps");
+    ps.args.push_back("--bitrate");
+    ps.args.push_back(std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000)));
+  }
   ps.env = env;
   ps.output_path = out.plant.log_path;
   ps.pass_fd = ready[1];
@@ -306,6 +322,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   int64_t last_progress_t = -1;
   std::vector<bool> fault_done(sc.process_faults.size(), false);
   bool stopped_by_fault = false;
+  // A scenario that expects the controller to die (a kill fault) lets the plant run on without it,
+  // so what the ESCs do afterwards (stop at their timeout) is recorded to the end.
+  const bool run_on_without_controller = sc.harness.expect_end == to_string(RunEnd::kControllerDied);
+  std::string controller_death;
   auto last_progress_wall = std::chrono::steady_clock::now();
   auto last_print = last_progress_wall;
   for (;;) {
@@ -318,6 +338,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     if (const auto& e = plant.poll()) {
       (void)controller.poll();
       if (opt.progress) std::fprintf(stderr, "\n");
+      if (e->ok() && !controller_death.empty())
+        return finish(RunEnd::kControllerDied, controller_death + "; hil-plant ran on without it to t=" +
+                                                   fmt_t(recorder->last_timestamp_us()));
       if (e->ok()) return finish(RunEnd::kCompleted, "completed " + fmt_t(sc.duration_us()));
       if (!e->signaled && e->code == 3)
         return finish(RunEnd::kControllerStalled,
@@ -330,11 +353,18 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                                               fmt_t(recorder->last_timestamp_us()) + ":\n" +
                                               tail_of(out.plant.log_path, 12));
     }
-    if (const auto& e = controller.poll()) {
-      if (opt.progress) std::fprintf(stderr, "\n");
-      return finish(RunEnd::kControllerDied, "hil-controller died (" + e->describe() + ") at t=" +
-                                                 fmt_t(recorder->last_timestamp_us()) + ":\n" +
-                                                 tail_of(out.controller.log_path, 12));
+    if (const auto& e = controller.poll(); e && controller_death.empty()) {
+      out.controller_died_us = recorder->last_timestamp_us();
+      if (run_on_without_controller && plant.running()) {
+        controller_death =
+            "hil-controller died (" + e->describe() + ") at t=" + fmt_t(out.controller_died_us);
+        plant.signal(SIGUSR1);  // the plant stops waiting for replies and runs on
+      } else {
+        if (opt.progress) std::fprintf(stderr, "\n");
+        return finish(RunEnd::kControllerDied, "hil-controller died (" + e->describe() +
+                                                   ") at t=" + fmt_t(recorder->last_timestamp_us()) + ":\n" +
+                                                   tail_of(out.controller.log_path, 12));
+      }
     }
     const int64_t t = recorder->last_timestamp_us();
     for (std::size_t k = 0; k < sc.process_faults.size(); ++k) {
@@ -369,7 +399,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                    static_cast<double>(std::max<int64_t>(t, 0)) / 1e6, static_cast<double>(sc.duration_us()) / 1e6,
                    100.0 * std::min(frac, 1.0), wall > 0 ? std::max<int64_t>(t, 0) / 1e6 / wall : 0.0);
     }
-    ::usleep(5000);
+    // Closer polling while a process fault is pending: the signal goes out when the recorded bus
+    // time has reached its at_s, and lockstep runs tens of times faster than the wall clock.
+    const bool fault_pending = std::find(fault_done.begin(), fault_done.end(), false) != fault_done.end();
+    ::usleep(fault_pending ? 500 : 5000);
   }
 }
 

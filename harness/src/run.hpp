@@ -63,8 +63,10 @@ struct RunOutcome {
   std::string bus_log;           ///< the merged candump log of every bus
   std::string truth_csv;         ///< the plant's ground-truth telemetry
   int64_t sim_time_reached_us = -1;
-  /// Process faults applied: (fault index, simulated time at which the signal was sent).
+  /// Process faults applied: (index into Scenario::process_faults, simulated time of the signal).
   std::vector<std::pair<std::size_t, int64_t>> faults_applied;
+  /// Simulated time at which the harness saw hil-controller exit before the end (-1: it did not).
+  int64_t controller_died_us = -1;
   double wall_s = 0.0;
   [[nodiscard]] bool ran_to_end() const { return end == RunEnd::kCompleted; }
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,19 +19,67 @@ namespace {
 constexpr std::array<std::string_view, 8> kHarnessKeys{"name",   "description", "mode",   "buses",
                                                        "controller", "expect",  "faults", "harness"};
 
-constexpr std::array<MetricInfo, 10> kMetrics{{
+constexpr std::array<MetricInfo, 18> kMetrics{{
     {"contact_force_error", "-",
      "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|"},
     {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
     {"peak_contact_force", "N", "largest wall F/T normal force"},
-    {"max_penetration", "m", "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
+    {"max_penetration", "m",
+     "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
     {"contact_losses", "-", "times the contact opened after first being made (plant truth)"},
     {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
     {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
     {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
     {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
     {"position_error", "m", "RMS distance of the vehicle from the commanded reference"},
+    // Fault metrics: times are measured from the start of fault `fault` (its at_s; for a process
+    // fault, when the harness sent the signal).
+    {"failsafe_delay", "s",
+     "from the fault to the first controller State with failsafe `reason` (and `action`, if given)"},
+    {"disarm_delay", "s", "from the fault to the first controller State that says disarmed"},
+    {"motors_off_delay", "s",
+     "from the fault to the first instant every ESC's latched command is 0 (plant truth)"},
+    {"touchdown_delay", "s",
+     "from the fault to the first contact with a floor (a wall whose normal points up)"},
+    {"touchdown_speed", "m/s",
+     "speed of the vehicle at that first floor contact (a landing is slow, a fall is not)"},
+    {"loss_of_control_delay", "s",
+     "from the fault to the first instant the vehicle is tilted more than 60 deg or hits a floor faster than "
+     "2 m/s"},
+    {"fault_applied_at", "s",
+     "simulated time at which the fault first acted (the plant's injector, or the harness's signal)"},
+    {"controller_died_at", "s",
+     "simulated time at which the harness saw hil-controller exit (none if it did not)"},
 }};
+
+/// Metrics measured from a fault's start (they take the `fault` key).
+bool fault_relative(std::string_view m) {
+  return m == "failsafe_delay" || m == "disarm_delay" || m == "motors_off_delay" || m == "touchdown_delay" ||
+         m == "touchdown_speed" || m == "loss_of_control_delay" || m == "fault_applied_at";
+}
+
+/// Keeps only the lines of top-level key `keep` (the rest blanked, same line numbers).
+std::string keep_only_key(const std::string& text, const YAML::Node& root, const std::string& keep) {
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(text);
+    std::string l;
+    while (std::getline(in, l)) lines.push_back(l);
+  }
+  std::vector<std::pair<int, bool>> starts;
+  for (const auto& kv : root) starts.emplace_back(kv.first.Mark().line, kv.first.Scalar() == keep);
+  std::sort(starts.begin(), starts.end());
+  std::vector<bool> keep_line(lines.size(), false);
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    if (!starts[i].second) continue;
+    const int to = i + 1 < starts.size() ? starts[i + 1].first : static_cast<int>(lines.size());
+    for (int l = starts[i].first; l < to && l < static_cast<int>(lines.size()); ++l)
+      keep_line[static_cast<std::size_t>(l)] = true;
+  }
+  std::string out;
+  for (std::size_t l = 0; l < lines.size(); ++l) out += (keep_line[l] ? lines[l] : std::string()) + "\n";
+  return out;
+}
 
 std::string dir_of(const std::string& path) {
   const std::filesystem::path p(path);
@@ -86,6 +135,15 @@ void read_buses(MapReader& top, Scenario& sc) {
     if (v.empty()) b.fail(k, "must name a bus: simbus, vehicle (instrument only) or a URI such as vcan0");
   }
   if (sc.buses.vehicle == "vehicle") b.fail("vehicle", "'vehicle' may only be given for the instrument bus");
+  sc.buses.bitrate = static_cast<uint32_t>(b.optional_int("bitrate", 0, 0, 16000000));
+  sc.buses.data_bitrate = static_cast<uint32_t>(b.optional_int("data_bitrate", 0, 0, 16000000));
+  if (sc.buses.bitrate != 0 && sc.buses.bitrate < 10000)
+    b.fail("bitrate", "must be 0 (no medium model) or >= 10000 bit/s");
+  if (sc.buses.data_bitrate != 0 && sc.buses.data_bitrate < sc.buses.bitrate)
+    b.fail("data_bitrate", "must be 0 or at least the bitrate");
+  if (sc.buses.data_bitrate != 0 && sc.buses.bitrate == 0) b.fail("data_bitrate", "needs bitrate");
+  if (sc.buses.bitrate != 0 && sc.buses.vehicle != "simbus")
+    b.fail("bitrate", "the medium model is simbus's (a private simbus bus); a real bus has its own bit rate");
   b.finish();
 }
 
@@ -95,6 +153,11 @@ void read_harness(MapReader& top, Scenario& sc) {
   sc.harness.stall_timeout_s = h.optional_number("stall_timeout_s", sc.harness.stall_timeout_s, 0.1, 600.0);
   sc.harness.wall_timeout_s = h.optional_number("wall_timeout_s", 0.0, 0.0, 86400.0);
   sc.harness.telemetry_period_us = h.optional_int("telemetry_period_us", 0, 0, 1000000);
+  std::string end =
+      h.optional_enum("expect_end", "completed",
+                      {"completed", "controller_stalled", "controller_died", "plant_failed", "hung"});
+  std::replace(end.begin(), end.end(), '_', ' ');
+  sc.harness.expect_end = end;
   h.finish();
 }
 
@@ -149,11 +212,59 @@ std::pair<int64_t, int64_t> read_window(MapReader& e, int64_t duration_us) {
 Expectation read_expectation(const YAML::Node& n, const std::string& file, const std::string& path,
                              int64_t duration_us) {
   MapReader e(n, file, path);
-  e.only({"name", "metric", "stat", "window_s", "min", "max", "near", "tol", "relative"});
+  e.only({"name", "metric", "counter", "stat", "window_s", "min", "max", "near", "tol", "relative", "equals",
+          "reason", "action", "fault"});
   Expectation x;
   x.where = where(file, n);
-  x.metric = e.required_string("metric");
-  if (x.metric.empty()) e.fail("metric", "must not be empty");
+  if (e.has("metric") && e.has("counter")) e.fail("counter", "an expectation names either a metric or a counter");
+  if (e.has("counter")) {
+    x.counter = e.required_string("counter");
+    const auto dot = x.counter.find('.');
+    const std::string root = x.counter.substr(0, dot);
+    if (dot == std::string::npos || dot + 1 == x.counter.size() ||
+        (root != "plant" && root != "controller" && root != "bus"))
+      e.fail(
+          "counter",
+          "a counter path starts with plant., controller. or bus. (the processes' reports, the bus summary)");
+    for (const char* k : {"stat", "window_s", "reason", "action", "fault"})
+      if (e.has(k)) e.fail(k, std::string("'") + k + "' does not apply to a counter");
+  } else {
+    x.metric = e.required_string("metric");
+    if (x.metric.empty()) e.fail("metric", "must not be empty");
+  }
+  if (e.has("equals")) {
+    const YAML::Node q = e.node("equals");
+    if (q.IsScalar() && q.Tag() != "!" && !q.Scalar().empty() &&
+        (std::isdigit(static_cast<unsigned char>(q.Scalar()[0])) || q.Scalar()[0] == '-')) {
+      x.equals = read_number(q, file, e.path_of("equals"), -1e15, 1e15);
+    } else if (q.IsScalar()) {
+      x.equals_counter = q.Scalar();
+      const std::string root = x.equals_counter.substr(0, x.equals_counter.find('.'));
+      if (root != "plant" && root != "controller" && root != "bus")
+        e.fail("equals", "a number, or a counter path starting with plant., controller. or bus.");
+    } else {
+      e.fail("equals", "a number, or a counter path");
+    }
+    for (const char* k : {"min", "max", "near"})
+      if (e.has(k)) e.fail("equals", std::string("give either equals or ") + k + ", not both");
+  }
+  const bool failsafe_metric = x.metric == "failsafe_delay";
+  if (e.has("reason")) {
+    if (!failsafe_metric) e.fail("reason", "'reason' belongs to metric failsafe_delay");
+    x.reason = e.required_enum(
+        "reason", {"imu_silence", "mocap_silence", "esc_offline", "non_finite", "node_status_missing"});
+  }
+  if (e.has("action")) {
+    if (!failsafe_metric) e.fail("action", "'action' belongs to metric failsafe_delay");
+    x.action = e.required_enum("action", {"hold", "land", "disarm"});
+  }
+  if (failsafe_metric && x.reason.empty() && x.action.empty())
+    e.fail("metric", "failsafe_delay needs a reason (imu_silence, ...) or an action (hold, land, disarm)");
+  if (e.has("fault")) {
+    if (!fault_relative(x.metric))
+      e.fail("fault", "'fault' belongs to the metrics measured from a fault (failsafe_delay, ...)");
+    x.fault = static_cast<std::size_t>(e.required_int("fault", 0, 1000));
+  }
   if (e.has("stat")) {
     const std::string s = e.required_enum("stat", {"mean", "max", "min", "final", "std", "rms", "max_abs"});
     x.stat = *parse_stat(s);
@@ -175,28 +286,44 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
     if (e.has("tol")) e.fail("tol", "'tol' belongs with 'near'");
     if (e.has("relative")) e.fail("relative", "'relative' belongs with 'near'");
   }
-  if (!x.min && !x.max && !x.near) e.fail("", "an expectation needs a bound: max, min, or near with tol");
+  if (!x.min && !x.max && !x.near && !x.equals && x.equals_counter.empty())
+    e.fail("", "an expectation needs a bound: max, min, near with tol, or equals");
   if (x.min && x.max && *x.min > *x.max) e.fail("min", "min is above max");
   x.name = e.optional_string("name", "");
-  if (x.name.empty()) x.name = x.metric + (x.stat_given ? std::string(" ") + to_string(x.stat) : "");
+  if (x.name.empty())
+    x.name = !x.counter.empty() ? x.counter
+                                : x.metric + (x.stat_given ? std::string(" ") + to_string(x.stat) : "");
   e.finish();
   return x;
 }
 
-ProcessFault read_process_fault(const YAML::Node& n, const std::string& file, const std::string& path,
-                                int64_t duration_us) {
-  MapReader f(n, file, path);
-  f.only({"at_s", "process", "signal"});
-  ProcessFault pf;
-  pf.where = where(file, n);
-  pf.at_us = to_us(f.required_number("at_s", 0.0, static_cast<double>(duration_us) / 1e6));
-  pf.process = f.required_enum("process", {"controller", "plant"});
-  pf.signal_name = f.optional_enum("signal", "KILL", {"KILL", "SEGV", "ABRT", "TERM", "INT", "STOP"});
-  const std::pair<const char*, int> sigs[] = {{"KILL", 9}, {"SEGV", 11}, {"ABRT", 6}, {"TERM", 15}, {"INT", 2}, {"STOP", 19}};
-  for (const auto& [name, num] : sigs)
-    if (pf.signal_name == name) pf.signal = num;
-  f.finish();
-  return pf;
+/// The scenario's faults: every kind is parsed and checked by the plant's own fault parser
+/// (plant_app/fault_spec.hpp), so the harness and hil-plant agree on the schema to the letter.
+void read_faults(const YAML::Node& root, const std::string& text, const std::string& file, Scenario& sc) {
+  try {
+    sc.faults = plant_app::parse_fault_list(root["faults"], file, sc.world.duration_us);
+    plant_app::WorldShape shape;
+    shape.walls = static_cast<int>(sc.world.walls.size());
+    for (const auto& w : sc.world.walls) shape.wall_has_sensor.push_back(w.ft_sensor.has_value());
+    shape.hand_sensor = sc.world.hand_ft.has_value();
+    shape.dt_us = sc.world.dt_us;
+    plant_app::check_against_world(sc.faults, shape);
+  } catch (const plant_app::FaultSpecError& e) {
+    throw InputError(e.what());
+  }
+  for (std::size_t i = 0; i < sc.faults.entries.size(); ++i) {
+    const plant_app::FaultEntry& e = sc.faults.entries[i];
+    if (e.kind != plant_app::FaultKind::kProcess) continue;
+    ProcessFault pf;
+    pf.at_us = e.at_us;
+    pf.process = e.process.process == plant_app::ProcessName::kController ? "controller" : "plant";
+    pf.signal = e.process.signal;
+    pf.signal_name = e.process.signal_name;
+    pf.where = e.where;
+    pf.index = i;
+    sc.process_faults.push_back(pf);
+  }
+  if (sc.faults.has_plant_faults()) sc.faults_text = keep_only_key(text, root, "faults");
 }
 
 /// Scripted times (ground-station commands, push starts) must fall inside the run.
@@ -272,12 +399,18 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     throw InputError(where(file, top.node("controller")) + ": controller: " + e.what());
   }
   if (top.has("faults")) {
-    for (const auto& [n, path] : read_sequence(top.node("faults"), file, "faults"))
-      sc.process_faults.push_back(read_process_fault(n, file, path, sc.world.duration_us));
+    (void)top.node("faults");
+    read_faults(root, text, file, sc);
   }
   if (top.has("expect")) {
-    for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect"))
+    for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect")) {
       sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us));
+      const Expectation& x = sc.expect.back();
+      if (fault_relative(x.metric) && x.fault >= sc.faults.entries.size())
+        throw InputError(x.where + ": " + path + ": metric " + x.metric + " is measured from fault " +
+                         std::to_string(x.fault) + ", but the scenario has " +
+                         std::to_string(sc.faults.entries.size()) + " fault(s)");
+    }
   }
   top.finish();
   return sc;

@@ -21,6 +21,7 @@
 
 #include "hil/control/params.hpp"
 #include "hil/plant/world.hpp"
+#include "hil/plant_app/fault_spec.hpp"
 #include "series.hpp"
 #include "yaml_reader.hpp"
 
@@ -34,13 +35,27 @@ enum class RunMode { kLockstep, kRealtime };
 struct BusSpec {
   std::string vehicle = "simbus";
   std::string instrument = "simbus";
+  /// The simbus medium model (private simbus buses only; 0 = off): bit rate [bit/s] and FD data
+  /// bit rate. With it on, frames are stamped with the end of their transmission and the plant
+  /// applies a command from its stamp (a flood then delays control).
+  uint32_t bitrate = 0;
+  uint32_t data_bitrate = 0;
 };
 
-/// One judged expectation: a metric (a built-in one, or a statistic of a signal over a window)
-/// against bounds. At least one bound; `near` comes with a tolerance, absolute or relative.
+/// One judged expectation: a metric (a built-in one, or a statistic of a signal over a window), or a
+/// counter of the run's reports, against bounds. At least one bound; `near` comes with a tolerance,
+/// absolute or relative; `equals` is an exact bound, a number or another counter.
 struct Expectation {
   std::string name;    ///< label in reports (defaults to a description of the metric)
-  std::string metric;  ///< built-in metric name or signal name
+  std::string metric;  ///< built-in metric name or signal name ("" for a counter)
+  /// A counter: "plant.<path>", "controller.<path>" (their JSON reports) or "bus.<path>" (the bus
+  /// summary of result.json); keys may contain dots (type names), the longest match wins.
+  std::string counter;
+  std::optional<double> equals;
+  std::string equals_counter;  ///< `equals` naming another counter
+  std::string reason;          ///< failsafe metrics: a failsafe reason (imu_silence, ...)
+  std::string action;          ///< failsafe metrics: a failsafe action (hold, land, disarm)
+  std::size_t fault = 0;       ///< fault-relative metrics: the index of the fault in `faults:`
   Stat stat = Stat::kMean;
   bool stat_given = false;
   int64_t t0_us = 0;
@@ -54,19 +69,25 @@ struct Expectation {
 };
 
 /// A fault the harness itself injects: a signal to one of the processes once simulated time reaches
-/// at_us (as seen on the bus). SIGKILL/SIGSEGV = a crash, SIGSTOP = a hang.
+/// at_us (as seen on the bus). SIGKILL/SIGSEGV = a crash, SIGSTOP = a hang. One of the scenario's
+/// `faults:` entries (Scenario::faults has them all; the others act inside hil-plant).
 struct ProcessFault {
   int64_t at_us = 0;
   std::string process;  ///< "controller" or "plant"
   int signal = 9;
   std::string signal_name;  ///< "KILL", "STOP", ...
   std::string where;
+  std::size_t index = 0;  ///< its position in Scenario::faults.entries
 };
 
 struct HarnessOptions {
   double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
   double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
   int64_t telemetry_period_us = 0;  ///< plant truth decimation (0: the plant's default)
+  /// How the run is expected to end ("completed" by default; a fault scenario may expect e.g.
+  /// "controller died"): the run check passes when the end matches. When it is "controller died",
+  /// the plant runs on to the end without a controller once the controller has died.
+  std::string expect_end = "completed";
 };
 
 struct Scenario {
@@ -88,7 +109,13 @@ struct Scenario {
   std::vector<std::pair<std::string, double>> param_overrides;
 
   std::vector<Expectation> expect;
+  /// Every fault of the scenario (plant_app/fault_spec.hpp), in file order; process_faults are the
+  /// harness's own (a signal at a time), the rest go to hil-plant in faults_text.
+  plant_app::FaultPlan faults;
   std::vector<ProcessFault> process_faults;
+  /// The scenario text with every top-level key but `faults` blanked (same line numbers): the faults
+  /// file hil-plant reads, so its messages name the scenario's lines too.
+  std::string faults_text;
 
   [[nodiscard]] int64_t duration_us() const { return world.duration_us; }
 };

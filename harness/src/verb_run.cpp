@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "evaluate.hpp"
+#include "fault_metrics.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -130,13 +131,15 @@ int verb_run(int argc, char** argv) {
   add_derived(sc, decoded);
   SeriesTable all = series;
   for (const auto& [k, v] : decoded) all[k] = v;
-  const Judgement j = judge(sc, all);
+  const RunFacts facts = load_run_facts(run, bus);
+  const Judgement j = judge(sc, all, &facts);
   Report rep;
   rep.scenario = &sc;
   rep.run = &run;
   rep.bus = &bus;
   rep.judgement = &j;
-  rep.checks = run_checks(run, bus);
+  rep.checks = run_checks(run, bus, sc.harness.expect_end);
+  if (!sc.faults.entries.empty()) rep.events = run_events(sc, all, facts);
   if (!record_note.empty()) rep.checks.push_back({"record readable", false, record_note});
   const std::string telemetry = opt.out_dir + "/telemetry.csv";
   std::string plot_note;

@@ -11,9 +11,15 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_controller_gone = 0;
 
 extern "C" void on_signal(int signo) {
   g_stop = signo;
+}
+
+// SIGUSR1 from the harness: the controller died and the run goes on without it (fault scenarios).
+extern "C" void on_controller_gone(int) {
+  g_controller_gone = 1;
 }
 
 void install_handlers() {
@@ -23,6 +29,11 @@ void install_handlers() {
   sa.sa_flags = 0;  // no SA_RESTART: a blocking receive returns at once with kInterrupted
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  struct sigaction gone {};
+  gone.sa_handler = on_controller_gone;
+  sigemptyset(&gone.sa_mask);
+  gone.sa_flags = 0;  // a blocking receive returns at once and the wait re-checks the flag
+  sigaction(SIGUSR1, &gone, nullptr);
   signal(SIGPIPE, SIG_IGN);  // a closed --ready-fd reader must not kill the plant
 }
 
@@ -35,7 +46,7 @@ int main(int argc, char** argv) {
     const std::optional<Options> options = parse_options(argc, argv);
     if (!options) return kExitOk;  // --help
     const RunConfig config = make_run_config(*options);
-    return run_plant(*options, config, &g_stop);
+    return run_plant(*options, config, &g_stop, &g_controller_gone);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "hil-plant: %s\n", e.what());
     return kExitUsage;

@@ -1,5 +1,6 @@
 // The airframe as a Simbody free body (MobilizedBody::Free on Ground), used as the forward-dynamics
-// oracle of the plant's own fixed-step integrator: one realize(Stage::Acceleration) per call.
+// oracle of the plant's own fixed-step integrator: one Simbody realisation per call (Stage::Velocity
+// plus the articulated-body inertias; simbody_body.cpp says why not Stage::Acceleration).
 //
 // Internal header: Eigen types only, so that nothing but simbody_body.cpp (built as C++17, see
 // plant/CMakeLists.txt) includes Simbody.
@@ -40,9 +41,9 @@ class SimbodyFreeBody {
   SimbodyFreeBody(const SimbodyFreeBody&) = delete;
   SimbodyFreeBody& operator=(const SimbodyFreeBody&) = delete;
 
-  // Sets q and u in the Simbody State, hands `applied` to the model's one Force::Custom element, and
-  // realizes Stage::Acceleration once. M udot = f_applied − c(q, u) with c the gyroscopic ω × Jω term.
-  // No allocation after the first call.
+  // Sets q and u in the Simbody State and solves M udot = f_applied − c(q, u), c the gyroscopic
+  // ω × Jω term, with Simbody's articulated-body inertia and centrifugal force of the body (the
+  // result of realize(Stage::Acceleration) for this system). No allocation after the first call.
   RigidBodyAccel accelerations(const RigidBodyState& x, const Wrench& applied);
 
  private:

@@ -173,8 +173,6 @@ class Loader {
   std::map<std::string, YAML::Mark> marks_;
 };
 
-constexpr Keys kFtKeys = {"rate_hz", "bandwidth_hz", "bias", "noise_std", "range", "resolution"};
-
 void Loader::physics(Map m, World* w) {
   m.integer("dt_us", &w->dt_us);
   m.num("gravity_m_s2", &w->gravity_m_s2);

@@ -29,6 +29,9 @@ gtest_discover_tests(test_bus_socketcan DISCOVERY_TIMEOUT 60
 
 add_subdirectory(dronecan)
 
+# simbus's medium model and injected bus-off (issue 8); the frame times come from the bus-load model.
+hil_add_gtest(test_bus_simbus_model SOURCES test_simbus_model.cpp LIBS hil_bus hil_dronecan LABELS "bus;faults")
+
 # Benchmark (not in ctest; `./hil bench` runs it): simbus round trip and throughput between two
 # processes; `bench_simbus --bus=vcan0` measures SocketCAN.
 add_executable(bench_simbus bench_simbus.cpp)

@@ -43,3 +43,8 @@ target_compile_definitions(bench_controller_node PRIVATE HIL_CONTROLLER_BIN="$<T
   HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hil_project_target(bench_controller_node)
 add_dependencies(bench_controller_node hil-controller)
+
+# hil-controller's whole per-sample loop (bus receive, ControllerNode::on_frame, send) allocates
+# nothing after start-up; replaces operator new for its binary.
+hil_add_gtest(test_controller_loop_no_alloc SOURCES test_controller_loop_no_alloc.cpp
+  LIBS hil_controller_node LABELS "controller;faults")

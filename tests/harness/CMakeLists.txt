@@ -45,3 +45,10 @@ foreach(f ${HIL_SUPERVISION})
                    ${CMAKE_CURRENT_BINARY_DIR}/supervision-runs/${n})
   set_tests_properties(harness.supervision.${n} PROPERTIES LABELS "harness;supervision" TIMEOUT 120)
 endforeach()
+
+# SIGINT to a running `hil run` (real time, interrupted once its frames span 2 s): both children stop,
+# the partial result and logs are written, exit 130.
+add_test(NAME harness.sigint
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sigint.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/sigint-run)
+set_tests_properties(harness.sigint PROPERTIES LABELS "harness;faults" TIMEOUT 120)

@@ -51,3 +51,9 @@ add_test(NAME vm_plant_lockstep
   COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh $<TARGET_FILE:test_plant_bin_socketcan>)
 set_tests_properties(vm_plant_lockstep PROPERTIES
   LABELS "vm;socketcan;plant" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)
+
+# The fault layer of hil-plant: the schema's errors, and each fault through a simbus to an
+# independent DroneCAN receiver whose counters must equal the injector's predictions.
+hil_add_gtest(test_plant_faults SOURCES test_faults.cpp LIBS hil_plant_node LABELS "plant;faults")
+# The whole lockstep loop, PlantLoop::run() with every fault kind active, allocates nothing (own binary).
+hil_add_gtest(test_plant_loop_no_alloc SOURCES test_plant_loop_no_alloc.cpp LIBS hil_plant_node LABELS "plant;faults")

@@ -1,5 +1,6 @@
 #include "hil/controller_node/node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -271,7 +272,11 @@ void ControllerNode::on_mocap(const dc::MocapPose& pose) noexcept {
   if (!ctl_.armed()) return;
   if (const control::ControlOutput* o = ctl_.check_imu_silence(p.t_capture_us)) {
     bump(NodeCounter::kWatchdogDisarm);
-    emit_state(o->state);
+    // Stamped with the sensor time of the decision (the pose's capture time), not with the last IMU
+    // sample's: the State then says when the watchdog disarmed (scenarios/faults/imu_loss.yaml).
+    control::InteractionStateOut st = o->state;
+    st.t_us = std::max(st.t_us, p.t_capture_us);
+    emit_state(st);
     emit_raw_command(o->esc_cmd);
   }
 }

@@ -47,7 +47,8 @@ const char* signal_name(int s) {
 
 }  // namespace
 
-int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atomic_t* stop) {
+int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atomic_t* stop,
+              const volatile std::sig_atomic_t* controller_gone) {
   std::unique_ptr<bus::Transport> vehicle, instrument;
   bool shared = false;
   std::optional<PlantLoop> loop;
@@ -68,6 +69,7 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
       }
     }
     loop.emplace(c, *vehicle, shared ? vehicle.get() : instrument.get(), nullptr, stop);
+    loop->set_controller_gone_flag(controller_gone);
   } catch (const std::exception& e) {
     say(e.what());
     return kExitUsage;

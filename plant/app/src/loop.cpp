@@ -75,6 +75,12 @@ PlantLoop::PlantLoop(const RunConfig& config, bus::Transport& vehicle, bus::Tran
       stop_(stop) {
   vehicle.set_filters(vehicle_filters(nodes_config(config).ids, nodes_.vehicle_nodes()));
   if (instrument_port_) instrument->set_filters(instrument_filters(nodes_.instrument_nodes()));
+  if (config_.faults.has_plant_faults()) {
+    faults_.emplace(config_.faults, plant_.world(), nodes_config(config), config_.world.seed,
+                    FaultInjector::Ports{&vehicle_port_, instrument_port_ptr()});
+    vehicle_port_.set_tx_hook(&*faults_);
+    if (instrument_port_) instrument_port_->set_tx_hook(&*faults_);
+  }
 }
 
 bool PlantLoop::stop_requested(RunResult& r) const noexcept {
@@ -97,7 +103,9 @@ void PlantLoop::set_bus_time(int64_t t_us) noexcept {
   if (instrument_port_) (void)instrument_port_->transport().set_bus_time_us(t_us);
 }
 
-void PlantLoop::apply(const dronecan::RawCommand& cmd, int64_t effective_us) noexcept {
+void PlantLoop::apply(const dronecan::RawCommand& received, int64_t effective_us) noexcept {
+  dronecan::RawCommand cmd = received;
+  if (faults_) faults_->on_command(cmd);  // a dead or weak motor
   bool all = true;
   const int n = std::min<int>(cmd.count, plant::kNumRotors);
   for (int i = 0; i < n; ++i)
@@ -108,6 +116,24 @@ void PlantLoop::apply(const dronecan::RawCommand& cmd, int64_t effective_us) noe
 }
 
 void PlantLoop::handle_frame(BusPort& port, const CanFrame& f) noexcept {
+  if (!faults_) {
+    handle_frame(port, f, 0);
+    return;
+  }
+  const FaultInjector::RxVerdict v = faults_->on_rx(port, f);
+  for (std::size_t i = 0; i < v.count; ++i) handle_frame(port, v.out[i], v.delay_us);
+  // A reply the fault layer took away never reaches the ESCs: the sample is answered (lost), or
+  // lockstep would wait for it. Only the controller's RawCommand frames count as replies.
+  if (v.damaged && !config_.realtime && outstanding_ > 0 && f.extended() &&
+      dronecan::parse_can_id(f.id).kind == dronecan::TransferKind::kMessage &&
+      dronecan::parse_can_id(f.id).data_type_id == dronecan::RawCommand::kDefaultDtid &&
+      dronecan::parse_can_id(f.id).source_node_id == config_.controller_node) {
+    --outstanding_;
+    ++stats_.replies_lost_to_faults;
+  }
+}
+
+void PlantLoop::handle_frame(BusPort& port, const CanFrame& f, int64_t extra_delay_us) noexcept {
   const PlantNodes::RxEvent ev = nodes_.on_frame(port, f, plant_.time_us());
   if (ev.controller_status) {
     ++stats_.controller_status_seen;
@@ -120,21 +146,26 @@ void PlantLoop::handle_frame(BusPort& port, const CanFrame& f) noexcept {
   }
   ++stats_.raw_commands_received;
   if (!config_.realtime) {
-    if (!outstanding_) {
+    if (outstanding_ == 0) {
       ++stats_.raw_commands_unsolicited;
       return;
     }
-    outstanding_ = false;
-    apply(ev.command, outstanding_t_us_ + config_.latency_us);
+    --outstanding_;
+    int64_t effective = outstanding_t_us_ + config_.latency_us;
+    if (config_.latency_from_stamps) {
+      stats_.stamp_latency_us.record(f.timestamp_us - outstanding_t_us_);
+      effective = std::max(effective, f.timestamp_us);
+    }
+    apply(ev.command, effective + extra_delay_us);
     return;
   }
-  if (outstanding_) {
+  if (outstanding_ > 0) {
     stats_.command_latency_us.record((mono_ns() - outstanding_sent_ns_) / 1000);
-    outstanding_ = false;
+    outstanding_ = 0;
   } else {
     ++stats_.raw_commands_unsolicited;
   }
-  apply(ev.command, plant_.time_us());
+  apply(ev.command, plant_.time_us() + extra_delay_us);
 }
 
 bool PlantLoop::handle_status(BusPort& port, Status st, const CanFrame& f, RunResult& r) {
@@ -156,10 +187,18 @@ bool PlantLoop::drain(BusPort& port, RunResult& r) {
   }
 }
 
-bool PlantLoop::emit_due(Status& worst) noexcept {
-  const PlantNodes::EmitResult e = nodes_.emit_due(plant_.samples(), plant_.time_us());
+uint32_t PlantLoop::emit_due(Status& worst) noexcept {
+  if (!faults_) {
+    const PlantNodes::EmitResult e = nodes_.emit_due(plant_.samples(), plant_.time_us());
+    worst = e.worst;
+    return e.imu_count;
+  }
+  faults_->begin_boundary(plant_.time_us());
+  faults_->before_emit();
+  const PlantNodes::EmitResult e = nodes_.emit_due(faults_->sensors(plant_.samples()), plant_.time_us());
   worst = e.worst;
-  return e.imu_sent;
+  const uint32_t lost = faults_->take_unanswerable_imu();  // corrupted or repeated: no reply comes
+  return e.imu_count > lost ? e.imu_count - lost : 0;
 }
 
 bool PlantLoop::record_telemetry() noexcept {
@@ -200,15 +239,25 @@ bool PlantLoop::wait_for_controller(RunResult& r) {
 }
 
 bool PlantLoop::wait_for_reply(RunResult& r) {
-  if (!outstanding_) return true;
+  if (outstanding_ == 0) return true;
   if (!drain(vehicle_port_, r)) return false;  // usually the reply is already in: no clock read
-  if (!outstanding_) return true;
+  if (outstanding_ == 0) return true;
+  if (controller_gone()) {
+    stats_.samples_after_controller_gone += outstanding_;
+    outstanding_ = 0;
+    return true;
+  }
   ++stats_.lockstep_waits;
   const int64_t t0 = mono_ns();
   const int64_t deadline = t0 + config_.stall_timeout_us * 1000;
   CanFrame f;
-  while (outstanding_) {
+  while (outstanding_ > 0) {
     if (stop_requested(r)) return false;
+    if (controller_gone()) {
+      stats_.samples_after_controller_gone += outstanding_;
+      outstanding_ = 0;
+      break;
+    }
     const int64_t now = mono_ns();
     if (now >= deadline) {
       r.reason = ExitReason::kStalled;
@@ -227,12 +276,12 @@ bool PlantLoop::wait_for_reply(RunResult& r) {
   return true;
 }
 
-bool PlantLoop::after_emit(bool imu_sent, Status worst, RunResult& r) {
+bool PlantLoop::after_emit(uint32_t imu_count, Status worst, RunResult& r) {
   if (fatal(worst)) return fail_bus(worst, "sending", r);
-  if (imu_sent) {
-    ++stats_.imu_samples_sent;
-    if (outstanding_) ++stats_.samples_unanswered;  // real time only (lockstep waited already)
-    outstanding_ = true;
+  if (imu_count > 0) {
+    stats_.imu_samples_sent += imu_count;
+    if (outstanding_ > 0) stats_.samples_unanswered += outstanding_;  // real time only (lockstep waited)
+    outstanding_ = config_.realtime ? 1 : outstanding_ + imu_count;
     outstanding_t_us_ = plant_.time_us();
     if (config_.realtime) outstanding_sent_ns_ = mono_ns();
   }
@@ -270,7 +319,7 @@ RunResult PlantLoop::run_lockstep() {
     }
     set_bus_time(t);
     Status worst = Status::kOk;
-    const bool imu = emit_due(worst);
+    const uint32_t imu = emit_due(worst);
     if (!after_emit(imu, worst, r)) return r;
     const int64_t b = mono_ns();
     if (!record_telemetry())
@@ -333,7 +382,7 @@ RunResult PlantLoop::run_realtime() {
       return r;
     }
     Status worst = Status::kOk;
-    const bool imu = emit_due(worst);
+    const uint32_t imu = emit_due(worst);
     if (!after_emit(imu, worst, r)) return r;
     const int64_t b = mono_ns();
     if (!record_telemetry())

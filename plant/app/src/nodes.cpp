@@ -65,6 +65,7 @@ const char* to_string(TxKind k) noexcept {
     case TxKind::kInteractionCommand: return "hil.interaction.Command";
     case TxKind::kWrench: return "hil.sensors.Wrench";
     case TxKind::kGetNodeInfoResponse: return "uavcan.protocol.GetNodeInfo.Response";
+    case TxKind::kFaultFlood: return "fault.flood";
     case TxKind::kCount: break;
   }
   return "?";
@@ -85,6 +86,14 @@ BusPort::BusPort(bus::Transport& transport, const dc::Receiver::Config& rx_confi
     : transport_(&transport), receiver_(rx_config) {}
 
 Status BusPort::send(TxKind kind, std::span<const CanFrame> frames) noexcept {
+  return hook_ != nullptr ? hook_->on_send(*this, kind, frames) : send_direct(kind, frames);
+}
+
+Status BusPort::queue(TxKind kind, std::span<const CanFrame> frames) noexcept {
+  return hook_ != nullptr ? hook_->on_queue(*this, kind, frames) : queue_direct(kind, frames);
+}
+
+Status BusPort::send_direct(TxKind kind, std::span<const CanFrame> frames) noexcept {
   const auto k = static_cast<std::size_t>(kind);
   for (const CanFrame& f : frames) {
     const Status s = transport_->send(f);
@@ -99,10 +108,11 @@ Status BusPort::send(TxKind kind, std::span<const CanFrame> frames) noexcept {
   return Status::kOk;
 }
 
-Status BusPort::queue(TxKind kind, std::span<const CanFrame> frames) noexcept {
+Status BusPort::queue_direct(TxKind kind, std::span<const CanFrame> frames) noexcept {
   Status s = Status::kOk;
   if (n_frames_ + frames.size() > kBurstFrames || n_transfers_ == kBurstTransfers) s = flush();
-  if (frames.size() > kBurstFrames) return send(kind, frames);  // cannot happen: kBurstFrames > any transfer
+  if (frames.size() > kBurstFrames)
+    return send_direct(kind, frames);  // cannot happen: kBurstFrames > any transfer
   std::copy(frames.begin(), frames.end(), burst_.begin() + static_cast<std::ptrdiff_t>(n_frames_));
   n_frames_ += frames.size();
   queued_[n_transfers_++] = {kind, static_cast<uint16_t>(frames.size())};
@@ -235,6 +245,15 @@ void PlantNodes::send_status(Node& n, int64_t t_us, Status& worst) noexcept {
 
 PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) noexcept {
   EmitResult r;
+  // ImuSample transfers that reach the wire in this call (queue() may flush early; a fault layer
+  // may have queued a held sample before this call, or hold this one back).
+  const uint64_t imu_before = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)];
+  auto imu_out = [&] {
+    const uint64_t n =
+        vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)] - imu_before;
+    r.imu_count = static_cast<uint32_t>(n);
+    r.imu_sent = n != 0;
+  };
   auto note = [&](Status st) {
     if (st != Status::kOk && r.worst == Status::kOk) r.worst = st;
   };
@@ -287,15 +306,11 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
     m.timestamp_us = s.imu.t_us;
     m.angular_velocity_B = f3(s.imu.gyro_B_rad_s);
     m.specific_force_B = f3(s.imu.accel_B_m_s2);
-    const uint64_t before = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)];
     send(*vehicle_, TxKind::kImuSample, imu_pub_.publish(m, frames_));
-    if (instrument_ != nullptr && instrument_ != vehicle_) note(instrument_->flush());
-    note(vehicle_->flush());
-    r.imu_sent = vehicle_->counters.tx_transfers[static_cast<std::size_t>(TxKind::kImuSample)] != before;
-    return r;
   }
   if (instrument_ != nullptr && instrument_ != vehicle_) note(instrument_->flush());
   note(vehicle_->flush());
+  imu_out();
   return r;
 }
 

@@ -87,6 +87,11 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option(
       "--node-health", o.node_health,
       "ID=LEVEL: NodeStatus health of an emulated node: ok, warning, error, critical (repeatable)");
+  app.add_option("--faults", o.faults_path,
+                 "fault schedule (a YAML file with a 'faults' list; README \"Faults\")");
+  app.add_flag(
+      "--latency-from-stamps", o.latency_from_stamps,
+      "a RawCommand acts from its bus stamp when that is later than t_k + latency (simbus bitrate model)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -168,6 +173,20 @@ RunConfig make_run_config(const Options& o) {
   c.telemetry_every_us = o.telemetry_every_us;
   for (const int id : o.disable_nodes) c.disabled_nodes.push_back(static_cast<uint8_t>(id));
   for (const std::string& s : o.node_health) c.node_health.push_back(parse_node_health(s));
+  c.latency_from_stamps = o.latency_from_stamps;
+  if (o.faults_path) {
+    try {
+      c.faults = load_faults_file(*o.faults_path, w.duration_us);
+      WorldShape shape;
+      shape.walls = static_cast<int>(w.walls.size());
+      for (const auto& wall : w.walls) shape.wall_has_sensor.push_back(wall.ft_sensor.has_value());
+      shape.hand_sensor = w.hand_ft.has_value();
+      shape.dt_us = dt;
+      check_against_world(c.faults, shape);
+    } catch (const FaultSpecError& e) {
+      throw ConfigError(std::string("--faults: ") + e.what());
+    }
+  }
   if (o.gs_repeat_hz > 0.0) {
     try {
       c.gs_repeat_period_us = plant::period_us_for(o.gs_repeat_hz, dt, "--gs-repeat-hz");

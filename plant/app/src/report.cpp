@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "hil/bus/simbus.hpp"
+
 namespace hil::plant_app {
 namespace {
 
@@ -222,6 +224,9 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   j.kv("other_node", st.raw_commands_other_node);
   j.close();
   j.kv("samples_unanswered", st.samples_unanswered);
+  j.kv("replies_lost_to_faults", st.replies_lost_to_faults);
+  j.kv("samples_after_controller_gone", st.samples_after_controller_gone);
+  j.kv("command_latency_from_stamps", c.latency_from_stamps);
   j.kv_array("esc_timeouts", pc.esc_timeouts.begin(), pc.esc_timeouts.end());
   j.open("plant");
   j.kv("steps", pc.steps);
@@ -259,6 +264,17 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   else
     port_object(j, "instrument", *inst, loop.nodes().instrument_nodes());
   j.close();
+  if (c.latency_from_stamps)
+    latency_object(j, "stamp_latency_us", st.stamp_latency_us);
+  else
+    j.kv_null("stamp_latency_us");
+  j.kv("medium_frames_delayed", bus::simbus_frames_delayed(loop.vehicle_port().transport()));
+  if (const FaultInjector* f = loop.faults()) {
+    j.key("faults");
+    j.s += f->report_json(2);
+  } else {
+    j.kv_null("faults");
+  }
   if (r.stall.stalled) {
     j.open("stall");
     j.kv("at_start", r.stall.at_start);

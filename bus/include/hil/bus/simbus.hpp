@@ -59,6 +59,25 @@ class SimbusOwner {
 /// Opens an endpoint on simbus `name` (what open_bus does for "simbus:NAME").
 [[nodiscard]] std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options);
 
+/// Fault injection: puts endpoint `t` (a simbus endpoint) into bus-off (true) or back (false), as
+/// a CAN controller whose error counters passed the limit: while bus-off its sends are refused
+/// (Status::kNetworkDown, counted tx_network_down) and it receives nothing; entering and leaving
+/// append an error frame (bus-off, then restarted) for the endpoints that asked for error frames.
+/// Returns kUnsupported for other transports (and for endpoint numbers above 127).
+Status simbus_set_bus_off(Transport& t, bool bus_off) noexcept;
+
+/// The medium model of bus `name` (off by default): with bitrate > 0 the bus is a FIFO wire at that
+/// bit rate (FD frames with BRS use data_bitrate for their data phase, 0 = nominal). Each frame
+/// occupies the worst-case bit time of dronecan::frame_time_us from when it is sent, or from when
+/// the frame before it left the wire if that is later, and is stamped with the end of its
+/// transmission: a flooding node delays every later frame. A simplification of CAN arbitration:
+/// it is exact for a flood at the highest priority, pessimistic for a low-priority one. Call it
+/// before the processes start (the harness does, for a scenario's buses.bitrate). Throws on bad
+/// rates or when the bus cannot be opened.
+void simbus_set_bitrate(std::string_view name, uint32_t bitrate, uint32_t data_bitrate = 0);
+/// Frames the model has stamped later than they were sent (queued behind others), on t's bus.
+[[nodiscard]] uint64_t simbus_frames_delayed(const Transport& t) noexcept;
+
 namespace testing {
 /// For tests of crash safety only: takes the bus lock of `t` (a simbus endpoint) and kills the
 /// calling process with SIGKILL while holding it. Returns only if `t` is not a simbus endpoint.

@@ -1,14 +1,14 @@
 // The plant: a quadrotor airframe (Simbody free body) with four rotors, walls, human pushes, sensors
-// and ESCs, advanced by a fixed step. No I/O, no clock, no logging; step() never throws, and the
-// plant's own code in it never allocates (the one exception is inside Simbody 3.7: its
-// realize(Stage::Acceleration) allocates two 6-element temporaries per call; tests/plant/test_no_alloc
-// pins that count).
+// and ESCs, advanced by a fixed step. No I/O, no clock, no logging; step() never throws and never
+// allocates, Simbody included (its realize(Stage::Acceleration) would allocate two 6-element
+// temporaries per call, so the free body's forward dynamics take an allocation-free route:
+// plant/src/simbody_body.cpp; tests/plant/test_no_alloc).
 //
 // Time model. The plant's clock t is int64 µs, advancing by dt_us per step(). After construction and
 // after every step(), samples() holds the sensor readings that fall due at time_us() and truth() the
 // ground truth at time_us(); both come from the one Simbody realisation of that instant.
 //
-// Integration (one realize(Stage::Acceleration) per step; h = dt): velocity Verlet with a predicted
+// Integration (one Simbody realisation per step; h = dt): velocity Verlet with a predicted
 // velocity for the force evaluation,
 //   p⁺ = p + v h + ½ a h²,   q⁺ = Exp(ω h + ½ α h²) ⊗ q  (ω, α in W; then normalised),
 //   forces at (p⁺, q⁺, v + a h, ω + α h, rotor speeds at t + h)  →  a⁺, α⁺  (Simbody),

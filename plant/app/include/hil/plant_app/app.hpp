@@ -10,7 +10,10 @@
 namespace hil::plant_app {
 
 /// Runs hil-plant; returns its exit code (options.hpp). Errors go to stderr as one line
-/// "hil-plant: ...". `stop` holds the number of a signal that asks the run to end (0 = none).
-int run_plant(const Options& options, const RunConfig& config, const volatile std::sig_atomic_t* stop);
+/// "hil-plant: ...". `stop` holds the number of a signal that asks the run to end (0 = none);
+/// `controller_gone` (may be null) becomes non-zero when the harness says the controller died
+/// (SIGUSR1): lockstep then stops waiting for replies (PlantLoop::set_controller_gone_flag).
+int run_plant(const Options& options, const RunConfig& config, const volatile std::sig_atomic_t* stop,
+              const volatile std::sig_atomic_t* controller_gone = nullptr);
 
 }  // namespace hil::plant_app

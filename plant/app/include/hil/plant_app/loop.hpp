@@ -39,6 +39,7 @@
 
 #include "hil/bus/transport.hpp"
 #include "hil/plant/plant.hpp"
+#include "hil/plant_app/faults.hpp"
 #include "hil/plant_app/latency_stats.hpp"
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/options.hpp"
@@ -70,6 +71,8 @@ struct LoopStats {
   uint64_t samples_unanswered = 0;        ///< real time: the next sample went out before the reply
   uint64_t controller_status_seen = 0;    ///< NodeStatus frames of the controller
   uint64_t lockstep_waits = 0;            ///< boundaries where the reply was not in yet
+  uint64_t replies_lost_to_faults = 0;    ///< lockstep: a reply dropped or damaged by a receive fault
+  uint64_t samples_after_controller_gone = 0;  ///< samples sent once told the controller is gone
   uint64_t telemetry_rows = 0;
   // Wall-clock split [ns] (informative; never feeds the simulation).
   int64_t wall_ns = 0, physics_ns = 0, nodes_ns = 0, telemetry_ns = 0, wait_ns = 0, start_wait_ns = 0;
@@ -78,6 +81,9 @@ struct LoopStats {
   LatencyStats command_latency_us;  ///< IMU sample sent → its RawCommand received
   LatencyStats miss_lateness_us;    ///< how late each missed step finished
   LatencyStats wakeup_late_us;      ///< how late the loop woke for each boundary
+  /// Lockstep with --latency-from-stamps: the RawCommand's bus stamp minus its sample's time (the
+  /// medium model's bus time of the sample, the controller's frames and any queue ahead of them).
+  LatencyStats stamp_latency_us;
 };
 
 struct RunResult {
@@ -100,11 +106,19 @@ class PlantLoop {
   RunResult run();
 
   // The pieces of one boundary, public for the benchmark (bench_plant_loop) and tests.
-  /// Sends the frames due at the current time; true if an ImuSample went out.
-  bool emit_due(bus::Status& worst) noexcept;
+  /// Sends the frames due at the current time (through the fault layer, if any); returns the
+  /// number of ImuSample transfers that went out (each is answered by one RawCommand).
+  uint32_t emit_due(bus::Status& worst) noexcept;
   /// Formats the telemetry row of the current time if one is due; false on a write error.
   bool record_telemetry() noexcept;
   plant::StepStatus step_physics() noexcept;
+
+  /// `gone` (may be null) is polled while waiting for a reply: non-zero means the controller is gone
+  /// (the harness saw it die and sends SIGUSR1), so lockstep stops waiting and physics runs on
+  /// without commands (the ESCs then stop the motors after their timeout).
+  void set_controller_gone_flag(const volatile std::sig_atomic_t* gone) noexcept { gone_ = gone; }
+  /// The fault layer, when the run has plant-side faults (RunConfig::faults).
+  const FaultInjector* faults() const noexcept { return faults_ ? &*faults_ : nullptr; }
 
   /// Sets (or clears) the telemetry writer; the caller creates the file only once the loop exists.
   void set_telemetry(TelemetryWriter* telemetry) noexcept { telemetry_ = telemetry; }
@@ -134,11 +148,13 @@ class PlantLoop {
   bool drain(BusPort& port, RunResult& r);
   bool handle_status(BusPort& port, bus::Status st, const bus::CanFrame& f, RunResult& r);
   void handle_frame(BusPort& port, const bus::CanFrame& f) noexcept;
+  void handle_frame(BusPort& port, const bus::CanFrame& f, int64_t extra_delay_us) noexcept;
   void apply(const dronecan::RawCommand& cmd, int64_t effective_us) noexcept;
   bool stop_requested(RunResult& r) const noexcept;
   bool fail_bus(bus::Status st, const char* what, RunResult& r);
   void set_bus_time(int64_t t_us) noexcept;
-  bool after_emit(bool imu_sent, bus::Status worst, RunResult& r);
+  bool after_emit(uint32_t imu_count, bus::Status worst, RunResult& r);
+  bool controller_gone() const noexcept { return gone_ != nullptr && *gone_ != 0; }
 
   RunConfig config_;
   plant::Plant plant_;
@@ -146,13 +162,15 @@ class PlantLoop {
   std::optional<BusPort> instrument_port_;
   bool shared_instrument_ = false;
   PlantNodes nodes_;
+  std::optional<FaultInjector> faults_;
   TelemetryWriter* telemetry_;
   const volatile std::sig_atomic_t* stop_;
+  const volatile std::sig_atomic_t* gone_ = nullptr;
   LoopStats stats_;
 
   bool controller_seen_ = false;
-  bool outstanding_ = false;         // an ImuSample awaits its RawCommand
-  int64_t outstanding_t_us_ = 0;     // its time
+  uint32_t outstanding_ = 0;         // ImuSamples on the wire awaiting their RawCommand
+  int64_t outstanding_t_us_ = 0;     // the boundary they went out at
   int64_t outstanding_sent_ns_ = 0;  // real time: CLOCK_MONOTONIC when it went out
 };
 

@@ -59,6 +59,7 @@ enum class TxKind : uint8_t {
   kInteractionCommand,
   kWrench,
   kGetNodeInfoResponse,
+  kFaultFlood,  ///< frames of a flooding node (fault layer, faults.hpp)
   kCount
 };
 inline constexpr std::size_t kTxKindCount = static_cast<std::size_t>(TxKind::kCount);
@@ -69,6 +70,18 @@ const char* to_string(TxKind k) noexcept;
 enum class RxKind : uint8_t { kRawCommand, kNodeStatus, kGetNodeInfoRequest, kOther, kCount };
 inline constexpr std::size_t kRxKindCount = static_cast<std::size_t>(RxKind::kCount);
 const char* to_string(RxKind k) noexcept;
+
+class BusPort;
+
+/// A hook on every transfer a BusPort sends: the fault layer (faults.hpp). It passes a transfer on
+/// with BusPort::queue_direct / send_direct, changed, repeated, later or not at all.
+class TxFaultHook {
+ public:
+  virtual ~TxFaultHook() = default;
+  virtual bus::Status on_queue(BusPort& port, TxKind kind,
+                               std::span<const bus::CanFrame> frames) noexcept = 0;
+  virtual bus::Status on_send(BusPort& port, TxKind kind, std::span<const bus::CanFrame> frames) noexcept = 0;
+};
 
 /// One bus endpoint as the plant uses it: sends transfers and counts them by kind; counts what it
 /// receives; holds the DroneCAN receiver of that bus.
@@ -85,6 +98,11 @@ class BusPort {
   /// Sends the queued frames as one Transport::send_burst (on simbus: one lock, one wake-up of the
   /// sleeping readers, instead of one per frame) and counts them per kind. Returns the first failure.
   bus::Status flush() noexcept;
+  /// send()/queue() without the fault hook (what the hook itself uses).
+  bus::Status send_direct(TxKind kind, std::span<const bus::CanFrame> frames) noexcept;
+  bus::Status queue_direct(TxKind kind, std::span<const bus::CanFrame> frames) noexcept;
+  /// Routes every send()/queue() through `hook` (null: none).
+  void set_tx_hook(TxFaultHook* hook) noexcept { hook_ = hook; }
 
   static constexpr std::size_t kBurstFrames = 128;
   static constexpr std::size_t kBurstTransfers = 64;
@@ -108,6 +126,7 @@ class BusPort {
  private:
   bus::Transport* transport_;
   dronecan::Receiver receiver_;
+  TxFaultHook* hook_ = nullptr;
   struct Queued {
     TxKind kind;
     uint16_t frames;
@@ -142,6 +161,7 @@ class PlantNodes {
 
   struct EmitResult {
     bool imu_sent = false;                 ///< an ImuSample went out (as the last transfer)
+    uint32_t imu_count = 0;  ///< ImuSample transfers that went out (a fault may add or hold some)
     bus::Status worst = bus::Status::kOk;  ///< first failure of a send, if any
   };
   /// Sends every transfer due at step boundary t (see the order at the top). Never allocates.

@@ -5,6 +5,7 @@
 //             [--controller-node ID] [--stall-timeout S] [--start-timeout S] [--fd]
 //             [--latency-us N] [--bitrate BPS] [--data-bitrate BPS] [--spin-us N] [--gs-repeat-hz HZ]
 //             [--disable-node ID]... [--node-health ID=LEVEL]...
+//             [--faults FILE] [--latency-from-stamps]
 //
 // Every flag is documented in the README ("hil-plant"). Everything is validated here, before any
 // file is created or any bus is opened: a bad flag or world file is an exit-2 error that names the
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "hil/plant/world.hpp"
+#include "hil/plant_app/fault_spec.hpp"
 
 namespace hil::plant_app {
 
@@ -56,6 +58,8 @@ struct Options {
   std::vector<int> disable_nodes;
   /// "ID=LEVEL" (ok, warning, error, critical): the NodeStatus health an emulated node reports.
   std::vector<std::string> node_health;
+  std::optional<std::string> faults_path;  ///< fault schedule (fault_spec.hpp); none = no faults
+  bool latency_from_stamps = false;        ///< a command acts from its frame's bus stamp (simbus model)
 };
 
 /// Default --spin-us in lockstep [µs]: 0, by measurement (README, "hil-plant"). Against the real
@@ -91,6 +95,8 @@ struct RunConfig {
   int32_t spin_us = 0;                                   ///< of the vehicle endpoint
   std::vector<uint8_t> disabled_nodes;                   ///< --disable-node, validated
   std::vector<std::pair<uint8_t, uint8_t>> node_health;  ///< --node-health (node ID, health code)
+  FaultPlan faults;     ///< plant-side faults (process entries are the harness's; ignored here)
+  bool latency_from_stamps = false;  ///< effective time = max(t_k + latency, the RawCommand's stamp)
 };
 
 /// Loads the world file (errors carry file:line:column: key) and derives the run configuration;
