@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "hil/bus/candump.hpp"
+#include "hil/dronecan/node.hpp"
 
 namespace hil::harness {
 namespace {
@@ -46,6 +47,8 @@ struct Recorder::Lane {
   std::size_t used = 0;
   std::atomic<uint64_t> frames{0}, error_frames{0}, write_errors{0};
   std::atomic<int64_t> last_ts{-1};
+  std::atomic<int64_t> sim_ts{-1};
+  std::unique_ptr<dronecan::Receiver> clock_rx;  // decodes ImuSample where frames carry wall time
   RecorderStats final_stats;
 
   void flush() {
@@ -64,6 +67,11 @@ Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us) : poll_us_(p
     opt.error_frames = true;
     opt.spin_us = 0;
     lane->endpoint = bus::open_bus(b.uri, opt);
+    if (!b.stamps_are_sim_time) {
+      dronecan::Receiver::Config cfg;
+      cfg.local_node_id = 0;
+      lane->clock_rx = std::make_unique<dronecan::Receiver>(cfg);
+    }
     lane->fd = ::open(b.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (lane->fd < 0) throw std::runtime_error("cannot create " + b.log_path + ": " + std::strerror(errno));
     lanes_.push_back(std::move(lane));
@@ -80,6 +88,16 @@ void Recorder::start() {
   for (auto& l : lanes_) l->thread = std::thread([this, &l] { run(*l); });
 }
 
+void Recorder::note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s) {
+  if (!lane.clock_rx) {
+    lane.sim_ts.store(f.timestamp_us, std::memory_order_relaxed);
+  } else if (s == bus::Status::kOk) {
+    const auto& ev = lane.clock_rx->on_frame(f, f.timestamp_us);
+    if (const auto* imu = std::get_if<dronecan::ImuSample>(&ev.message))
+      lane.sim_ts.store(imu->timestamp_us, std::memory_order_relaxed);
+  }
+}
+
 void Recorder::run(Lane& lane) {
   bus::CanFrame f;
   for (;;) {
@@ -94,11 +112,26 @@ void Recorder::run(Lane& lane) {
       lane.used += n;
       (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
       lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
+      note_clock(lane, f, s);
       if (lane.used >= kBatchBytes) lane.flush();
     }
     lane.flush();
     if (stopping && !got_any) return;
-    if (!got_any) sleep_us(poll_us_);
+    if (got_any) continue;
+    if (lane.bus.stamps_are_sim_time) {
+      sleep_us(poll_us_);  // simbus: poll, so senders never pay a wake-up for the recorder
+    } else {
+      // SocketCAN: the kernel queues every frame for every socket anyway; block (bounded, to notice
+      // stop) so the socket's receive queue never overflows while the recorder sleeps.
+      const bus::Status s = lane.endpoint->receive(f, 20000);
+      if (s == bus::Status::kOk || s == bus::Status::kErrorFrame) {
+        lane.used += bus::format_candump_line(
+            f, lane.bus.label, std::span<char>(lane.buf.data() + lane.used, lane.buf.size() - lane.used));
+        (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
+        lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
+        note_clock(lane, f, s);
+      }
+    }
   }
 }
 
@@ -123,9 +156,9 @@ std::vector<RecorderStats> Recorder::stats() const {
   return out;
 }
 
-int64_t Recorder::last_timestamp_us() const {
+int64_t Recorder::sim_time_us() const {
   int64_t t = -1;
-  for (const auto& l : lanes_) t = std::max(t, l->last_ts.load(std::memory_order_relaxed));
+  for (const auto& l : lanes_) t = std::max(t, l->sim_ts.load(std::memory_order_relaxed));
   return t;
 }
 

@@ -1,9 +1,10 @@
 // The run's recorder: one more endpoint on every bus, writing every frame it sees to a candump log.
 //
 // Each bus gets a thread that drains its endpoint and appends the lines to its own log with one
-// write(2) per drained batch (a batch is whatever arrived since the last drain, at most 64 KiB), then
-// sleeps `poll_us`. It never registers as a sleeping reader, so senders on the critical path of a
-// lockstep run pay no wake-up for it. A frame the recorder could not keep up with is counted
+// write(2) per drained batch (a batch is whatever arrived since the last drain, at most 64 KiB). On
+// simbus it then sleeps `poll_us` and never registers as a sleeping reader, so senders on the critical
+// path of a lockstep run pay no wake-up for it; on SocketCAN, where the kernel queues every frame for
+// every socket anyway, it blocks in receive so the socket's queue cannot overflow. A frame the recorder could not keep up with is counted
 // (transport counter rx_overrun) and reported, never silently lost. merge_logs() then joins the
 // per-bus logs into the run's bus.log, ordered by timestamp (the simulated bus time in lockstep),
 // with ties in bus order, so a lockstep run gives the same bytes every time.
@@ -24,6 +25,9 @@ struct RecordedBus {
   std::string label;     ///< interface name written in the log (e.g. "vehicle", "vcan0")
   std::string uri;       ///< bus URI the recorder opens
   std::string log_path;  ///< this bus's own candump log
+  /// The simulated clock comes from the frames' timestamps (simbus with the plant's bus time) or,
+  /// when false (SocketCAN stamps with the kernel's wall clock), from the IMU samples' timestamps.
+  bool stamps_are_sim_time = true;
 };
 
 struct RecorderStats {
@@ -47,12 +51,14 @@ class Recorder {
   /// Drains what is left on every bus, stops the threads and closes the logs.
   void stop();
   [[nodiscard]] std::vector<RecorderStats> stats() const;
-  /// Simulated (or wall) time of the newest frame seen on any bus, -1 before the first.
-  [[nodiscard]] int64_t last_timestamp_us() const;
+  /// Simulated time of the newest frame seen on any bus, -1 before the first: the frame timestamps
+  /// of sim-time buses, the newest hil.sensors.ImuSample timestamp on the others.
+  [[nodiscard]] int64_t sim_time_us() const;
 
  private:
   struct Lane;
   void run(Lane& lane);
+  static void note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s);
   std::vector<std::unique_ptr<Lane>> lanes_;
   std::atomic<bool> stop_{false};
   int64_t poll_us_;

@@ -24,9 +24,13 @@ namespace fs = std::filesystem;
 
 std::atomic<int> g_interrupt{0};
 
-void on_signal(int sig) { g_interrupt.store(sig); }
+void on_signal(int sig) {
+  g_interrupt.store(sig);
+}
 
-bool is_private_simbus(const std::string& spec) { return spec == "simbus"; }
+bool is_private_simbus(const std::string& spec) {
+  return spec == "simbus";
+}
 
 void write_file(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
@@ -120,7 +124,7 @@ const char* to_string(RunEnd e) {
 }
 
 void install_interrupt_handlers() {
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
@@ -163,7 +167,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     instrument_uri = is_private_simbus(sc.buses.instrument) ? "simbus:instrument" : sc.buses.instrument;
   try {
     if (is_private_simbus(sc.buses.vehicle)) owners.push_back(std::make_unique<bus::SimbusOwner>("vehicle"));
-    if (is_private_simbus(sc.buses.instrument)) owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
+    if (is_private_simbus(sc.buses.instrument))
+      owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
     // The medium model (buses.bitrate) on the private buses; a real bus has its own bit rate.
     if (sc.buses.bitrate != 0)
       for (const auto& o : owners)
@@ -176,9 +181,16 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     const auto c = uri.find(':');
     return c == std::string::npos ? uri : uri.substr(c + 1);
   };
-  out.buses.push_back({label_of(vehicle_uri), vehicle_uri, dir + "/bus-" + label_of(vehicle_uri) + ".log"});
+  // Frames carry simulated time only on simbus in lockstep (the plant sets the bus time); otherwise the
+  // recorder takes the simulated clock from the IMU samples.
+  auto is_simbus = [&](const std::string& uri) {
+    return uri.rfind("simbus:", 0) == 0 && sc.mode == RunMode::kLockstep;
+  };
+  out.buses.push_back({label_of(vehicle_uri), vehicle_uri, dir + "/bus-" + label_of(vehicle_uri) + ".log",
+                       is_simbus(vehicle_uri)});
   if (instrument_uri != vehicle_uri)
-    out.buses.push_back({label_of(instrument_uri), instrument_uri, dir + "/bus-" + label_of(instrument_uri) + ".log"});
+    out.buses.push_back({label_of(instrument_uri), instrument_uri,
+                         dir + "/bus-" + label_of(instrument_uri) + ".log", is_simbus(instrument_uri)});
 
   std::unique_ptr<Recorder> recorder;
   try {
@@ -220,7 +232,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.controller.exit = controller.exit_info();
     recorder->stop();
     out.recorder = recorder->stats();
-    out.sim_time_reached_us = recorder->last_timestamp_us();
+    out.sim_time_reached_us = recorder->sim_time_us();
     std::vector<std::string> logs;
     for (const auto& b : out.buses) logs.push_back(b.log_path);
     out.bus_log = dir + "/bus.log";
@@ -241,9 +253,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   if (pipe2(ready, O_CLOEXEC) != 0) return finish(RunEnd::kSetupFailed, "pipe failed");
   SpawnSpec ps;
   ps.exe = plant_exe;
-  ps.args = {"--bus", vehicle_uri, "--instrument-bus", instrument_uri, "--world", dir + "/world.yaml", "--seed",
-             seed, "--telemetry", out.truth_csv, "--report", out.plant.report_path, "--ready-fd", "3",
-             "--stall-timeout", stall};
+  ps.args = {"--bus",      vehicle_uri, "--instrument-bus", instrument_uri, "--world",  dir + "/world.yaml",
+             "--seed",     seed,        "--telemetry",      out.truth_csv,  "--report", out.plant.report_path,
+             "--ready-fd", "3",         "--stall-timeout",  stall};
   if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
   if (opt.external_gcs) ps.args.insert(ps.args.end(), {"--disable-node", "40"});
   if (!sc.faults_text.empty()) {
@@ -286,8 +298,15 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     if (pipe2(gready, O_CLOEXEC) != 0) return finish(RunEnd::kSetupFailed, "pipe failed");
     SpawnSpec gs;
     gs.exe = opt.hil_exe.empty() ? fs::read_symlink("/proc/self/exe").string() : opt.hil_exe;
-    gs.args = {"gcs", "--bus", vehicle_uri, "--script", dir + "/world.yaml", "--clock",
-               sc.mode == RunMode::kLockstep ? "bus" : "wall", "--ready-fd", "3"};
+    gs.args = {"gcs",
+               "--bus",
+               vehicle_uri,
+               "--script",
+               dir + "/world.yaml",
+               "--clock",
+               sc.mode == RunMode::kLockstep ? "bus" : "wall",
+               "--ready-fd",
+               "3"};
     gs.env = env;
     gs.output_path = out.gcs.log_path;
     gs.pass_fd = gready[1];
@@ -301,13 +320,22 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     ::close(gready[1]);
     const bool gcs_ready = wait_ready(gready[0], 20000, gcs);
     ::close(gready[0]);
-    if (!gcs_ready) return finish(RunEnd::kSetupFailed, "hil gcs did not start:\n" + tail_of(out.gcs.log_path, 12));
+    if (!gcs_ready)
+      return finish(RunEnd::kSetupFailed, "hil gcs did not start:\n" + tail_of(out.gcs.log_path, 12));
   }
 
   SpawnSpec cs;
   cs.exe = ctl_exe;
-  cs.args = {"--bus", vehicle_uri, "--node-id", "10", "--params", dir + "/params.yaml", "--ground-station-node",
-             "40", "--report", out.controller.report_path};
+  cs.args = {"--bus",
+             vehicle_uri,
+             "--node-id",
+             "10",
+             "--params",
+             dir + "/params.yaml",
+             "--ground-station-node",
+             "40",
+             "--report",
+             out.controller.report_path};
   cs.env = env;
   cs.output_path = out.controller.log_path;
   try {
@@ -317,8 +345,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   }
 
   // Supervision.
-  const double wall_bound_s =
-      sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;
+  const double wall_bound_s = sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s
+                                                            : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;
   int64_t last_progress_t = -1;
   std::vector<bool> fault_done(sc.process_faults.size(), false);
   bool stopped_by_fault = false;
@@ -333,28 +361,29 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     if (g_interrupt.load() != 0) {
       if (opt.progress) std::fprintf(stderr, "\n");
       return finish(RunEnd::kInterrupted, std::string("interrupted by ") + sigabbrev_np(g_interrupt.load()) +
-                                              " at t=" + fmt_t(recorder->last_timestamp_us()));
+                                              " at t=" + fmt_t(recorder->sim_time_us()));
     }
     if (const auto& e = plant.poll()) {
       (void)controller.poll();
       if (opt.progress) std::fprintf(stderr, "\n");
       if (e->ok() && !controller_death.empty())
         return finish(RunEnd::kControllerDied, controller_death + "; hil-plant ran on without it to t=" +
-                                                   fmt_t(recorder->last_timestamp_us()));
+                                                   fmt_t(recorder->sim_time_us()));
       if (e->ok()) return finish(RunEnd::kCompleted, "completed " + fmt_t(sc.duration_us()));
       if (!e->signaled && e->code == 3)
         return finish(RunEnd::kControllerStalled,
-                      "controller stalled at t=" + fmt_t(recorder->last_timestamp_us()) +
+                      "controller stalled at t=" + fmt_t(recorder->sim_time_us()) +
                           " (no RawCommand within " + stall + " s; hil-plant exit 3)");
       if (controller.exit_info())
-        return finish(RunEnd::kControllerDied, "hil-controller ended first (" + controller.exit_info()->describe() +
-                                                   ") at t=" + fmt_t(recorder->last_timestamp_us()));
-      return finish(RunEnd::kPlantFailed, "hil-plant failed (" + e->describe() + ") at t=" +
-                                              fmt_t(recorder->last_timestamp_us()) + ":\n" +
+        return finish(RunEnd::kControllerDied, "hil-controller ended first (" +
+                                                   controller.exit_info()->describe() +
+                                                   ") at t=" + fmt_t(recorder->sim_time_us()));
+      return finish(RunEnd::kPlantFailed, "hil-plant failed (" + e->describe() +
+                                              ") at t=" + fmt_t(recorder->sim_time_us()) + ":\n" +
                                               tail_of(out.plant.log_path, 12));
     }
     if (const auto& e = controller.poll(); e && controller_death.empty()) {
-      out.controller_died_us = recorder->last_timestamp_us();
+      out.controller_died_us = recorder->sim_time_us();
       if (run_on_without_controller && plant.running()) {
         controller_death =
             "hil-controller died (" + e->describe() + ") at t=" + fmt_t(out.controller_died_us);
@@ -362,11 +391,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
       } else {
         if (opt.progress) std::fprintf(stderr, "\n");
         return finish(RunEnd::kControllerDied, "hil-controller died (" + e->describe() +
-                                                   ") at t=" + fmt_t(recorder->last_timestamp_us()) + ":\n" +
+                                                   ") at t=" + fmt_t(recorder->sim_time_us()) + ":\n" +
                                                    tail_of(out.controller.log_path, 12));
       }
     }
-    const int64_t t = recorder->last_timestamp_us();
+    const int64_t t = recorder->sim_time_us();
     for (std::size_t k = 0; k < sc.process_faults.size(); ++k) {
       const ProcessFault& pf = sc.process_faults[k];
       if (t < pf.at_us || fault_done[k]) continue;
@@ -379,7 +408,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
       last_progress_t = t;
       last_progress_wall = now;
     } else if ((sc.mode == RunMode::kLockstep || stopped_by_fault) &&
-               std::chrono::duration<double>(now - last_progress_wall).count() > sc.harness.stall_timeout_s + 2.0) {
+               std::chrono::duration<double>(now - last_progress_wall).count() >
+                   sc.harness.stall_timeout_s + 2.0) {
       if (opt.progress) std::fprintf(stderr, "\n");
       return finish(RunEnd::kHung, "no simulated-time progress for " +
                                        std::to_string(static_cast<int>(sc.harness.stall_timeout_s + 2.0)) +
@@ -390,14 +420,16 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     if (wall > wall_bound_s) {
       if (opt.progress) std::fprintf(stderr, "\n");
       return finish(RunEnd::kWallTimeout, "the run exceeded its wall-clock bound of " +
-                                              std::to_string(static_cast<int>(wall_bound_s)) + " s at t=" + fmt_t(t));
+                                              std::to_string(static_cast<int>(wall_bound_s)) +
+                                              " s at t=" + fmt_t(t));
     }
     if (opt.progress && std::chrono::duration<double>(now - last_print).count() > 0.2) {
       last_print = now;
       const double frac = t > 0 ? static_cast<double>(t) / static_cast<double>(sc.duration_us()) : 0.0;
       std::fprintf(stderr, "\r  %s  t = %7.2f / %.2f s  (%3.0f%%)  %.1fx real time ", sc.name.c_str(),
-                   static_cast<double>(std::max<int64_t>(t, 0)) / 1e6, static_cast<double>(sc.duration_us()) / 1e6,
-                   100.0 * std::min(frac, 1.0), wall > 0 ? std::max<int64_t>(t, 0) / 1e6 / wall : 0.0);
+                   static_cast<double>(std::max<int64_t>(t, 0)) / 1e6,
+                   static_cast<double>(sc.duration_us()) / 1e6, 100.0 * std::min(frac, 1.0),
+                   wall > 0 ? std::max<int64_t>(t, 0) / 1e6 / wall : 0.0);
     }
     // Closer polling while a process fault is pending: the signal goes out when the recorded bus
     // time has reached its at_s, and lockstep runs tens of times faster than the wall clock.

@@ -16,8 +16,8 @@
 namespace hil::harness {
 namespace {
 
-constexpr std::array<std::string_view, 8> kHarnessKeys{"name",   "description", "mode",   "buses",
-                                                       "controller", "expect",  "faults", "harness"};
+constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
+                                                       "controller", "expect",      "faults", "harness"};
 
 constexpr std::array<MetricInfo, 18> kMetrics{{
     {"contact_force_error", "-",
@@ -108,7 +108,8 @@ std::string blank_harness_keys(const std::string& text, const YAML::Node& root) 
     if (!starts[i].second) continue;
     const int from = starts[i].first;
     const int to = i + 1 < starts.size() ? starts[i + 1].first : static_cast<int>(lines.size());
-    for (int l = from; l < to && l < static_cast<int>(lines.size()); ++l) lines[static_cast<std::size_t>(l)].clear();
+    for (int l = from; l < to && l < static_cast<int>(lines.size()); ++l)
+      lines[static_cast<std::size_t>(l)].clear();
   }
   std::string out;
   for (const auto& l : lines) out += l + "\n";
@@ -118,12 +119,14 @@ std::string blank_harness_keys(const std::string& text, const YAML::Node& root) 
 bool valid_name(const std::string& s) {
   if (s.empty() || s.size() > 64) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
-           c == '.';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
   });
 }
 
-int64_t to_us(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
+int64_t to_us(double s) {
+  return static_cast<int64_t>(std::llround(s * 1e6));
+}
 
 void read_buses(MapReader& top, Scenario& sc) {
   if (!top.has("buses")) return;
@@ -216,7 +219,8 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
           "reason", "action", "fault"});
   Expectation x;
   x.where = where(file, n);
-  if (e.has("metric") && e.has("counter")) e.fail("counter", "an expectation names either a metric or a counter");
+  if (e.has("metric") && e.has("counter"))
+    e.fail("counter", "an expectation names either a metric or a counter");
   if (e.has("counter")) {
     x.counter = e.required_string("counter");
     const auto dot = x.counter.find('.');
@@ -345,12 +349,15 @@ void check_times_in_duration(const YAML::Node& root, const std::string& file, co
   };
   for (std::size_t i = 0; i < w.ground_station.size(); ++i)
     check("ground_station", i, w.ground_station[i].t_us, {"t_s", "t_us"});
-  for (std::size_t i = 0; i < w.pushes.size(); ++i) check("pushes", i, w.pushes[i].start_us, {"start_s", "start_us"});
+  for (std::size_t i = 0; i < w.pushes.size(); ++i)
+    check("pushes", i, w.pushes[i].start_us, {"start_s", "start_us"});
 }
 
 }  // namespace
 
-std::span<const MetricInfo> builtin_metrics() { return kMetrics; }
+std::span<const MetricInfo> builtin_metrics() {
+  return kMetrics;
+}
 
 bool is_builtin_metric(std::string_view name) {
   return std::any_of(kMetrics.begin(), kMetrics.end(), [&](const MetricInfo& m) { return m.name == name; });
@@ -359,7 +366,8 @@ bool is_builtin_metric(std::string_view name) {
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::string& dir,
                         const ScenarioOverrides& overrides) {
   const YAML::Node root = load_yaml_text(text, file);
-  if (!root.IsMap()) throw InputError(where(file, root) + ": a scenario is a mapping of keys (name, duration_s, ...)");
+  if (!root.IsMap())
+    throw InputError(where(file, root) + ": a scenario is a mapping of keys (name, duration_s, ...)");
   Scenario sc;
   sc.file = file;
   sc.dir = dir;
@@ -383,10 +391,12 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     if (std::find(kHarnessKeys.begin(), kHarnessKeys.end(), k) == kHarnessKeys.end()) (void)top.node(k);
   }
   sc.name = top.required_string("name");
-  if (!valid_name(sc.name)) top.fail("name", "use 1..64 characters of [A-Za-z0-9_.-] (it names the run folder)");
+  if (!valid_name(sc.name))
+    top.fail("name", "use 1..64 characters of [A-Za-z0-9_.-] (it names the run folder)");
   sc.description = top.optional_string("description", "");
-  sc.mode = top.optional_enum("mode", "lockstep", {"lockstep", "realtime"}) == "realtime" ? RunMode::kRealtime
-                                                                                          : RunMode::kLockstep;
+  sc.mode = top.optional_enum("mode", "lockstep", {"lockstep", "realtime"}) == "realtime"
+                ? RunMode::kRealtime
+                : RunMode::kLockstep;
   if (overrides.mode) sc.mode = *overrides.mode;
   read_buses(top, sc);
   if (overrides.vehicle_bus) sc.buses.vehicle = *overrides.vehicle_bus;

@@ -53,7 +53,8 @@ void add_derived(const Scenario& sc, SeriesTable& decoded) {
 }  // namespace
 
 int verb_run(int argc, char** argv) {
-  CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report", "hil run"};
+  CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
+               "hil run"};
   std::string file, out, bus_override, plant_exe, ctl_exe;
   std::optional<uint64_t> seed;
   bool realtime = false, lockstep = false, quiet = false, gcs_script = false;
@@ -156,6 +157,19 @@ int verb_run(int argc, char** argv) {
     std::printf("%s %s\n", rep.pass() ? "PASS" : "FAIL", sc.name.c_str());
   } else {
     std::fputs(summary_text(rep, opt.out_dir).c_str(), stdout);
+    if (sc.mode == RunMode::kRealtime) {
+      auto get = [&](const char* k) {
+        std::string why;
+        return lookup_counter(facts, k, why).value_or(-1.0);
+      };
+      std::printf(
+          "  real time: command latency median %.0f us, p99 %.0f us, max %.0f us; %.0f deadline misses in "
+          "%.0f "
+          "steps; %.0f samples unanswered\n",
+          get("plant.realtime.command_latency_us.median"), get("plant.realtime.command_latency_us.p99"),
+          get("plant.realtime.command_latency_us.max"), get("plant.realtime.deadline_misses"),
+          get("plant.physics_steps"), get("plant.samples_unanswered"));
+    }
     if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
   }
   if (run.end == RunEnd::kInterrupted) return 130;

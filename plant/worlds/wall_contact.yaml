@@ -1,6 +1,8 @@
-# The paper's Figure 8 set-up as a plant world: the vehicle hovers 1 m up, 15 cm short of a wall at
-# x = 0.55 m (its probe tip at 0.40 m ahead of the CoM), the wall's F/T sensor measures the contact,
-# and the scripted ground station arms, holds, then pushes the virtual mass toward the wall with f_v.
+# The paper's Figure 8 set-up as a plant world: the vehicle starts on its feet on the floor, takes off
+# to 1 m, 15 cm short of a wall at x = 0.55 m (its probe tip at 0.40 m ahead of the CoM); the wall's
+# F/T sensor measures the contact, and the scripted ground station arms, holds, then pushes the
+# virtual mass toward the wall with f_v. (The controller arms only once it has heard every sensor and
+# ESC, so a vehicle started in the air would fall until then: hence the floor.)
 # Run alone:  hil-plant --world plant/worlds/wall_contact.yaml ...   (every key: README, "Plant")
 seed: 7
 duration_s: 20
@@ -13,11 +15,11 @@ vehicle:
   preset: pelican
   mass_kg: 1.6
   probe_B_m: [0.40, 0.0, 0.0]
+  extra_contact_points_B_m: [[0.15, 0.15, 0.10], [0.15, -0.15, 0.10], [-0.15, 0.15, 0.10], [-0.15, -0.15, 0.10]]
 
 initial:
-  p_WB_W_m: [0.0, 0.0, -1.0]
+  p_WB_W_m: [0.0, 0.0, -0.1]
   rpy_deg: [0.0, 0.0, 0.0]
-  rotor_speed_rad_s: hover
 
 walls:
   - name: plate
@@ -30,6 +32,9 @@ walls:
     ft_sensor:
       rate_hz: 500
       bandwidth_hz: 100
+  - name: floor
+    point_W_m: [0.0, 0.0, 0.0]
+    normal_W: [0.0, 0.0, -1.0]
 
 hand_ft_sensor:
   rate_hz: 500

@@ -28,6 +28,11 @@ foreach(f ${HIL_SCENARIOS})
   get_filename_component(n ${f} NAME_WE)
   add_test(NAME harness.scenario.${n} COMMAND hil run ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario-runs/${n})
   set_tests_properties(harness.scenario.${n} PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
+  file(STRINGS ${f} is_realtime REGEX "^mode: realtime")
+  if(is_realtime)
+    # Real time is judged against the wall clock: keep the other tests off the cores meanwhile.
+    set_tests_properties(harness.scenario.${n} PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endforeach()
 
 # Same scenario and seed => byte-identical bus log; another seed => another log, same verdicts.
@@ -52,3 +57,11 @@ add_test(NAME harness.sigint
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sigint.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/sigint-run)
 set_tests_properties(harness.sigint PROPERTIES LABELS "harness;faults" TIMEOUT 120)
+
+# fig8 and fig9 over SocketCAN vcan0/vcan1: in the VM tier where the host has no CAN (one boot for both).
+add_test(NAME vm_scenarios_vcan
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh --command --
+                 ${CMAKE_CURRENT_SOURCE_DIR}/vcan_scenarios.sh $<TARGET_FILE:hil>
+                 ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
+set_tests_properties(vm_scenarios_vcan PROPERTIES
+  LABELS "vm;socketcan;harness" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)

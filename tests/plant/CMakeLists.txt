@@ -50,7 +50,10 @@ gtest_discover_tests(test_plant_bin_socketcan DISCOVERY_TIMEOUT 60
 add_test(NAME vm_plant_lockstep
   COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh $<TARGET_FILE:test_plant_bin_socketcan>)
 set_tests_properties(vm_plant_lockstep PROPERTIES
-  LABELS "vm;socketcan;plant" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)
+  LABELS "vm;socketcan;plant" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200
+  # It checks that every sample is answered before the next as a third socket sees the wire: one CPU.
+  ENVIRONMENT HIL_VM_SMP=1)
+
 
 # The fault layer of hil-plant: the schema's errors, and each fault through a simbus to an
 # independent DroneCAN receiver whose counters must equal the injector's predictions.

@@ -73,15 +73,17 @@ TEST(GroundStation, CommandsCarryTheirFieldsAndSequences) {
   EXPECT_EQ(s[0].command.p_ref_W, (std::array<float, 3>{1.0f, 2.0f, -3.0f}))
       << "default p_ref: initial position";
   EXPECT_FLOAT_EQ(s[0].command.yaw_ref, 0.5f) << "default yaw: the initial yaw";
-  // b changes f_v only; arm and hold stay.
+  // b changes f_v only; hold stays, and the arm action does not repeat (it is one-shot: a later
+  // command must not re-arm a vehicle that a failsafe disarmed).
   EXPECT_EQ(s[1].command.sequence, 2);
-  EXPECT_EQ(s[1].command.action, InteractionCommand::Action::kArm);
+  EXPECT_EQ(s[1].command.action, InteractionCommand::Action::kNone);
   EXPECT_EQ(s[1].command.mode, InteractionMode::kHold);
   EXPECT_EQ(s[1].command.f_v_W, (std::array<float, 3>{0.5f, 0.0f, 0.0f}));
   EXPECT_EQ(s[2].command.sequence, 3);
   EXPECT_EQ(s[2].command.mode, InteractionMode::kInteraction);
   EXPECT_EQ(s[2].command.f_v_W, (std::array<float, 3>{0.5f, 0.0f, 0.0f}));
   EXPECT_FLOAT_EQ(s[2].command.contact_force_limit, 7.0f);
+  EXPECT_EQ(s[2].command.action, InteractionCommand::Action::kNone);
   EXPECT_EQ(s[3].command.action, InteractionCommand::Action::kDisarm);
   EXPECT_EQ(s[3].command.mode, InteractionMode::kInteraction);
 }

@@ -24,16 +24,18 @@ TEST(PlantWorldFile, ExampleWorldLoadsAndRuns) {
   const World w = load_world_file(std::string(HIL_PLANT_WORLDS_DIR) + "/wall_contact.yaml");
   EXPECT_EQ(w.seed, 7u);
   EXPECT_EQ(w.duration_us, 20000000);
-  ASSERT_EQ(w.walls.size(), 1u);
+  ASSERT_EQ(w.walls.size(), 2u);
   EXPECT_EQ(w.walls[0].name, "plate");
+  EXPECT_EQ(w.walls[1].name, "floor");
+  EXPECT_DOUBLE_EQ(w.walls[1].normal_W.z(), -1.0);
+  EXPECT_EQ(w.vehicle.extra_contact_points_B_m.size(), 4u);  // the feet it stands on
   EXPECT_DOUBLE_EQ(w.walls[0].point_W_m.x(), 0.55);
   ASSERT_TRUE(w.walls[0].ft_sensor.has_value());
   EXPECT_DOUBLE_EQ(w.walls[0].ft_sensor->range[2], 240.0);  // default kept
   ASSERT_TRUE(w.hand_ft.has_value());
   EXPECT_EQ(w.mocap.latency_us, 10000);
   EXPECT_EQ(w.esc.timeout_us, 200000);
-  // "hover": k_f ω² = m g / 4
-  EXPECT_NEAR(w.initial.rotor_speed_rad_s[2], std::sqrt(1.6 * 9.81 / (4.0 * 8.54858e-6)), 1e-9);
+  EXPECT_EQ(w.initial.rotor_speed_rad_s[2], 0.0);  // on the floor, motors stopped
   ASSERT_EQ(w.pushes.size(), 2u);
   EXPECT_EQ(w.pushes[0].profile, PushProfile::kHalfSine);
   EXPECT_EQ(w.pushes[0].start_us, 16000000);

@@ -15,7 +15,7 @@
 #
 # The kernel package is fetched with `apt-get download` and unpacked with `dpkg -x` into the cache
 # (default: build/vm-cache of this checkout), then reused by every later run, without apt. There is no
-# KVM here: qemu runs with software emulation (-accel tcg); a boot takes about 3 s.
+# KVM here: qemu runs with software emulation (multi-threaded TCG); a boot takes about 3 s.
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -207,7 +207,10 @@ mkdir -p "$RUN/out"
 } >"$RUN/cmd.sh"
 
 set +e
-timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg -smp "$SMP" -m "$MEM" -nodefaults -no-reboot \
+# Multi-threaded TCG (one host thread per vCPU) and -cpu max (a TSC clocksource instead of the
+# HPET, newer instruction sets): measured 5x faster on the plant + controller in lockstep than the
+# default single-threaded qemu64.
+timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg,thread=multi -cpu max -smp "$SMP" -m "$MEM" -nodefaults -no-reboot \
   -display none -monitor none -serial "file:$RUN/console.log" \
   -kernel "$KDIR/vmlinuz" -initrd "$INITRD" \
   -append "console=ttyS0 quiet panic=-1 hil.run=$RUN" \

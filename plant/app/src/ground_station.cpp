@@ -38,7 +38,10 @@ GroundStationScript::GroundStationScript(const plant::World& world, int64_t repe
   c.p_ref_W = to_f3(world.initial.p_WB_W_m);
   c.yaw_ref = static_cast<float>(yaw_of(world.initial.q_WB.normalized()));
   for (const plant::GroundStationCommand& g : world.ground_station) {
-    if (g.arm) c.action = *g.arm ? InteractionCommand::Action::kArm : InteractionCommand::Action::kDisarm;
+    // The action is one-shot (hil.interaction.Command): only the entry that names `arm` carries it
+    // (and its repeats); a later command does not re-arm a vehicle that a failsafe disarmed.
+    c.action = !g.arm ? InteractionCommand::Action::kNone
+                      : (*g.arm ? InteractionCommand::Action::kArm : InteractionCommand::Action::kDisarm);
     if (g.mode) c.mode = to_wire(*g.mode);
     if (g.f_v_W_N) c.f_v_W = to_f3(*g.f_v_W_N);
     if (g.p_ref_W_m) c.p_ref_W = to_f3(*g.p_ref_W_m);

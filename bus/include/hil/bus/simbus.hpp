@@ -28,8 +28,11 @@
 
 namespace hil::bus {
 
-/// Frames the ring holds; a reader more than this many frames behind has been overrun.
-inline constexpr uint32_t kSimbusSlots = 4096;
+/// Frames the ring holds; a reader more than this many frames behind has been overrun. 65536 frames
+/// (6 MiB of shared memory per bus) are about 0.13 s of a lockstep run at 100x real time: the slack
+/// a polling recorder has on a loaded 2-core machine before it would lose frames (4096 was too few
+/// at load average 7).
+inline constexpr uint32_t kSimbusSlots = 65536;
 
 /// Throws std::invalid_argument naming the rule when `name` is not a valid simbus name.
 void validate_simbus_name(std::string_view name);
