@@ -267,6 +267,12 @@ class SocketCan final : public Transport {
     if (setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) != 0)
       setopt(SOL_SOCKET, SO_TIMESTAMP, 1, "SO_TIMESTAMP");
     setopt(SOL_SOCKET, SO_RXQ_OVFL, 1, "SO_RXQ_OVFL");
+    if (options_.rx_buffer_bytes > 0) {
+      // Root may exceed net.core.rmem_max; otherwise the kernel caps the request silently.
+      const int bytes = options_.rx_buffer_bytes;
+      if (setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0)
+        (void)setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+    }
     sockaddr_can addr{};
     addr.can_family = AF_CAN;
     addr.can_ifindex = ifindex;

@@ -1,13 +1,13 @@
 #include "recorder.hpp"
 
 #include <fcntl.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
-#include <time.h>
 
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/node.hpp"
@@ -66,6 +66,7 @@ Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us) : poll_us_(p
     opt.fd = true;
     opt.error_frames = true;
     opt.spin_us = 0;
+    opt.rx_buffer_bytes = 32 * 1024 * 1024;  // SocketCAN: seconds of traffic while descheduled
     lane->endpoint = bus::open_bus(b.uri, opt);
     if (!b.stamps_are_sim_time) {
       dronecan::Receiver::Config cfg;
@@ -179,7 +180,8 @@ uint64_t merge_logs(const std::vector<std::string>& inputs, const std::string& o
   for (;;) {
     std::size_t best = inputs.size();
     for (std::size_t i = 0; i < inputs.size(); ++i)
-      if (has[i] && (best == inputs.size() || head[i].frame.timestamp_us < head[best].frame.timestamp_us)) best = i;
+      if (has[i] && (best == inputs.size() || head[i].frame.timestamp_us < head[best].frame.timestamp_us))
+        best = i;
     if (best == inputs.size()) break;
     used += bus::format_candump_line(head[best].frame, head[best].iface(),
                                      std::span<char>(buf.data() + used, buf.size() - used));

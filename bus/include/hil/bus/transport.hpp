@@ -155,6 +155,10 @@ struct BusOptions {
   /// cores (pin them); never give it to endpoints off the critical path (e.g. a recorder).
   /// Ignored by SocketCAN.
   int32_t spin_us = kDefaultSpinUs;
+  /// SocketCAN: the socket's receive buffer in bytes (SO_RCVBUFFORCE as root, else SO_RCVBUF within
+  /// net.core.rmem_max); 0 keeps the kernel's default (~200 KiB: a few hundred frames). A recorder
+  /// that must not lose frames while it is descheduled asks for megabytes. Ignored by simbus.
+  int32_t rx_buffer_bytes = 0;
   /// Receive filters; the default accepts every frame. An empty vector receives no data frames.
   std::vector<CanFilter> filters{CanFilter::all()};
 };
