@@ -55,5 +55,16 @@ function(hil_add_fuzzer name)
   set_tests_properties(${tgt} PROPERTIES LABELS "fuzz" TIMEOUT ${timeout})
 endfunction()
 
+# The fuzz tier's budget in `./hil test`: about a minute of wall time on 2 cores (ctest runs two
+# targets at a time): 30 s for the DroneCAN codec, 15 s for each loader and the log reader. Longer
+# runs: ./hil fuzz NAME --time S (README "Faults and bad input" has the figures).
+
 # DroneCAN: frame reassembly and decoding of every catalog type from arbitrary frame sequences.
 hil_add_fuzzer(dronecan SOURCES fuzz_dronecan.cpp LIBS hil_dronecan SECONDS 30)
+# candump logs: every line through parse_candump_line (round trip), the whole input through CandumpReader.
+hil_add_fuzzer(candump SOURCES fuzz_candump.cpp LIBS hil_bus SECONDS 15)
+# The loaders: scenario files (harness), world files (plant), parameter files (controller), fault schedules.
+hil_add_fuzzer(scenario SOURCES fuzz_scenario.cpp LIBS hil_harness_core SECONDS 15)
+hil_add_fuzzer(world SOURCES fuzz_world.cpp LIBS hil_plant_world SECONDS 15)
+hil_add_fuzzer(params SOURCES fuzz_params.cpp LIBS hil_control_params SECONDS 15)
+hil_add_fuzzer(faults SOURCES fuzz_faults.cpp LIBS hil_plant_faults SECONDS 15)

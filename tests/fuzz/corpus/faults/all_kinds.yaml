@@ -1,0 +1,11 @@
+faults:
+  - {at_s: 1, process: controller, signal: STOP}
+  - {at_s: 1, until_s: 2, frames: {message: mocap, action: corrupt, mode: dlc, every: 3}}
+  - {at_s: 1, frames: {message: imu, action: delay, delay_s: 0.02, probability: 0.5}}
+  - {at_s: 1, sensor: {device: imu, mode: bias, gyro_rad_s: [0.1, 0, 0]}}
+  - {at_s: 1, sensor: {device: wall_ft, mode: noise, force_N: [1, 1, 1], wall: 0}}
+  - {at_s: 1, motor: {index: 2, thrust_scale: 0.5}}
+  - {at_s: 1, esc: {index: 1, mode: silent}}
+  - {at_s: 1, flood: {node: 99, rate_hz: 500, priority: 3, bus: instrument}}
+  - {at_s: 1, foreign_command: {node: 41, arm: true, mode: hold}}
+  - {at_s: 1, until_s: 1.5, bus_off: {bus: vehicle}}

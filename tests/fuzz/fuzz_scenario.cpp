@@ -1,0 +1,26 @@
+// libFuzzer target: the scenario loader (hil::harness::parse_scenario) on arbitrary text.
+//
+// A bad scenario must come back as InputError (file:line:col: key: reason) and nothing else: any
+// other exception, a crash, a hang or a sanitizer report is a finding. A scenario that loads is
+// judged by its own rules once more: its windows lie inside its duration, its faults' times too.
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_loaders.hpp"
+#include "scenario.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  const std::string text = hil::fuzz::as_text(data, size);
+  if (hil::fuzz::names_a_file(text)) return 0;
+  try {
+    const hil::harness::Scenario sc = hil::harness::parse_scenario(text, "fuzz.yaml", "/nonexistent-dir");
+    for (const auto& e : sc.expect)
+      if (e.t0_us < 0 || e.t1_us > sc.duration_us() || e.t1_us <= e.t0_us) __builtin_trap();
+    for (const auto& f : sc.faults.entries)
+      if (f.at_us < 0 || f.at_us > sc.duration_us() || (f.until_us >= 0 && f.until_us <= f.at_us))
+        __builtin_trap();
+    (void)hil::harness::params_yaml(sc.params);
+  } catch (const hil::harness::InputError&) {
+  }
+  return 0;
+}
