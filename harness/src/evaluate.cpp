@@ -151,6 +151,16 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
             "from first contact (" + fmt(static_cast<double>(*first_contact) / 1e6) + " s) until " + col +
                 " stays within 5% of its mean over the window"};
   }
+  if (name == "contact_time") {
+    if (sc.world.walls.empty()) return missing(name, "s", "no wall");
+    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_fn_N";
+    const Series* f = find(s, col);
+    if (!f) return missing(name, "s", "no " + col + " in the truth");
+    for (std::size_t i = 0; i < f->v.size(); ++i)
+      if (f->t_us[i] >= t0 && f->t_us[i] <= t1 && f->v[i] > 0)
+        return {name, "s", static_cast<double>(f->t_us[i]) / 1e6, "first sample of " + col + " > 0 in the window"};
+    return missing(name, "s", "no contact in the window");
+  }
   if (name == "force_estimate_error") {
     if (!wall) return missing(name, "N", "no wall with an F/T sensor");
     const Series* f = find(s, ftz);

@@ -71,6 +71,7 @@ Child Child::spawn(const SpawnSpec& spec) {
         dup2(spec.pass_fd, 3);
       }
     }
+    if (spec.nice != 0) (void)::nice(spec.nice);
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);

@@ -21,6 +21,7 @@ struct SpawnSpec {
   std::vector<std::pair<std::string, std::string>> env;  ///< added to (or replacing in) the environment
   std::string output_path;        ///< stdout and stderr go here (appended); empty: inherit
   int pass_fd = -1;               ///< if >= 0, the child gets this descriptor as fd 3
+  int nice = 0;                   ///< added to the child's nice value before exec (> 0: lower priority)
 };
 
 /// How a process ended.

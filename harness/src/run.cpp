@@ -269,6 +269,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     ps.args.push_back(std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000)));
   }
   ps.env = env;
+  if (sc.mode == RunMode::kLockstep) ps.nice = opt.child_nice;
   ps.output_path = out.plant.log_path;
   ps.pass_fd = ready[1];
   try {
@@ -337,6 +338,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              "--report",
              out.controller.report_path};
   cs.env = env;
+  if (sc.mode == RunMode::kLockstep) cs.nice = opt.child_nice;
   cs.output_path = out.controller.log_path;
   try {
     controller = Child::spawn(cs);

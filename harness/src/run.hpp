@@ -29,6 +29,10 @@ struct RunOptions {
   /// ground-station node is disabled (--disable-node). `hil_exe` is the hil to run ("" = this one).
   bool external_gcs = false;
   std::string hil_exe;
+  /// Lockstep only: hil-plant and hil-controller run this many nice levels below the harness, so
+  /// that the recorder's threads keep up when the cores are contended (parallel runs of a sweep).
+  /// The simulation does not depend on it (lockstep); only its wall time may.
+  int child_nice = 0;
 };
 
 /// How the run ended, from the harness's point of view.

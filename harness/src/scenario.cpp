@@ -19,7 +19,7 @@ namespace {
 constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
                                                        "controller", "expect",      "faults", "harness"};
 
-constexpr std::array<MetricInfo, 18> kMetrics{{
+constexpr std::array<MetricInfo, 19> kMetrics{{
     {"contact_force_error", "-",
      "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|"},
     {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
@@ -28,6 +28,7 @@ constexpr std::array<MetricInfo, 18> kMetrics{{
      "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
     {"contact_losses", "-", "times the contact opened after first being made (plant truth)"},
     {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
+    {"contact_time", "s", "time of the first contact with the pressed wall within the window (plant truth)"},
     {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
     {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
     {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
@@ -431,7 +432,7 @@ Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrid
   if (!in) throw InputError(path + ": cannot open the scenario file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scenario(ss.str(), path, dir_of(path), overrides);
+  return parse_scenario(ss.str(), path, overrides.base_dir ? *overrides.base_dir : dir_of(path), overrides);
 }
 
 std::string params_yaml(const control::ParamValues& values) {

@@ -126,6 +126,9 @@ struct ScenarioOverrides {
   std::optional<RunMode> mode;
   std::optional<std::string> vehicle_bus;
   std::optional<std::string> instrument_bus;
+  /// Folder that relative paths in the file resolve against (default: the file's own folder); a
+  /// sweep's run scenarios live in the run folder but name files beside the base scenario.
+  std::optional<std::string> base_dir;
 };
 
 /// Loads and validates a scenario file completely. Throws InputError.

@@ -71,6 +71,14 @@ int verb_run(int argc, char** argv) {
   app.add_flag("--gcs-script", gcs_script,
                "play the scenario's ground_station list with `hil gcs --script` as a separate process (bus "
                "clock in lockstep, wall clock in real time) instead of the plant's scripted node");
+  std::string scenario_dir;
+  int child_nice = 0;
+  app.add_option("--child-nice", child_nice,
+                 "lockstep: run hil-plant and hil-controller N nice levels lower, so the recorder keeps up on "
+                 "busy cores (hil sweep passes 5)")
+      ->check(CLI::Range(0, 19));
+  app.add_option("--scenario-dir", scenario_dir,
+                 "resolve the scenario's relative paths against DIR, not its own folder (hil sweep's runs)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -84,6 +92,7 @@ int verb_run(int argc, char** argv) {
   }
   if (realtime) ov.mode = RunMode::kRealtime;
   if (lockstep) ov.mode = RunMode::kLockstep;
+  if (!scenario_dir.empty()) ov.base_dir = scenario_dir;
   if (!bus_override.empty()) {
     const auto c = bus_override.find(',');
     ov.vehicle_bus = bus_override.substr(0, c);
@@ -101,6 +110,7 @@ int verb_run(int argc, char** argv) {
   opt.plant_exe = plant_exe;
   opt.controller_exe = ctl_exe;
   opt.external_gcs = gcs_script;
+  opt.child_nice = child_nice;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
   RunOutcome run;
