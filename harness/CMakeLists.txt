@@ -29,6 +29,21 @@ target_include_directories(hil_harness_core PUBLIC src)
 target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_plant_faults hil_control_params yaml-cpp)
 hil_project_target(hil_harness_core)
 
+# hil_sweep: sweep files, their expansion into runs, shards, parallel runs, merged reports.
+add_library(hil_sweep STATIC
+  src/sweep/yaml_tree.cpp
+  src/sweep/checks.cpp
+  src/sweep/sweep_file.cpp
+  src/sweep/expand.cpp
+  src/sweep/shard.cpp
+  src/sweep/metadata.cpp
+  src/sweep/summary.cpp
+  src/sweep/runner.cpp
+)
+target_include_directories(hil_sweep PUBLIC src)
+target_link_libraries(hil_sweep PUBLIC hil_harness_core hil_plant_model)
+hil_project_target(hil_sweep)
+
 add_executable(hil
   src/main.cpp
   src/verbs.cpp
@@ -44,7 +59,7 @@ add_executable(hil
   src/verb_preflight.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_harness_core hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

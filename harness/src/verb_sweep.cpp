@@ -1,7 +1,226 @@
+// hil sweep FILE: expands a sweep file into runs (sweep/expand.hpp), validates every run's scenario
+// before running any, runs them in parallel as child `hil run` processes (sweep/runner.hpp), and ends
+// with the merged summary of this invocation's runs (sweep/summary.hpp) in OUT/summary/.
+// Exit 0 every run passed (and the sweep checks, when this invocation holds every run), 1 a run or a
+// check failed, 2 bad input (nothing is written), 130 interrupted.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+
+#include "sweep/expand.hpp"
+#include "sweep/metadata.hpp"
+#include "sweep/runner.hpp"
+#include "sweep/shard.hpp"
+#include "sweep/summary.hpp"
+#include "sweep/sweep_file.hpp"
 #include "verbs.hpp"
+#include "yaml_reader.hpp"
 
 namespace hil::harness {
+namespace {
 
-int verb_sweep(int /*argc*/, char** /*argv*/) { return not_built_yet("sweep", "sweeps are not implemented yet"); }
+namespace fs = std::filesystem;
+using namespace hil::harness::sweep;
+
+// Each run's hil-plant and hil-controller run this many nice levels below its hil run, whose
+// recorder threads must keep up with a lockstep plant that never waits for them (RunOptions).
+constexpr int kChildNice = 5;
+
+std::string default_out_dir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
+  std::string dir = "runs/" + name + "-" + b;
+  for (int k = 2; fs::exists(dir); ++k) dir = "runs/" + name + "-" + b + "-" + std::to_string(k);
+  return dir;
+}
+
+std::string self_exe() {
+  std::error_code ec;
+  const auto p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.string();
+}
+
+std::string run_values(const SweepRun& r) {
+  std::string s;
+  for (const auto& v : r.values) s += v.param->label + "=" + value_text(v.value()) + "  ";
+  return s + "seed=" + std::to_string(r.seed);
+}
+
+/// The output folder may be new, empty, or hold this same sweep (same fingerprint: a re-run, or
+/// another shard writing to a shared folder). Anything else is refused before anything is written.
+void check_out_dir(const std::string& out, const Expansion& ex, const std::vector<std::size_t>& selected) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) throw InputError(out + ": exists and is not a folder");
+  const fs::path sj = fs::path(out) / "sweep.json";
+  if (fs::exists(sj)) {
+    const SweepInfo info = read_sweep_json(sj.string());
+    if (info.fingerprint != ex.fingerprint)
+      throw InputError(out + ": holds another sweep (" + info.name + ", fingerprint " + info.fingerprint +
+                       "; this one is " + ex.fingerprint + "): choose another --out or remove it");
+  } else if (!fs::is_empty(out, ec)) {
+    throw InputError(out + ": not empty and not a sweep's folder (no sweep.json): choose another --out");
+  }
+  for (const std::size_t i : selected) {
+    const fs::path d = fs::path(out) / ex.runs[i].id;
+    if (fs::exists(d) && !fs::exists(d / "sweep_run.json"))
+      throw InputError(d.string() + ": exists and is not a run folder of this sweep (no sweep_run.json)");
+  }
+}
+
+}  // namespace
+
+int verb_sweep(int argc, char** argv) {
+  CLI::App app{"Expand a sweep file into runs and run them in parallel (shardable); summary at the end",
+               "hil sweep"};
+  std::string file, out, shard_text;
+  int jobs = 0;
+  bool dry = false, no_plots = false;
+  app.add_option("FILE", file, "sweep file (YAML with a top-level sweep: key)")->required();
+  app.add_option("--out", out,
+                 "output folder (default runs/<sweep>-<time>/): OUT/<run id>/ per run, OUT/summary/");
+  app.add_option("-j,--jobs", jobs, "runs at a time on this machine (default: the number of cores)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option(
+      "--shard", shard_text,
+      "only shard K of N: K/N, 0-based, run i belongs to shard i mod N; or auto (from HIL_SHARD_INDEX/"
+      "HIL_SHARD_COUNT, SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or CI_NODE_INDEX)");
+  app.add_flag("--dry-run", dry, "list the expanded runs (of the shard) and exit; writes nothing");
+  app.add_flag("--no-plots", no_plots, "no overlay plots in the summary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  SweepSpec spec;
+  Expansion ex;
+  Shard shard;
+  try {
+    spec = load_sweep_file(file);
+    ex = expand_sweep(spec);
+    if (shard_text == "auto")
+      shard = shard_from_environment([](const char* n) { return std::getenv(n); });
+    else if (!shard_text.empty())
+      shard = parse_shard(shard_text);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hil sweep: %s\n", e.what());
+    return 2;
+  }
+  std::vector<std::size_t> selected;
+  for (const auto& r : ex.runs)
+    if (shard.contains(r.index)) selected.push_back(r.index);
+  const std::string shard_note = shard.whole() ? std::string()
+                                               : " (shard " + std::to_string(shard.index) + "/" +
+                                                     std::to_string(shard.count) + " from " + shard.source +
+                                                     ": " + std::to_string(selected.size()) + " of " +
+                                                     std::to_string(ex.runs.size()) + " runs)";
+
+  if (dry) {
+    std::printf("%s: %zu runs%s, fingerprint %s\n", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
+                ex.fingerprint.c_str());
+    for (const std::size_t i : selected)
+      std::printf("%s  %s\n", ex.runs[i].id.c_str(), run_values(ex.runs[i]).c_str());
+    return 0;
+  }
+
+  if (out.empty()) out = default_out_dir(spec.name);
+  if (jobs <= 0) jobs = available_cores();
+  const std::string exe = self_exe();
+  if (exe.empty()) {
+    std::fprintf(stderr, "hil sweep: cannot find its own executable (/proc/self/exe)\n");
+    return 2;
+  }
+  const std::string base_dir =
+      fs::absolute(fs::path(spec.base_path).parent_path()).lexically_normal().string();
+  std::vector<Job> joblist;
+  try {
+    check_out_dir(out, ex, selected);
+    fs::create_directories(out);
+    write_file_atomically(out + "/sweep.json", sweep_json(spec, ex));
+    for (const std::size_t i : selected) {
+      const SweepRun& r = ex.runs[i];
+      const std::string dir = out + "/" + r.id;
+      fs::remove_all(dir);
+      fs::create_directories(dir);
+      write_file_atomically(dir + "/scenario.yaml", r.scenario_text);
+      write_file_atomically(dir + "/sweep_run.json", run_json(spec, ex, r, std::nullopt));
+      joblist.push_back({r.id,
+                         {"run", dir + "/scenario.yaml", "--out", dir, "-q", "--scenario-dir", base_dir,
+                          "--child-nice", std::to_string(kChildNice)},
+                         dir + "/hil-run.log"});
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "hil sweep: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil sweep: cannot prepare %s: %s\n", out.c_str(), e.what());
+    return 2;
+  }
+
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  std::fprintf(stderr, "hil sweep: %s: %zu runs%s, %d at a time, into %s/\n", spec.name.c_str(),
+               ex.runs.size(), shard_note.c_str(), jobs, out.c_str());
+  RunnerOptions ro;
+  ro.exe = exe;
+  ro.jobs = jobs;
+  ro.tty = tty;
+  ro.title = spec.name;
+  ro.describe = [&](std::size_t j, const JobResult& jr) {
+    char t[32];
+    std::snprintf(t, sizeof t, " (%.1f s)", jr.wall_s);
+    if (!jr.error.empty()) return "FAIL " + joblist[j].id + ": " + jr.error;
+    if (jr.exit == 0) return "PASS " + joblist[j].id + t;
+    std::string why = jr.exit < 0 ? "hil run killed by signal " + std::to_string(-jr.exit)
+                                  : "hil run exit " + std::to_string(jr.exit);
+    try {
+      const RunRecord rec = read_run_folder(out + "/" + joblist[j].id, joblist[j].id);
+      const auto f = rec.failures();
+      if (!f.empty()) {
+        why += ": ";
+        for (std::size_t k = 0; k < f.size() && k < 3; ++k) why += (k ? "; " : "") + f[k];
+      }
+    } catch (const std::exception&) {
+    }
+    return "FAIL " + joblist[j].id + t + ": " + why + " (see " + joblist[j].log_path + ")";
+  };
+  const std::vector<JobResult> results = run_jobs(joblist, ro, stderr);
+
+  // Record each run's exit, then the summary of this invocation's runs.
+  std::vector<RunRecord> records;
+  try {
+    for (std::size_t k = 0; k < selected.size(); ++k) {
+      const SweepRun& r = ex.runs[selected[k]];
+      const std::string dir = out + "/" + r.id;
+      const JobResult& jr = results[k];
+      if (jr.started) write_file_atomically(dir + "/sweep_run.json", run_json(spec, ex, r, jr.exit));
+      if (jr.started) records.push_back(read_run_folder(dir, r.id));
+    }
+    std::vector<SweepInfo> infos{read_sweep_json(out + "/sweep.json")};
+    const Collection c = assemble(std::move(records), std::move(infos));
+    SummaryOptions so;
+    so.out_dir = out + "/summary";
+    so.partial = !shard.whole() || interrupted();
+    so.plots = !no_plots;
+    const Summary s = write_summary(c, so);
+    std::printf("%s", summary_text(s, c).c_str());
+    std::printf("  summary: %s/ (runs.csv, junit.xml, checks.csv, plots)\n", so.out_dir.c_str());
+    if (interrupted()) return 130;
+    return s.pass() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil sweep: cannot write the summary: %s\n", e.what());
+    return interrupted() ? 130 : 2;
+  }
+}
 
 }  // namespace hil::harness

@@ -17,6 +17,7 @@ foreach(f ${HIL_BROKEN_SCENARIOS})
 endforeach()
 
 add_subdirectory(bench1d)
+add_subdirectory(sweep)
 
 # Every scenario passes in lockstep (sweep files, which name a base scenario, are run by their own tests).
 file(GLOB HIL_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.yaml ${CMAKE_SOURCE_DIR}/scenarios/faults/*.yaml)

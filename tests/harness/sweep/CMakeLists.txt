@@ -1,0 +1,28 @@
+# Tests of hil sweep and hil report: the library (expansion, errors, shards, checks, the report's
+# order independence), and the CLI end to end (parallel isolation, sharded = unsharded report, the
+# paper's Figures 3 and 4 on the quadrotor).
+hil_add_gtest(test_sweep SOURCES test_sweep.cpp LIBS hil_sweep LABELS harness)
+
+set(_here ${CMAKE_CURRENT_SOURCE_DIR})
+set(_out ${CMAKE_CURRENT_BINARY_DIR})
+
+# The CLI: dry runs, shards (K/N and auto), bad input exits 2 and writes nothing.
+add_test(NAME harness.sweep.cli COMMAND ${_here}/cli.sh $<TARGET_FILE:hil> ${_here} ${_out}/cli)
+set_tests_properties(harness.sweep.cli PROPERTIES LABELS "harness;sweep" TIMEOUT 120)
+
+# The tests below run several runs at once (--jobs 2 or more on a 2-core machine). RUN_SERIAL keeps
+# ctest from adding other tests beside them: a run's recorder must keep up with its lockstep plant.
+add_test(NAME harness.sweep.parallel_runs_are_isolated
+         COMMAND ${_here}/parallel_isolation.sh $<TARGET_FILE:hil> ${_here}/parallel_fig8.yaml ${_out}/parallel)
+set_tests_properties(harness.sweep.parallel_runs_are_isolated PROPERTIES LABELS "harness;sweep" TIMEOUT 600 RUN_SERIAL TRUE)
+
+add_test(NAME harness.sweep.sharded_report_equals_unsharded
+         COMMAND ${_here}/shard_report.sh $<TARGET_FILE:hil> ${_here}/small_hover.yaml ${_out}/shards)
+set_tests_properties(harness.sweep.sharded_report_equals_unsharded PROPERTIES LABELS "harness;sweep" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The paper's Figures 3 and 4 on the quadrotor: every run and every sweep check passes.
+foreach(fig fig3_stiffness_ratio fig4_mass_ratio)
+  add_test(NAME harness.sweep.${fig}
+           COMMAND sh -c "rm -rf '${_out}/${fig}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/${fig}.yaml' --out '${_out}/${fig}' --jobs 2")
+  set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 RUN_SERIAL TRUE)
+endforeach()
