@@ -26,3 +26,12 @@ foreach(fig fig3_stiffness_ratio fig4_mass_ratio)
            COMMAND sh -c "rm -rf '${_out}/${fig}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/${fig}.yaml' --out '${_out}/${fig}' --jobs 2")
   set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 RUN_SERIAL TRUE)
 endforeach()
+
+# Sweep throughput against --jobs (./hil bench Sweep); not a ctest test.
+add_executable(bench_sweep bench_sweep.cpp)
+target_link_libraries(bench_sweep PRIVATE hil_sweep benchmark::benchmark)
+target_compile_definitions(bench_sweep PRIVATE HIL_EXE="$<TARGET_FILE:hil>"
+                           HIL_BENCH_SWEEP="${CMAKE_CURRENT_SOURCE_DIR}/bench_sweep.yaml"
+                           HIL_BENCH_OUT="${CMAKE_CURRENT_BINARY_DIR}/bench")
+add_dependencies(bench_sweep hil)
+hil_project_target(bench_sweep)
