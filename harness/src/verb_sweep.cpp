@@ -135,6 +135,18 @@ int verb_sweep(int argc, char** argv) {
   }
 
   if (out.empty()) out = default_out_dir(spec.name);
+  // Runs on a SocketCAN bus (vcan0, can0) would meet there: one at a time. simbus buses, named or
+  // not, are private to each run (its HIL_SIMBUS_SCOPE).
+  for (const std::size_t i : selected)
+    if (!ex.runs[i].shared_bus.empty()) {
+      if (jobs > 1) {
+        std::fprintf(stderr,
+                     "hil sweep: run %s uses the bus %s, which parallel runs would share: use --jobs 1\n",
+                     ex.runs[i].id.c_str(), ex.runs[i].shared_bus.c_str());
+        return 2;
+      }
+      jobs = 1;
+    }
   if (jobs <= 0) jobs = available_cores();
   const std::string exe = self_exe();
   if (exe.empty()) {

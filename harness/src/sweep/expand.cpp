@@ -246,7 +246,16 @@ Expansion expand_sweep(const SweepSpec& spec) {
                          "scenario's folder (hil run --scenario-dir).\n";
     run.scenario_text = header + emit_yaml(tree);
     try {
-      (void)parse_scenario(run.scenario_text, spec.base_path, base_dir);
+      const Scenario sc = parse_scenario(run.scenario_text, spec.base_path, base_dir);
+      // simbus buses, named or not, live in the run's own scope (HIL_SIMBUS_SCOPE); any other URI
+      // (vcan0, socketcan:can0) is a kernel interface that parallel runs would share.
+      auto shared = [](const std::string& b) {
+        return b != "simbus" && b != "vehicle" && b.rfind("simbus:", 0) != 0;
+      };
+      if (shared(sc.buses.vehicle))
+        run.shared_bus = sc.buses.vehicle;
+      else if (shared(sc.buses.instrument))
+        run.shared_bus = sc.buses.instrument;
     } catch (const InputError& e) {
       const std::string rest = strip_location(e.what(), spec.base_path);
       const auto key = message_key(rest);

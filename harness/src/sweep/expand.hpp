@@ -36,7 +36,8 @@ struct SweepRun {
   uint64_t seed = 0;
   int repeat_index = 0;
   std::vector<RunValue> values;  ///< one per parameter, in file order
-  std::string scenario_text;     ///< the run's scenario file (build_runs)
+  std::string scenario_text;     ///< the run's scenario file (expand_sweep)
+  std::string shared_bus;        ///< a bus the run names that parallel runs would share (vcan0, can0), or ""
 };
 
 struct Expansion {

@@ -50,6 +50,16 @@ expect2 "an unknown key" "bad_key.yaml:4:3: sweep.seed: unknown key" sweep "$out
 printf 'name: x\n' > "$out/scenario.yaml"
 expect2 "a scenario, not a sweep" "top-level key sweep:" sweep "$out/scenario.yaml" --out "$out/never"
 
+printf 'sweep:\n  base: %s\n  seeds: [1, 2]\n  set:\n    buses: {vehicle: vcan0, instrument: vehicle}\n' \
+  "$here/../../../scenarios/hover.yaml" > "$out/shared_bus.yaml"
+expect2 "parallel runs on a shared bus" "uses the bus vcan0, which parallel runs would share: use --jobs 1" \
+  sweep "$out/shared_bus.yaml" --jobs 2 --out "$out/never"
+# A named simbus is private to each run: --jobs 2 passes the bus check (and stops at the busy folder).
+mkdir -p "$out/busy0"; touch "$out/busy0/file"
+printf 'sweep:\n  base: %s\n  seeds: [1, 2]\n  set:\n    buses: {vehicle: "simbus:v", instrument: vehicle}\n' \
+  "$here/../../../scenarios/hover.yaml" > "$out/named_simbus.yaml"
+expect2 "parallel runs on named simbus buses" "not a sweep's folder" sweep "$out/named_simbus.yaml" --jobs 2 --out "$out/busy0"
+
 # The output folder: another sweep's, or anything else non-empty, is refused before anything runs.
 mkdir -p "$out/other"
 printf '{"format": "hil-sweep 1", "sweep": "x", "fingerprint": "0123456789abcdef", "parameters": [], "checks": [], "plot": {"axis": "x", "force": "f"}, "run_ids": []}\n' > "$out/other/sweep.json"
