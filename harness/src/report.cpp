@@ -84,7 +84,8 @@ std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus
                                  const std::string& expect_end) {
   std::vector<RunCheck> c;
   if (expect_end == to_string(RunEnd::kCompleted))
-    c.push_back({"run completed", run.ran_to_end(), std::string(to_string(run.end)) + ": " + run.message});
+    c.push_back({"run completed", run.ran_to_end(),
+                 run.ran_to_end() ? run.message : std::string(to_string(run.end)) + ": " + run.message});
   else
     c.push_back({"run ended as expected (" + expect_end + ")", expect_end == to_string(run.end),
                  std::string(to_string(run.end)) + ": " + run.message});

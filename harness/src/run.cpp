@@ -371,7 +371,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
       if (e->ok() && !controller_death.empty())
         return finish(RunEnd::kControllerDied, controller_death + "; hil-plant ran on without it to t=" +
                                                    fmt_t(recorder->sim_time_us()));
-      if (e->ok()) return finish(RunEnd::kCompleted, "completed " + fmt_t(sc.duration_us()));
+      if (e->ok())
+        return finish(RunEnd::kCompleted, "reached the end of the scenario, t=" + fmt_t(sc.duration_us()));
       if (!e->signaled && e->code == 3)
         return finish(RunEnd::kControllerStalled,
                       "controller stalled at t=" + fmt_t(recorder->sim_time_us()) +
