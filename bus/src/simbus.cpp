@@ -12,6 +12,7 @@
 #include <fcntl.h>
 #include <linux/futex.h>
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -36,7 +37,7 @@ namespace hil::bus {
 namespace {
 
 constexpr uint64_t kMagic = 0x5355424D49534C48ULL;  // "HLSIMBUS"
-constexpr uint32_t kLayoutVersion = 1;
+constexpr uint32_t kLayoutVersion = 3;
 constexpr int64_t kNoBusTime = INT64_MIN;
 constexpr uint64_t kSlots = kSimbusSlots;
 static_assert((kSlots & (kSlots - 1)) == 0, "slot count must be a power of two");
@@ -44,6 +45,10 @@ static_assert((kSlots & (kSlots - 1)) == 0, "slot count must be a power of two")
 // so that a writer that keeps appending does not overrun it again at once.
 constexpr uint64_t kOverrunSlack = 64;
 constexpr std::size_t kMaxNameLen = 48;
+// Endpoints whose activity is published for the adaptive spin (endpoint number mod this).
+constexpr std::size_t kTrackedEndpoints = 64;
+constexpr uint32_t kPhaseRunning = 1;  // outside receive()'s wait: may send at any moment
+constexpr uint32_t kPhaseWaiting = 2;  // spinning or asleep in receive()
 
 static_assert(std::atomic<uint64_t>::is_always_lock_free && std::atomic<uint32_t>::is_always_lock_free,
               "shared-memory atomics must be lock-free (address-free)");
@@ -82,6 +87,15 @@ struct Header {
   std::atomic<int64_t> busy_until_ns;                 // the medium is busy until then (stamp clock, ns)
   std::atomic<uint64_t> frames_delayed;               // frames the model stamped later than sent
   uint64_t reserved[11];
+  // Wait/wake state for SpinPolicy::kAdaptive. activity[i] belongs to the endpoint whose number is
+  // i mod kTrackedEndpoints and is written only by it: 0 = nothing known (it never waited, or it
+  // closed), else phase << 32 | (cpu + 1). `tracked` has bit i set while activity[i] is in use.
+  // One cache line per word: a spinning reader polls its peer's word while the peer writes its own.
+  struct alignas(64) Activity {
+    std::atomic<uint64_t> word;
+  };
+  alignas(64) std::atomic<uint64_t> tracked;
+  Activity activity[kTrackedEndpoints];
 };
 static_assert(sizeof(std::atomic<uint64_t>) == 8 && sizeof(std::atomic<int64_t>) == 8);
 
@@ -100,10 +114,14 @@ long futex(std::atomic<uint32_t>* word, int op, uint32_t val, const timespec* ts
   return syscall(SYS_futex, reinterpret_cast<uint32_t*>(word), op, val, ts, nullptr, 0);
 }
 
-int64_t clock_us(clockid_t c) noexcept {
+int64_t clock_ns(clockid_t c) noexcept {
   timespec ts{};
   clock_gettime(c, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+int64_t clock_us(clockid_t c) noexcept {
+  return clock_ns(c) / 1000;
 }
 
 inline void cpu_relax() noexcept {
@@ -275,7 +293,10 @@ class Simbus final : public Transport {
     me_ = seg_.h->next_endpoint.fetch_add(1, std::memory_order_relaxed);
     cursor_ = seg_.h->write_seq.load(std::memory_order_acquire);
   }
-  ~Simbus() override { munmap(seg_.h, seg_.size); }
+  ~Simbus() override {
+    untrack();
+    munmap(seg_.h, seg_.size);
+  }
 
   Status send(const CanFrame& f) noexcept override {
     if (f.error() || validate(f) != FrameError::kNone)
@@ -287,6 +308,7 @@ class Simbus final : public Transport {
     append(f);
     pthread_mutex_unlock(&seg_.h->lock);
     wake();
+    note_cpu();
     stats_.add(Counter::kTxFrames);
     return Status::kOk;
   }
@@ -312,35 +334,45 @@ class Simbus final : public Transport {
     }
     pthread_mutex_unlock(&seg_.h->lock);
     if (sent > 0) wake();
+    note_cpu();
     stats_.add(Counter::kTxFrames, sent);
     return result;
   }
 
   Status receive(CanFrame& out, int64_t timeout_us) noexcept override {
+    // Waiting (see begin_wait): spin while that can pay, else sleep on the futex; a frame that
+    // does not pass the filters does not end the wait.
     Header* h = seg_.h;
-    int64_t deadline = 0;  // CLOCK_MONOTONIC µs, computed when first needed
-    bool spun = options_.spin_us == 0;
+    int64_t deadline = 0;    // CLOCK_MONOTONIC ns, computed when first needed
+    int64_t wait_start = 0;  // when this call began to wait (0: it has not)
+    int64_t spin_end = 0;    // spin until then (set at the start of the wait)
     for (;;) {
       uint64_t w = h->write_seq.load(std::memory_order_acquire);
       while (cursor_ < w) {
         const Status st = take(w, out);
-        if (st != Status::kTimeout) return st;
+        if (st != Status::kTimeout) {
+          if (wait_start != 0) end_wait(wait_start, true);
+          return st;
+        }
         w = h->write_seq.load(std::memory_order_acquire);
       }
       if (timeout_us == 0) return Status::kTimeout;
-      const int64_t now = clock_us(CLOCK_MONOTONIC);
-      if (deadline == 0) deadline = timeout_us < 0 ? INT64_MAX : now + timeout_us;
-      if (now >= deadline) return Status::kTimeout;
-      if (!spun) {
-        spun = true;
-        const int64_t spin_end = std::min<int64_t>(deadline, now + options_.spin_us);
-        for (unsigned i = 1;; ++i) {
-          if (h->write_seq.load(std::memory_order_relaxed) != w) break;
-          cpu_relax();
-          if ((i & 63) == 0 && clock_us(CLOCK_MONOTONIC) >= spin_end) break;
-        }
+      const int64_t now = clock_ns(CLOCK_MONOTONIC);
+      if (deadline == 0) deadline = timeout_us < 0 ? INT64_MAX : now + timeout_us * 1000;
+      if (now >= deadline) {
+        if (wait_start != 0) end_wait(wait_start, false);
+        return Status::kTimeout;
+      }
+      if (wait_start == 0) {
+        wait_start = now;
+        spin_end = begin_wait(now);
+        stats_.add(Counter::kRxWaits);
+      }
+      if (now < spin_end && spin(w, std::min(spin_end, deadline))) {
+        stats_.add(Counter::kRxSpinHits);
         continue;
       }
+      spin_end = 0;  // spun out: sleep from now on
       // Sleep. Read the futex word before announcing ourselves and re-checking write_seq: an
       // append after that read changes the word, so FUTEX_WAIT returns at once (no lost wake-up);
       // an append before it is seen by the re-check.
@@ -354,14 +386,16 @@ class Simbus final : public Transport {
       const timespec* relp = nullptr;
       if (deadline != INT64_MAX) {
         const int64_t left = deadline - now;
-        rel.tv_sec = static_cast<time_t>(left / 1000000);
-        rel.tv_nsec = static_cast<long>((left % 1000000) * 1000);
+        rel.tv_sec = static_cast<time_t>(left / 1'000'000'000);
+        rel.tv_nsec = static_cast<long>(left % 1'000'000'000);
         relp = &rel;
       }
+      stats_.add(Counter::kRxSleeps);
       const long rc = futex(&h->notify, FUTEX_WAIT, word, relp);
       const int err = errno;
       h->waiters.fetch_sub(1, std::memory_order_relaxed);
       if (rc != 0 && err == EINTR) {
+        end_wait(wait_start, false);
         stats_.add(Counter::kRxInterrupted);
         return Status::kInterrupted;
       }
@@ -389,6 +423,11 @@ class Simbus final : public Transport {
   void crash_holding_lock() noexcept {
     (void)lock();
     raise(SIGKILL);
+  }
+  [[nodiscard]] testing::Activity activity() const noexcept {
+    const uint64_t w = seg_.h->activity[slot_index()].word.load(std::memory_order_relaxed);
+    if (w == 0) return {};
+    return {static_cast<int>(w >> 32), static_cast<int>(static_cast<uint32_t>(w)) - 1};
   }
   [[nodiscard]] uint64_t lock_recoveries() const noexcept {
     return seg_.h->lock_recoveries.load(std::memory_order_relaxed);
@@ -427,6 +466,99 @@ class Simbus final : public Transport {
   }
 
  private:
+  // --- Waiting: spin bounds and the published activity (SpinPolicy::kAdaptive) ---------------
+
+  // Called when a receive() call starts to wait: publishes "waiting" and returns until when to spin
+  // (<= now: do not spin).
+  int64_t begin_wait(int64_t now) noexcept {
+    // Every endpoint that waits publishes its activity (whatever its own spin bound), so that
+    // its peers can decide; endpoints that only poll (a recorder) never appear.
+    const int cpu = sched_getcpu();
+    if (!tracked_) {
+      tracked_ = true;
+      seg_.h->tracked.fetch_or(uint64_t{1} << slot_index(), std::memory_order_relaxed);
+    }
+    publish(kPhaseWaiting, cpu);
+    if (options_.spin_us == 0) return 0;
+    const int64_t cap = int64_t{options_.spin_us} * 1000;
+    if (options_.spin_policy == SpinPolicy::kFixed) {
+      stats_.add(Counter::kRxSpins);
+      return now + cap;
+    }
+    peer_ = find_running_peer(cpu);
+    if (peer_ < 0) return 0;
+    stats_.add(Counter::kRxSpins);
+    // About twice the recent waits: long enough for the peer's usual compute time, short enough
+    // that a peer that was preempted costs little.
+    return now + std::clamp<int64_t>(2 * wait_ewma_ns_ + kMinSpinNs, kMinSpinNs, cap);
+  }
+
+  // Called when a receive() call that waited returns: publishes "running" and learns how long
+  // waits last (frame: a frame ended the wait).
+  void end_wait(int64_t wait_start, bool frame) noexcept {
+    if (!tracked_) return;
+    publish(kPhaseRunning, sched_getcpu());
+    if (!frame) return;
+    const int64_t cap = int64_t{options_.spin_us} * 1000;
+    const int64_t waited = std::min(clock_ns(CLOCK_MONOTONIC) - wait_start, cap);
+    wait_ewma_ns_ += (waited - wait_ewma_ns_) / 8;
+  }
+
+  // Busy-waits for write_seq to move past w until `until`; false if it did not. Under kAdaptive it
+  // also stops as soon as the peer it spins for waits itself or runs on this endpoint's CPU.
+  bool spin(uint64_t w, int64_t until) noexcept {
+    const Header* h = seg_.h;
+    const bool adaptive = options_.spin_policy == SpinPolicy::kAdaptive;
+    for (unsigned i = 1;; ++i) {
+      if (h->write_seq.load(std::memory_order_acquire) != w) return true;
+      cpu_relax();
+      if ((i & 15) != 0) continue;
+      if (clock_ns(CLOCK_MONOTONIC) >= until) return false;
+      if (adaptive && !running_elsewhere(peer_, sched_getcpu())) return false;
+    }
+  }
+
+  [[nodiscard]] std::size_t slot_index() const noexcept { return me_ % kTrackedEndpoints; }
+
+  void publish(uint32_t phase, int cpu) noexcept {
+    const uint64_t word = uint64_t{phase} << 32 | static_cast<uint32_t>(cpu + 1);
+    if (word == published_) return;
+    published_ = word;
+    seg_.h->activity[slot_index()].word.store(word, std::memory_order_relaxed);
+  }
+
+  // On send: a running endpoint that moved to another CPU says so (its peers' spins depend on it).
+  void note_cpu() noexcept {
+    if (!tracked_) return;
+    const int cpu = sched_getcpu();
+    if (static_cast<uint32_t>(cpu + 1) != static_cast<uint32_t>(published_)) publish(kPhaseRunning, cpu);
+  }
+
+  [[nodiscard]] bool running_elsewhere(int slot, int cpu) const noexcept {
+    if (slot < 0) return false;
+    const uint64_t word =
+        seg_.h->activity[static_cast<std::size_t>(slot)].word.load(std::memory_order_relaxed);
+    return word >> 32 == kPhaseRunning && static_cast<uint32_t>(word) != static_cast<uint32_t>(cpu + 1) &&
+           static_cast<uint32_t>(word) != 0;
+  }
+
+  // Another tracked endpoint that is running on another CPU than `cpu`; -1 if none.
+  [[nodiscard]] int find_running_peer(int cpu) const noexcept {
+    uint64_t mask = seg_.h->tracked.load(std::memory_order_relaxed) & ~(uint64_t{1} << slot_index());
+    while (mask != 0) {
+      const int i = __builtin_ctzll(mask);
+      mask &= mask - 1;
+      if (running_elsewhere(i, cpu)) return i;
+    }
+    return -1;
+  }
+
+  void untrack() noexcept {
+    if (!tracked_) return;
+    seg_.h->activity[slot_index()].word.store(0, std::memory_order_relaxed);
+    seg_.h->tracked.fetch_and(~(uint64_t{1} << slot_index()), std::memory_order_relaxed);
+  }
+
   Status reject(Counter c, Status s) noexcept {
     stats_.add(c);
     return s;
@@ -505,8 +637,10 @@ class Simbus final : public Transport {
   void wake() noexcept {
     // Pairs with the waiter's fetch_add(waiters) + re-check of write_seq (both seq_cst): either the
     // waiter sees the new frame, or we see the waiter. No sleeper: no syscall.
-    if (seg_.h->waiters.load(std::memory_order_seq_cst) != 0)
+    if (seg_.h->waiters.load(std::memory_order_seq_cst) != 0) {
       futex(&seg_.h->notify, FUTEX_WAKE, INT_MAX, nullptr);
+      stats_.add(Counter::kTxWakeups);
+    }
   }
 
   // Consumes frame number cursor_ (< w). Returns kOk/kErrorFrame with `out` filled, or kTimeout if
@@ -563,10 +697,17 @@ class Simbus final : public Transport {
     cursor_ = next;
   }
 
+  static constexpr int64_t kMinSpinNs = 2000;
+
   Segment seg_;
   uint64_t me_ = 0;
   uint64_t cursor_ = 0;
   std::vector<CanFilter> filters_;
+  // Adaptive spin (see begin_wait).
+  bool tracked_ = false;      // has waited with kAdaptive: publishes its activity
+  uint64_t published_ = 0;    // the activity word last stored
+  int peer_ = -1;             // activity slot of the peer this wait spins for
+  int64_t wait_ewma_ns_ = 0;  // recent waits that a frame ended, capped at spin_us
 };
 
 }  // namespace
@@ -638,6 +779,10 @@ uint64_t simbus_frames_delayed(const Transport& t) noexcept {
 }
 
 namespace testing {
+Activity activity(const Transport& t) noexcept {
+  const auto* s = dynamic_cast<const Simbus*>(&t);
+  return s != nullptr ? s->activity() : Activity{};
+}
 uint64_t lock_recoveries(const Transport& t) noexcept {
   const auto* s = dynamic_cast<const Simbus*>(&t);
   return s != nullptr ? s->lock_recoveries() : 0;

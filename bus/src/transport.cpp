@@ -65,6 +65,11 @@ const char* to_string(Counter c) noexcept {
     case Counter::kErrBusOff: return "err_bus_off";
     case Counter::kErrBusError: return "err_bus_error";
     case Counter::kErrRestarted: return "err_restarted";
+    case Counter::kRxWaits: return "rx_waits";
+    case Counter::kRxSpins: return "rx_spins";
+    case Counter::kRxSpinHits: return "rx_spin_hits";
+    case Counter::kRxSleeps: return "rx_sleeps";
+    case Counter::kTxWakeups: return "tx_wakeups";
     case Counter::kCount: break;
   }
   return "unknown_counter";

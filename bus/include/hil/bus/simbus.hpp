@@ -87,6 +87,14 @@ namespace testing {
 void crash_while_holding_lock(Transport& t) noexcept;
 /// The number of times the bus lock of `t`'s bus was recovered from a dead owner (all endpoints).
 [[nodiscard]] uint64_t lock_recoveries(const Transport& t) noexcept;
+/// What `t` (a simbus endpoint) has published for SpinPolicy::kAdaptive: phase 0 = nothing (it
+/// never waited, or it is not a simbus endpoint), 1 = running, 2 = waiting; cpu = the CPU it
+/// published (-1 with phase 0).
+struct Activity {
+  int phase = 0;
+  int cpu = -1;
+};
+[[nodiscard]] Activity activity(const Transport& t) noexcept;
 }  // namespace testing
 
 }  // namespace hil::bus

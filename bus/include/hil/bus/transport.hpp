@@ -85,6 +85,12 @@ enum class Counter : uint8_t {
   kErrBusOff,           ///< CAN_ERR_BUSOFF
   kErrBusError,         ///< CAN_ERR_BUSERROR
   kErrRestarted,        ///< CAN_ERR_RESTARTED
+  // simbus wait/wake, per receive() call or send, not per frame (how the handoff was paid for).
+  kRxWaits,     ///< receive() calls that found nothing and waited
+  kRxSpins,     ///< waits that spun first (SpinPolicy: the bound, or the adaptive rule)
+  kRxSpinHits,  ///< spins that a new frame ended (no sleep)
+  kRxSleeps,    ///< futex sleeps (FUTEX_WAIT calls)
+  kTxWakeups,   ///< sends that woke sleeping endpoints (FUTEX_WAKE calls)
   kCount
 };
 inline constexpr std::size_t kCounterCount = static_cast<std::size_t>(Counter::kCount);
@@ -146,6 +152,20 @@ inline constexpr std::size_t kMaxFilters = 512;
 /// endpoints are pinned to different cores (round trip 0.6 µs instead of 2 µs).
 inline constexpr int32_t kDefaultSpinUs = 0;
 
+/// simbus: how BusOptions::spin_us is used when receive() finds nothing to read.
+enum class SpinPolicy : uint8_t {
+  /// Spin up to spin_us, then sleep on the futex.
+  kFixed,
+  /// Spin only while another endpoint of the bus is running (not waiting in receive()) on another
+  /// CPU, so it can send while this one spins, and for at most about twice this endpoint's recent
+  /// waits (bounded by spin_us); otherwise sleep at once. Endpoints publish which CPU they run on
+  /// and whether they wait, in the bus's shared header (at the start and end of each wait, and on
+  /// send when their CPU changed). For a lockstep pair on two cores: the waiting side never sleeps
+  /// and the sending side never makes a wake-up syscall; when the scheduler puts both on one core,
+  /// or the peer is itself waiting, it behaves like spin_us = 0.
+  kAdaptive,
+};
+
 struct BusOptions {
   bool receive_own = false;   ///< own frames come back to this endpoint (CAN_RAW_RECV_OWN_MSGS)
   bool fd = false;            ///< endpoint sends and receives CAN FD frames (CAN_RAW_FD_FRAMES)
@@ -159,6 +179,7 @@ struct BusOptions {
   /// net.core.rmem_max); 0 keeps the kernel's default (~200 KiB: a few hundred frames). A recorder
   /// that must not lose frames while it is descheduled asks for megabytes. Ignored by simbus.
   int32_t rx_buffer_bytes = 0;
+  SpinPolicy spin_policy = SpinPolicy::kFixed;  ///< simbus: see SpinPolicy
   /// Receive filters; the default accepts every frame. An empty vector receives no data frames.
   std::vector<CanFilter> filters{CanFilter::all()};
 };
