@@ -23,6 +23,9 @@ CliResult parse_cli(int argc, char** argv) {
                "CAN FD: send FD frames (one frame per transfer) and accept FD and classic frames");
   app.add_option("--spin-us", o.spin_us, "simbus: busy-wait this long before sleeping in receive [us]")
       ->check(CLI::Range(0, 1'000'000));
+  app.add_option("--spin-adaptive", o.spin_adaptive,
+                 "simbus: spin only while the peer runs on another CPU, about as long as recent waits "
+                 "(true/false)");
   app.add_option("--state-rate", o.state_rate_hz,
                  "hil.interaction.State rate in sensor time [Hz] (also sent on every mode/failsafe change); "
                  "0 = on changes only")

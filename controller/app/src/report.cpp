@@ -1,6 +1,7 @@
 #include "hil/controller_node/report.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -101,6 +102,30 @@ std::string report_json(const ControllerNode& node, const bus::TransportStats& t
 
   char wall[32];
   std::snprintf(wall, sizeof wall, "%.6f", info.wall_time_s);
+  auto real = [](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return std::string(b);
+  };
+  Obj timing(2);
+  if (info.timing != nullptr) {
+    const CycleTiming& t = *info.timing;
+    Obj cyc(4);
+    cyc.num("sampled", t.cycles())
+        .raw("mean", real(t.cycle_mean_us()))
+        .raw("median", real(t.cycle_percentile_us(0.5)))
+        .raw("p99", real(t.cycle_percentile_us(0.99)))
+        .raw("max", real(t.cycle_max_us()));
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    timing.num("frames", t.frames())
+        .num("sampled_frames", t.sampled_frames())
+        .num("sample_every", CycleTiming::kSampleEvery)
+        .raw("busy_s", real(t.busy_s()))
+        .raw("cycle_us", cyc.done())
+        .raw("cpu_user_s", real(static_cast<double>(ru.ru_utime.tv_sec) + ru.ru_utime.tv_usec * 1e-6))
+        .raw("cpu_sys_s", real(static_cast<double>(ru.ru_stime.tv_sec) + ru.ru_stime.tv_usec * 1e-6));
+  }
   Obj top(0);
   top.str("program", "hil-controller")
       .str("version", info.version)
@@ -109,6 +134,7 @@ std::string report_json(const ControllerNode& node, const bus::TransportStats& t
       .str("params", info.params_file)
       .boolean("fd", info.fd)
       .raw("spin_us", std::to_string(info.spin_us))
+      .str("spin_policy", info.spin_adaptive ? "adaptive" : "fixed")
       .str("exit_reason", info.exit_reason)
       .raw("wall_time_s", wall)
       .num("cycles", node.count(NodeCounter::kImuCycles))
@@ -120,6 +146,7 @@ std::string report_json(const ControllerNode& node, const bus::TransportStats& t
       .raw("dronecan_rx", rx.done())
       .raw("dronecan_decode", dec.done())
       .raw("transport", tr.done());
+  if (info.timing != nullptr) top.raw("timing", timing.done());
   return top.done() + "\n";
 }
 

@@ -17,6 +17,7 @@
 #include "hil/bus/transport.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/controller_node/cli.hpp"
+#include "hil/controller_node/cycle_timing.hpp"
 #include "hil/controller_node/node.hpp"
 #include "hil/controller_node/report.hpp"
 #include "hil/dronecan/catalog.hpp"
@@ -41,10 +42,14 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-int64_t monotonic_us() noexcept {
+int64_t monotonic_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+int64_t monotonic_us() noexcept {
+  return monotonic_ns() / 1000;
 }
 
 // One burst per reply: on simbus one lock and one wake-up of a sleeping reader (the plant) instead
@@ -162,6 +167,7 @@ int run_controller(const CliOptions& o) {
     bus::BusOptions bo;
     bo.fd = o.fd;
     bo.spin_us = o.spin_us;
+    bo.spin_policy = o.spin_adaptive ? bus::SpinPolicy::kAdaptive : bus::SpinPolicy::kFixed;
     bo.filters = receive_filters(nopt.ids, nopt.node_id);
     bus = bus::open_bus(o.bus, bo);
   } catch (const std::exception& e) {
@@ -193,6 +199,7 @@ int run_controller(const CliOptions& o) {
   uint64_t logged_conflicts = 0;
   LogLimiter limiter;
   int frames_since_clock = 0;
+  CycleTiming timing;
   bus::CanFrame frame;
 
   while (g_signal == 0) {
@@ -200,7 +207,10 @@ int run_controller(const CliOptions& o) {
     const int64_t wait = std::clamp<int64_t>(wake - now, 0, kMaxWaitUs);
     const bus::Status s = bus->receive(frame, wait);
     if (s == bus::Status::kOk) {
+      const bool timed = timing.sample();  // one frame in CycleTiming::kSampleEvery gets a clock read
+      const int64_t rx_ns = timed ? monotonic_ns() : 0;
       send_all(*bus, node->on_frame(frame));
+      if (timed) timing.record(monotonic_ns() - rx_ns, node->cycle_ran());
       // A frame in the middle of a transfer changes nothing the clock is needed for: skip the
       // read (2 of an IMU sample's 3 frames), but read at least every 32 frames.
       if (!node->transfer_completed() && ++frames_since_clock < 32) continue;
@@ -250,8 +260,10 @@ int run_controller(const CliOptions& o) {
   info.params_file = o.params;
   info.fd = o.fd;
   info.spin_us = o.spin_us;
+  info.spin_adaptive = o.spin_adaptive;
   info.exit_reason = signal_name(static_cast<int>(g_signal));
   info.wall_time_s = static_cast<double>(monotonic_us() - t0) * 1e-6;
+  info.timing = &timing;
   spdlog::info("{}", report_summary(*node, bus->stats(), info));
   if (!o.report.empty()) {
     try {

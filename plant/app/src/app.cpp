@@ -58,6 +58,7 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
     bus::BusOptions vo;
     vo.fd = c.fd;
     vo.spin_us = c.spin_us;
+    vo.spin_policy = c.spin_adaptive ? bus::SpinPolicy::kAdaptive : bus::SpinPolicy::kFixed;
     vehicle = bus::open_bus(o.bus, vo);
     if (o.instrument_bus) {
       bus::BusOptions io;

@@ -80,6 +80,9 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
                  "CAN FD data bit rate of the latency model [bit/s] (0 = nominal)");
   app.add_option("--spin-us", o.spin_us,
                  "simbus: spin this long before sleeping in a receive [us] (default 0)");
+  app.add_option("--spin-adaptive", o.spin_adaptive,
+                 "simbus: spin only while the peer runs on another CPU, about as long as recent waits "
+                 "(BusOptions::spin_policy; true/false)");
   app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
   app.add_option("--disable-node", o.disable_nodes,
                  "an emulated node (ESC 20..23, IMU 30, mocap 31, ground station 40, F/T 50..) that does not "
@@ -158,6 +161,7 @@ RunConfig make_run_config(const Options& o) {
   c.duration_us = (w.duration_us + dt - 1) / dt * dt;
   c.fd = o.fd;
   c.spin_us = o.spin_us.value_or(o.realtime ? 0 : kDefaultLockstepSpinUs);
+  c.spin_adaptive = o.spin_adaptive.value_or(false);
   c.controller_node = static_cast<uint8_t>(o.controller_node);
   c.latency_from_bus_model = !o.latency_us.has_value();
   c.latency_us = o.latency_us ? *o.latency_us : default_command_latency_us(o.fd, o.bitrate, o.data_bitrate);

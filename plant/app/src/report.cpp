@@ -212,6 +212,7 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   j.kv("controller_node", static_cast<int>(c.controller_node));
   j.kv("fd", c.fd);
   j.kv("spin_us", c.spin_us);
+  j.kv("spin_policy", c.spin_adaptive ? "adaptive" : "fixed");
   j.kv("command_latency_us", c.latency_us);
   j.kv("command_latency_steps", c.latency_steps);
   j.kv("command_latency_source", c.latency_from_bus_model ? "bus_model" : "flag");

@@ -30,6 +30,7 @@ struct CliOptions {
   std::string report;
   bool fd = false;
   int spin_us = kDefaultControllerSpinUs;
+  bool spin_adaptive = false;   ///< BusOptions::spin_policy kAdaptive (true) or kFixed
   double state_rate_hz = 50.0;  ///< hil.interaction.State rate in sensor time; 0 = on changes only
   bool print_params = false;
   RealtimeOptions realtime;  ///< --rt-priority, --cpu, --lock-memory (realtime.hpp)

@@ -14,11 +14,16 @@
 //   dronecan_rx            {RxStatus keys (accepted, complete, crc_mismatch, ...), abandoned, evicted}
 //   dronecan_decode        {DecodeStatus keys: ok, truncated, ...}
 //   transport              {bus counter names: tx_frames, rx_frames, rx_overrun, ...}
+//   timing                 {frames, sampled_frames, sample_every, busy_s (sampled compute time
+//                          extrapolated to every frame), cycle_us {sampled, mean, median, p99, max}
+//                          (a control cycle's last frame: decode, control step, encode, send),
+//                          cpu_user_s, cpu_sys_s (getrusage: compute plus waiting and spinning)}
 #pragma once
 
 #include <string>
 
 #include "hil/bus/transport.hpp"
+#include "hil/controller_node/cycle_timing.hpp"
 #include "hil/controller_node/node.hpp"
 
 namespace hil::controller_node {
@@ -29,8 +34,10 @@ struct RunInfo {
   std::string params_file;
   bool fd = false;
   int spin_us = 0;
+  bool spin_adaptive = false;
   std::string exit_reason;  ///< e.g. "SIGTERM"
   double wall_time_s = 0.0;
+  const CycleTiming* timing = nullptr;  ///< the loop's sampled timing (null: not reported)
 };
 
 [[nodiscard]] std::string report_json(const ControllerNode& node, const bus::TransportStats& transport,

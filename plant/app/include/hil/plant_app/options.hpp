@@ -52,6 +52,7 @@ struct Options {
   int64_t bitrate = 1'000'000;            ///< nominal bit rate of the latency model [bit/s]
   int64_t data_bitrate = 0;               ///< FD data-phase bit rate [bit/s]; 0 = nominal
   std::optional<int32_t> spin_us;         ///< simbus: spin before sleeping in receive (BusOptions::spin_us)
+  std::optional<bool> spin_adaptive;      ///< simbus: SpinPolicy::kAdaptive instead of kFixed
   double gs_repeat_hz = 10.0;             ///< ground-station heartbeat rate; 0 = no repeats
   /// Emulated nodes that do not exist in this run (bring-up and preflight tests; an external ground
   /// station in place of the scripted one): no NodeStatus, no messages, no GetNodeInfo answers.
@@ -93,6 +94,7 @@ struct RunConfig {
   uint8_t controller_node = 10;
   bool fd = false;
   int32_t spin_us = 0;                                   ///< of the vehicle endpoint
+  bool spin_adaptive = false;                            ///< its SpinPolicy: kAdaptive (true) or kFixed
   std::vector<uint8_t> disabled_nodes;                   ///< --disable-node, validated
   std::vector<std::pair<uint8_t, uint8_t>> node_health;  ///< --node-health (node ID, health code)
   FaultPlan faults;     ///< plant-side faults (process entries are the harness's; ignored here)
