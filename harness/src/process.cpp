@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -96,6 +97,14 @@ Child& Child::operator=(Child&& o) noexcept {
   return *this;
 }
 
+namespace {
+void set_usage(ExitInfo& e, const rusage& ru) {
+  e.user_s = static_cast<double>(ru.ru_utime.tv_sec) + static_cast<double>(ru.ru_utime.tv_usec) * 1e-6;
+  e.sys_s = static_cast<double>(ru.ru_stime.tv_sec) + static_cast<double>(ru.ru_stime.tv_usec) * 1e-6;
+  e.max_rss_kb = ru.ru_maxrss;
+}
+}  // namespace
+
 Child::~Child() {
   if (running()) (void)stop(0);
 }
@@ -103,9 +112,11 @@ Child::~Child() {
 const std::optional<ExitInfo>& Child::poll() {
   if (pid_ <= 0 || exit_) return exit_;
   int st = 0;
-  const pid_t r = waitpid(pid_, &st, WNOHANG);
+  rusage ru{};
+  const pid_t r = wait4(pid_, &st, WNOHANG, &ru);
   if (r == pid_) {
     ExitInfo e;
+    set_usage(e, ru);
     if (WIFSIGNALED(st)) {
       e.signaled = true;
       e.signal = WTERMSIG(st);
@@ -135,10 +146,12 @@ ExitInfo Child::stop(int64_t grace_ms) {
   if (grace_ms > 0 && wait_for(grace_ms)) return *exit_;
   signal(SIGKILL);
   int st = 0;
-  while (waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
+  rusage ru{};
+  while (wait4(pid_, &st, 0, &ru) < 0 && errno == EINTR) {
   }
   if (!exit_) {
     ExitInfo e;
+    set_usage(e, ru);
     e.signaled = WIFSIGNALED(st);
     e.signal = e.signaled ? WTERMSIG(st) : 0;
     e.code = e.signaled ? 0 : WEXITSTATUS(st);

@@ -29,6 +29,10 @@ struct ExitInfo {
   bool signaled = false;
   int code = 0;    ///< exit status when !signaled
   int signal = 0;  ///< terminating signal when signaled
+  // Resource use of the process from wait4(2) (its own, not its children's).
+  double user_s = 0.0;  ///< CPU time in user mode
+  double sys_s = 0.0;   ///< CPU time in the kernel
+  long max_rss_kb = 0;  ///< peak resident set size [KiB]
   [[nodiscard]] bool ok() const { return !signaled && code == 0; }
   [[nodiscard]] std::string describe() const;  ///< "exit 0", "exit 3", "killed by SIGSEGV"
 };

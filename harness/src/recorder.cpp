@@ -48,6 +48,7 @@ struct Recorder::Lane {
   std::atomic<uint64_t> frames{0}, error_frames{0}, write_errors{0};
   std::atomic<int64_t> last_ts{-1};
   std::atomic<int64_t> sim_ts{-1};
+  std::atomic<int64_t> cpu_ns{0};  // this lane's thread CPU time, stored when it ends
   std::unique_ptr<dronecan::Receiver> clock_rx;  // decodes ImuSample where frames carry wall time
   RecorderStats final_stats;
 
@@ -117,7 +118,12 @@ void Recorder::run(Lane& lane) {
       if (lane.used >= kBatchBytes) lane.flush();
     }
     lane.flush();
-    if (stopping && !got_any) return;
+    if (stopping && !got_any) {
+      timespec cpu{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu);
+      lane.cpu_ns.store(static_cast<int64_t>(cpu.tv_sec) * 1'000'000'000 + cpu.tv_nsec);
+      return;
+    }
     if (got_any) continue;
     if (lane.bus.stamps_are_sim_time) {
       sleep_us(poll_us_);  // simbus: poll, so senders never pay a wake-up for the recorder
@@ -151,6 +157,7 @@ std::vector<RecorderStats> Recorder::stats() const {
     s.error_frames = l->error_frames.load();
     s.write_errors = l->write_errors.load();
     s.last_timestamp_us = l->last_ts.load();
+    s.cpu_s = static_cast<double>(l->cpu_ns.load()) * 1e-9;
     if (!l->thread.joinable()) s.overrun = l->endpoint->stats()[bus::Counter::kRxOverrun];
     out.push_back(s);
   }

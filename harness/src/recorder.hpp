@@ -36,6 +36,7 @@ struct RecorderStats {
   uint64_t overrun = 0;      ///< frames lost because the recorder fell behind
   uint64_t write_errors = 0;
   int64_t last_timestamp_us = -1;
+  double cpu_s = 0.0;  ///< CPU time of this bus's recorder thread (known once it has stopped)
 };
 
 class Recorder {

@@ -217,7 +217,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
 
   Child plant, controller, gcs;
+  auto since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
   auto finish = [&](RunEnd end, std::string msg) {
+    out.phases.ended_s = since_start();
     if (gcs.running()) (void)gcs.stop(3000);
     out.gcs.exit = gcs.exit_info();
     if (controller.running()) {
@@ -233,6 +237,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     recorder->stop();
     out.recorder = recorder->stats();
     out.sim_time_reached_us = recorder->sim_time_us();
+    out.phases.stopped_s = since_start();
     std::vector<std::string> logs;
     for (const auto& b : out.buses) logs.push_back(b.log_path);
     out.bus_log = dir + "/bus.log";
@@ -242,6 +247,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     } catch (const std::exception& e) {
       msg += std::string("; the bus logs could not be merged: ") + e.what();
     }
+    out.phases.merged_s = since_start();
     out.end = end;
     out.message = std::move(msg);
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -268,6 +274,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     ps.args.push_back("--bitrate");
     ps.args.push_back(std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000)));
   }
+  ps.args.insert(ps.args.end(), opt.plant_args.begin(), opt.plant_args.end());
   ps.env = env;
   if (sc.mode == RunMode::kLockstep) ps.nice = opt.child_nice;
   ps.output_path = out.plant.log_path;
@@ -282,6 +289,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   ::close(ready[1]);
   const bool plant_ready = wait_ready(ready[0], 20000, plant);
   ::close(ready[0]);
+  out.phases.plant_ready_s = since_start();
   if (!plant_ready) {
     (void)plant.wait_for(200);
     const std::string how = plant.exit_info() ? plant.exit_info()->describe() : "no ready signal within 20 s";
@@ -346,6 +354,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     return finish(RunEnd::kSetupFailed, e.what());
   }
 
+  cs.args.insert(cs.args.end(), opt.controller_args.begin(), opt.controller_args.end());
   // Supervision.
   const double wall_bound_s = sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s
                                                             : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;

@@ -33,6 +33,8 @@ struct RunOptions {
   /// that the recorder's threads keep up when the cores are contended (parallel runs of a sweep).
   /// The simulation does not depend on it (lockstep); only its wall time may.
   int child_nice = 0;
+  std::vector<std::string> plant_args;       ///< appended to hil-plant's command line (benchmarks)
+  std::vector<std::string> controller_args;  ///< appended to hil-controller's command line
 };
 
 /// How the run ended, from the harness's point of view.
@@ -72,6 +74,11 @@ struct RunOutcome {
   /// Simulated time at which the harness saw hil-controller exit before the end (-1: it did not).
   int64_t controller_died_us = -1;
   double wall_s = 0.0;
+  /// Where the wall time went (seconds since execute_run started): the plant reported ready, the
+  /// run ended (finish began), the processes and the recorder were stopped, the logs were merged.
+  struct Phases {
+    double plant_ready_s = 0, ended_s = 0, stopped_s = 0, merged_s = 0;
+  } phases;
   [[nodiscard]] bool ran_to_end() const { return end == RunEnd::kCompleted; }
 };
 

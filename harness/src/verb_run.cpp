@@ -79,6 +79,10 @@ int verb_run(int argc, char** argv) {
       ->check(CLI::Range(0, 19));
   app.add_option("--scenario-dir", scenario_dir,
                  "resolve the scenario's relative paths against DIR, not its own folder (hil sweep's runs)");
+  std::vector<std::string> plant_args, ctl_args;
+  app.add_option("--plant-arg", plant_args,
+                 "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
+  app.add_option("--controller-arg", ctl_args, "one more argument for hil-controller (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -111,6 +115,8 @@ int verb_run(int argc, char** argv) {
   opt.controller_exe = ctl_exe;
   opt.external_gcs = gcs_script;
   opt.child_nice = child_nice;
+  opt.plant_args = plant_args;
+  opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
   RunOutcome run;
