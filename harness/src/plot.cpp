@@ -110,7 +110,10 @@ std::string script(const Figure& fig, std::string_view terminal, const std::stri
     s += "plot ";
     for (size_t i = 0; i < p.series.size(); ++i) {
       const Series& r = p.series[i];
-      std::snprintf(line, sizeof line, " every ::1 using %d:($%d*%.17g) with lines lw 1.5 lc %d dt %d title ",
+      char source[64] = " every ::1";
+      if (r.binary_doubles > 0)
+        std::snprintf(source, sizeof source, " binary format='%%%ddouble'", r.binary_doubles);
+      std::snprintf(line, sizeof line, "%s using %d:($%d*%.17g) with lines lw 1.5 lc %d dt %d title ", source,
                     r.x_column, r.y_column, r.y_scale, r.color, r.dashed ? 2 : 1);
       s += (i ? ", \\\n     " : "") + quote(r.csv_path) + line + quote(r.title);
     }
@@ -143,6 +146,42 @@ Result render(const Figure& fig) {
     }
     std::filesystem::remove(tmp, ec);
     res.error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
+  }
+  return res;
+}
+
+std::vector<Result> render_all(const std::vector<Figure>& figs) {
+  std::vector<Result> res(figs.size());
+  for (const char* term : {"pngcairo", "png"}) {
+    std::string input;
+    for (std::size_t i = 0; i < figs.size(); ++i)
+      if (!res[i].ok) input += script(figs[i], term, figs[i].png_path + ".tmp");
+    if (input.empty()) break;
+    const RunResult r = run_gnuplot(input);
+    if (!r.started) {
+      for (auto& x : res)
+        if (!x.ok) x.error = r.err;
+      return res;
+    }
+    for (std::size_t i = 0; i < figs.size(); ++i) {
+      if (res[i].ok) continue;
+      const std::string tmp = figs[i].png_path + ".tmp";
+      std::error_code ec;
+      // A figure is complete once gnuplot has gone on past it (or exited cleanly after it).
+      if (r.exit_code == 0 && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
+        std::filesystem::rename(tmp, figs[i].png_path, ec);
+        if (ec) {
+          res[i].error = "cannot rename " + tmp + ": " + ec.message();
+          continue;
+        }
+        res[i].ok = true;
+        res[i].terminal = term;
+        res[i].error = r.err;
+      } else {
+        std::filesystem::remove(tmp, ec);
+        res[i].error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
+      }
+    }
   }
   return res;
 }

@@ -1,7 +1,8 @@
 // Paper-style plots through gnuplot, run as a child process (Debian gnuplot-nox). A Figure is a stack
-// of panels drawn from CSV files (first line = header, skipped; comma separated); each series picks
-// two columns, a colour and a solid or dashed line. The PNG is written with the pngcairo terminal,
-// or the plain png terminal where pngcairo is missing, first to PATH.tmp and then renamed, so a
+// of panels drawn from CSV files (first line = header, skipped; comma separated) or from binary
+// files of doubles (gnuplot reads those without parsing text: several times faster on long runs);
+// each series picks two columns, a colour and a solid or dashed line. The PNG is written with the pngcairo
+// terminal, or the plain png terminal where pngcairo is missing, first to PATH.tmp and then renamed, so a
 // failed run never leaves a half-written image.
 #pragma once
 
@@ -12,13 +13,15 @@
 namespace hil::harness::plot {
 
 struct Series {
-  std::string csv_path;
-  int x_column = 1;  ///< 1-based
+  std::string csv_path;  ///< the data file: CSV, or binary when binary_doubles > 0
+  int x_column = 1;      ///< 1-based
   int y_column = 2;
   double y_scale = 1.0;  ///< the plotted value is column × y_scale (e.g. −1 for a magnitude)
   std::string title;
   bool dashed = false;
   int color = 1;  ///< gnuplot line colour index (1..8 are distinct)
+  /// 0: csv_path is CSV text. N > 0: records of N native doubles (no header; NaN = no value).
+  int binary_doubles = 0;
 };
 
 struct Panel {
@@ -47,6 +50,10 @@ std::string script(const Figure& fig, std::string_view terminal, const std::stri
 
 /// Renders fig. Never throws; the result says what went wrong.
 Result render(const Figure& fig);
+
+/// Renders several figures with one gnuplot process (one start-up instead of one per figure);
+/// one result per figure, in order. Never throws.
+std::vector<Result> render_all(const std::vector<Figure>& figs);
 
 /// True if a `gnuplot` executable can be started.
 bool gnuplot_available();

@@ -1,9 +1,13 @@
 #include "report.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -70,12 +74,47 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
   if (p.exit) {
     w.field("exit", p.exit->describe());
     w.field("exit_code", p.exit->signaled ? -p.exit->signal : p.exit->code);
+    w.field("cpu_user_s", p.exit->user_s);
+    w.field("cpu_sys_s", p.exit->sys_s);
+    w.field("peak_rss_kB", static_cast<int64_t>(p.exit->max_rss_kb));
   } else {
     w.key("exit").null();
   }
   w.field("stopped_by_harness", p.stopped_by_harness);
   w.field("log", fs::path(p.log_path).filename().string());
   w.end_object();
+}
+
+/// Copies the `wanted` columns (1-based) of the rest of a CSV stream (after its header, `ncols`
+/// columns a row) into a file of native doubles, one record of wanted.size() values per row; an
+/// empty or unreadable cell becomes NaN (gnuplot draws no point there).
+bool write_plot_data(std::istream& in, std::size_t ncols, const std::vector<int>& wanted,
+                     const std::string& path) {
+  std::vector<int> slot(ncols + 1, -1);  // CSV column -> position in the record
+  for (std::size_t k = 0; k < wanted.size(); ++k)
+    if (wanted[k] >= 1 && static_cast<std::size_t>(wanted[k]) <= ncols)
+      slot[static_cast<std::size_t>(wanted[k])] = static_cast<int>(k);
+  std::vector<double> rec(wanted.size());
+  std::string data;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::fill(rec.begin(), rec.end(), std::numeric_limits<double>::quiet_NaN());
+    std::size_t a = 0;
+    for (std::size_t c = 1; c <= ncols && a <= line.size(); ++c) {
+      std::size_t b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      if (slot[c] >= 0 && b > a) {
+        double v = 0;
+        if (std::from_chars(line.data() + a, line.data() + b, v).ec == std::errc())
+          rec[static_cast<std::size_t>(slot[c])] = v;
+      }
+      a = b + 1;
+    }
+    data.append(reinterpret_cast<const char*>(rec.data()), rec.size() * sizeof(double));
+  }
+  std::ofstream o(path, std::ios::binary | std::ios::trunc);
+  o.write(data.data(), static_cast<std::streamsize>(data.size()));
+  return static_cast<bool>(o);
 }
 
 }  // namespace
@@ -122,6 +161,15 @@ void write_result_json(const Report& r, const std::string& path) {
   w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
   w.field("wall_time_s", run.wall_s);
   w.field("real_time_factor", run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
+  w.key("phases_s").begin_object();  // wall seconds since the run started
+  w.field("plant_ready", run.phases.plant_ready_s);
+  w.field("ended", run.phases.ended_s);
+  w.field("stopped", run.phases.stopped_s);
+  w.field("logs_merged", run.phases.merged_s);
+  w.end_object();
+  rusage self{};
+  getrusage(RUSAGE_SELF, &self);
+  w.field("harness_peak_rss_kB", static_cast<int64_t>(self.ru_maxrss));
   w.end_object();
   w.key("checks").begin_array();
   for (const auto& c : r.checks) {
@@ -180,6 +228,7 @@ void write_result_json(const Report& r, const std::string& path) {
         .field("error_frames", s.error_frames)
         .field("overrun", s.overrun)
         .field("write_errors", s.write_errors)
+        .field("cpu_s", s.cpu_s)
         .end_object();
   }
   w.end_array();
@@ -276,24 +325,26 @@ void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, c
   out += "\n";
   if (time_base != nullptr) {
     std::vector<std::size_t> cursor(dcols.size(), 0);
-    char b[40];
+    char b[48];
+    // std::to_chars with a precision prints what printf's %.9g prints, several times faster.
+    auto number = [&](double v) {
+      b[0] = ',';
+      const auto r = std::to_chars(b + 1, b + sizeof b, v, std::chars_format::general, 9);
+      out.append(b, static_cast<std::size_t>(r.ptr - b));
+    };
+    out.reserve(out.size() + time_base->t_us.size() * (tcols.size() + dcols.size() + 1) * 12);
     for (std::size_t i = 0; i < time_base->t_us.size(); ++i) {
       const int64_t t = time_base->t_us[i];
       std::snprintf(b, sizeof b, "%.6f", static_cast<double>(t) / 1e6);
       out += b;
-      for (const Series* s : tcols) {
-        std::snprintf(b, sizeof b, ",%.9g", i < s->v.size() ? s->v[i] : 0.0);
-        out += b;
-      }
+      for (const Series* s : tcols) number(i < s->v.size() ? s->v[i] : 0.0);
       for (std::size_t k = 0; k < dcols.size(); ++k) {
         const Series* s = dcols[k];
         while (cursor[k] < s->t_us.size() && s->t_us[cursor[k]] <= t) ++cursor[k];
-        if (cursor[k] == 0) {
+        if (cursor[k] == 0)
           out += ",";
-        } else {
-          std::snprintf(b, sizeof b, ",%.9g", s->v[cursor[k] - 1]);
-          out += b;
-        }
+        else
+          number(s->v[cursor[k] - 1]);
       }
       out += "\n";
     }
@@ -304,10 +355,6 @@ void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, c
 std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv, const std::string& dir,
                                      std::string& note) {
   std::vector<std::string> written;
-  if (!plot::gnuplot_available()) {
-    note = "gnuplot is not installed: no plots";
-    return written;
-  }
   // Column numbers of telemetry.csv (1-based) by name.
   std::ifstream in(telemetry_csv);
   std::string header;
@@ -326,11 +373,18 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
     const auto it = std::find(cols.begin(), cols.end(), n);
     return it == cols.end() ? 0 : static_cast<int>(it - cols.begin()) + 1;
   };
+  // gnuplot reads the plotted columns from a binary copy (write_plot_data): parsing the whole CSV
+  // once per series cost ~0.3 s of gnuplot CPU per 25 s run.
+  const std::string data_path = dir + "/.plot-data.bin";
+  std::vector<int> wanted{1};  // CSV columns copied, in this order (binary column k+1 = wanted[k])
   auto series = [&](const std::string& n, const std::string& title, bool dashed, int color, double scale = 1.0) {
     plot::Series s;
-    s.csv_path = telemetry_csv;
+    s.csv_path = data_path;
     s.x_column = 1;
-    s.y_column = col(n);
+    const int c = col(n);
+    auto it = std::find(wanted.begin(), wanted.end(), c);
+    if (it == wanted.end()) it = wanted.insert(wanted.end(), c);
+    s.y_column = static_cast<int>(it - wanted.begin()) + 1;
     s.title = title;
     s.dashed = dashed;
     s.color = color;
@@ -374,13 +428,30 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
     if (col(n) && !sc.world.pushes.empty()) fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
   }
   if (!fp.series.empty()) frc.panels.push_back(fp);
-  for (plot::Figure* f : {&pos, &frc}) {
-    if (f->panels.empty()) continue;
-    const plot::Result res = plot::render(*f);
-    if (res.ok)
-      written.push_back(f->png_path);
+  std::vector<plot::Figure> figs;
+  for (plot::Figure* f : {&pos, &frc})
+    if (!f->panels.empty()) figs.push_back(*f);
+  if (figs.empty()) return written;
+  if (!write_plot_data(in, cols.size(), wanted, data_path)) {
+    note = "cannot write " + data_path;
+    return written;
+  }
+  for (auto& f : figs)
+    for (auto& p : f.panels)
+      for (auto& s : p.series) s.binary_doubles = static_cast<int>(wanted.size());
+  const std::vector<plot::Result> res = plot::render_all(figs);
+  std::error_code ec;
+  fs::remove(data_path, ec);
+  if (!res.empty() && !res.front().ok && res.front().error.rfind("cannot start gnuplot", 0) == 0) {
+    note = "gnuplot is not installed: no plots";
+    return written;
+  }
+  for (std::size_t i = 0; i < figs.size(); ++i) {
+    if (res[i].ok)
+      written.push_back(figs[i].png_path);
     else
-      note += (note.empty() ? "" : "; ") + fs::path(f->png_path).filename().string() + ": " + res.error;
+      note +=
+          (note.empty() ? "" : "; ") + fs::path(figs[i].png_path).filename().string() + ": " + res[i].error;
   }
   return written;
 }
