@@ -44,6 +44,12 @@ target_include_directories(hil_sweep PUBLIC src)
 target_link_libraries(hil_sweep PUBLIC hil_harness_core hil_plant_model)
 hil_project_target(hil_sweep)
 
+# hil_stack_bench: `hil bench`, the whole stack's speed (runs `hil run`, replays physics in-process).
+add_library(hil_stack_bench STATIC src/bench/replay.cpp src/bench/round_trip.cpp src/bench/stack_bench.cpp)
+target_include_directories(hil_stack_bench PUBLIC src)
+target_link_libraries(hil_stack_bench PUBLIC hil_harness_core hil_plant_world hil_dronecan PRIVATE yaml-cpp)
+hil_project_target(hil_stack_bench)
+
 add_executable(hil
   src/main.cpp
   src/verbs.cpp
@@ -59,7 +65,7 @@ add_executable(hil
   src/verb_preflight.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,377 @@
+// hil bench: the stack's speed (issue 10). Lockstep real-time factor of each scenario with the split
+// of its wall time, the physics-only figure of the same trajectory, real-time latency against the
+// bare bus round trip, the bus budget and peak memory. See bench/stack_bench.hpp for the method.
+// Writes bench.json (every run's figures) in --out; prints the tables the README quotes.
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "bench/stack_bench.hpp"
+#include "hil/dronecan/bus_load.hpp"
+#include "json_writer.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
+namespace {
 
-int verb_bench(int /*argc*/, char** /*argv*/) { return not_built_yet("bench", "the stack benchmark is not implemented yet"); }
+using bench::RunFigures;
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+std::string loadavg() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Parses "NAME;key=value;..." (keys: hil-exe, plant-exe, controller-exe, plant-arg, controller-arg).
+bench::Variant parse_variant(const std::string& spec) {
+  bench::Variant v;
+  std::size_t a = 0;
+  bool first = true;
+  while (a <= spec.size()) {
+    const std::size_t b = std::min(spec.find(';', a), spec.size());
+    const std::string part = spec.substr(a, b - a);
+    a = b + 1;
+    if (first) {
+      first = false;
+      if (part.empty()) throw CLI::ValidationError("--variant", "needs a name: NAME;key=value;...");
+      v.name = part;
+      continue;
+    }
+    if (part.empty()) continue;
+    const auto eq = part.find('=');
+    const std::string k = part.substr(0, eq), val = eq == std::string::npos ? "" : part.substr(eq + 1);
+    if (k == "hil-exe")
+      v.hil_exe = val;
+    else if (k == "plant-exe")
+      v.plant_exe = val;
+    else if (k == "controller-exe")
+      v.controller_exe = val;
+    else if (k == "plant-arg")
+      v.plant_args.push_back(val);
+    else if (k == "controller-arg")
+      v.controller_args.push_back(val);
+    else
+      throw CLI::ValidationError(
+          "--variant",
+          "unknown key '" + k + "' (hil-exe, plant-exe, controller-exe, plant-arg, controller-arg)");
+  }
+  return v;
+}
+
+// Medians over the completed runs of one scenario and variant.
+struct Summary {
+  std::string scenario, variant;
+  int runs = 0, passed = 0, identical = 0, replay_matches = 0;
+  std::map<std::string, double> m;  // figure name -> median
+};
+
+Summary summarise(const std::vector<const RunFigures*>& rs) {
+  Summary s;
+  s.scenario = rs.front()->scenario;
+  s.variant = rs.front()->variant;
+  std::map<std::string, std::vector<double>> v;
+  for (const RunFigures* r : rs) {
+    ++s.runs;
+    if (!r->ok) continue;
+    s.passed += r->pass;
+    s.identical += r->same_bus_log;
+    s.replay_matches += r->replay.matches;
+    const double per = r->sim_s > 0 ? 1e3 / r->sim_s : 0;  // seconds -> ms per simulated second
+    v["sim_s"].push_back(r->sim_s);
+    v["loop_rtf"].push_back(r->loop_rtf());
+    v["total_rtf"].push_back(r->total_rtf());
+    v["physics_only_rtf"].push_back(r->replay.rtf());
+    v["physics_only_cpu_rtf"].push_back(r->replay.cpu_s > 0 ? r->replay.sim_s / r->replay.cpu_s : 0);
+    v["ratio"].push_back(r->replay.rtf() > 0 ? r->loop_rtf() / r->replay.rtf() : 0);
+    v["total_ratio"].push_back(r->replay.rtf() > 0 ? r->total_rtf() / r->replay.rtf() : 0);
+    v["physics_only_ms"].push_back(r->replay.wall_s * per);
+    v["physics_ms"].push_back(r->physics * per);
+    v["nodes_ms"].push_back(r->nodes * per);
+    v["telemetry_ms"].push_back(r->telemetry * per);
+    v["wait_ms"].push_back(r->wait * per);
+    v["loop_other_ms"].push_back((r->loop - r->physics - r->nodes - r->telemetry - r->wait) * per);
+    v["loop_ms"].push_back(r->loop * per);
+    v["setup_ms"].push_back(r->plant_ready * per);
+    v["controller_start_ms"].push_back(r->controller_start * per);
+    v["stop_ms"].push_back(r->stop * per);
+    v["merge_ms"].push_back(r->merge * per);
+    v["judge_ms"].push_back(r->judge * per);
+    v["harness_other_ms"].push_back(
+        (r->execute - r->plant_ready - r->controller_start - r->loop - r->stop - r->merge) * per);
+    v["total_ms"].push_back(r->total * per);
+    v["controller_busy_ms"].push_back(r->controller_busy * per);
+    v["controller_cpu_ms"].push_back(r->controller_cpu * per);
+    v["plant_cpu_ms"].push_back(r->plant_cpu * per);
+    v["recorder_cpu_ms"].push_back(r->recorder_cpu * per);
+    v["hil_cpu_ms"].push_back(r->hil_cpu * per);
+    v["controller_cycle_us"].push_back(r->controller_cycle_us);
+    v["lockstep_waits_per_s"].push_back(static_cast<double>(r->lockstep_waits) / std::max(r->sim_s, 1e-9));
+    const double cyc = std::max<double>(1.0, static_cast<double>(r->cycles));
+    v["plant_waits_per_cycle"].push_back(static_cast<double>(r->plant_waits) / cyc);
+    v["plant_spin_hits_per_cycle"].push_back(static_cast<double>(r->plant_spin_hits) / cyc);
+    v["plant_sleeps_per_cycle"].push_back(static_cast<double>(r->plant_sleeps) / cyc);
+    v["plant_wakeups_per_cycle"].push_back(static_cast<double>(r->plant_wakeups) / cyc);
+    v["ctl_waits_per_cycle"].push_back(static_cast<double>(r->ctl_waits) / cyc);
+    v["ctl_spin_hits_per_cycle"].push_back(static_cast<double>(r->ctl_spin_hits) / cyc);
+    v["ctl_sleeps_per_cycle"].push_back(static_cast<double>(r->ctl_sleeps) / cyc);
+    v["ctl_wakeups_per_cycle"].push_back(static_cast<double>(r->ctl_wakeups) / cyc);
+    v["plant_rss_MiB"].push_back(static_cast<double>(r->plant_rss_kB) / 1024);
+    v["controller_rss_MiB"].push_back(static_cast<double>(r->controller_rss_kB) / 1024);
+    v["hil_rss_MiB"].push_back(static_cast<double>(r->hil_rss_kB) / 1024);
+  }
+  for (auto& [k, xs] : v) s.m[k] = median(xs);
+  return s;
+}
+
+void print_tables(const std::vector<Summary>& sums) {
+  std::printf("\nlockstep real-time factor (simulated s per wall s; medians over runs)\n");
+  std::printf("%-20s %-10s %5s %7s %9s %9s %6s %9s %7s %10s %8s\n", "scenario", "variant", "runs", "loop",
+              "physics", "(by CPU)", "ratio", "hil run", "ratio", "identical", "replay");
+  for (const Summary& s : sums)
+    std::printf("%-20s %-10s %2d/%-2d %6.1fx %8.1fx %8.1fx %6.3f %8.1fx %7.3f %6d/%-3d %5d/%d\n",
+                s.scenario.c_str(), s.variant.c_str(), s.passed, s.runs, s.m.at("loop_rtf"),
+                s.m.at("physics_only_rtf"), s.m.at("physics_only_cpu_rtf"), s.m.at("ratio"),
+                s.m.at("total_rtf"), s.m.at("total_ratio"), s.identical, s.runs, s.replay_matches, s.runs);
+  std::printf(
+      "  loop: hil-plant's lockstep loop with hil-controller, bus and recorder running; physics: the same\n"
+      "  trajectory replayed into a Plant in-process (no bus); hil run: the whole command, start to exit;\n"
+      "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's.\n");
+  std::printf("\nsplit of the wall time, ms per simulated second (medians)\n");
+  std::printf("%-20s %-10s | %7s %6s %6s %6s %6s = %6s | %6s %6s %6s %6s %6s %6s = %7s\n", "scenario",
+              "variant", "physics", "nodes", "telem", "wait", "other", "loop", "setup", "ctlup", "stop",
+              "merge", "judge", "misc", "hil run");
+  for (const Summary& s : sums)
+    std::printf(
+        "%-20s %-10s | %7.2f %6.2f %6.2f %6.2f %6.2f = %6.2f | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f = %7.2f\n",
+        s.scenario.c_str(), s.variant.c_str(), s.m.at("physics_ms"), s.m.at("nodes_ms"),
+        s.m.at("telemetry_ms"), s.m.at("wait_ms"), s.m.at("loop_other_ms"), s.m.at("loop_ms"),
+        s.m.at("setup_ms"), s.m.at("controller_start_ms"), s.m.at("stop_ms"), s.m.at("merge_ms"),
+        s.m.at("judge_ms"), s.m.at("harness_other_ms"), s.m.at("total_ms"));
+  std::printf(
+      "  loop = physics (Plant::step) + nodes (encode, send, wake the controller) + telem (truth.csv)\n"
+      "  + wait (for the controller's RawCommand) + other; setup = buses, recorder, hil-plant up;\n"
+      "  ctlup = hil-controller start-up; judge = decode, judge, reports, plots.\n");
+  std::printf("\nconcurrent with the loop: CPU ms per simulated second; peak RSS (medians)\n");
+  std::printf("%-20s %-10s | %8s %8s %9s %8s %9s %9s | %9s %9s %9s\n", "scenario", "variant", "ctl busy",
+              "ctl cpu", "cycle/us", "plant", "recorder", "hil (all)", "plant MiB", "ctl MiB", "hil MiB");
+  for (const Summary& s : sums)
+    std::printf("%-20s %-10s | %8.2f %8.2f %9.2f %8.2f %9.2f %9.2f | %9.1f %9.1f %9.1f\n", s.scenario.c_str(),
+                s.variant.c_str(), s.m.at("controller_busy_ms"), s.m.at("controller_cpu_ms"),
+                s.m.at("controller_cycle_us"), s.m.at("plant_cpu_ms"), s.m.at("recorder_cpu_ms"),
+                s.m.at("hil_cpu_ms"), s.m.at("plant_rss_MiB"), s.m.at("controller_rss_MiB"),
+                s.m.at("hil_rss_MiB"));
+  std::printf(
+      "  ctl busy: hil-controller's sampled compute time (decode, control, encode, send); ctl cpu: its\n"
+      "  whole CPU time (with waiting and spinning); recorder: the recorder threads; hil (all): the hil\n"
+      "  run process (recorder, supervision, judging, plots).\n");
+  std::printf(
+      "\nhandoffs per control cycle (medians): waits, of them ended while spinning, futex sleeps; "
+      "futex wake-ups made\n");
+  std::printf("%-20s %-10s | %-30s | %-30s\n", "scenario", "variant", "hil-plant wait spin sleep wake",
+              "hil-controller wait spin sleep wake");
+  for (const Summary& s : sums)
+    std::printf("%-20s %-10s | %7.3f %7.3f %7.3f %6.3f | %7.3f %7.3f %7.3f %6.3f\n", s.scenario.c_str(),
+                s.variant.c_str(), s.m.at("plant_waits_per_cycle"), s.m.at("plant_spin_hits_per_cycle"),
+                s.m.at("plant_sleeps_per_cycle"), s.m.at("plant_wakeups_per_cycle"),
+                s.m.at("ctl_waits_per_cycle"), s.m.at("ctl_spin_hits_per_cycle"),
+                s.m.at("ctl_sleeps_per_cycle"), s.m.at("ctl_wakeups_per_cycle"));
+}
+
+void json_summary(JsonWriter& w, const Summary& s) {
+  w.begin_object().field("scenario", s.scenario).field("variant", s.variant).field("runs", s.runs);
+  w.field("passed", s.passed)
+      .field("bus_log_identical", s.identical)
+      .field("replay_matches", s.replay_matches);
+  w.key("medians").begin_object();
+  for (const auto& [k, v] : s.m) w.field(k, v);
+  w.end_object().end_object();
+}
+
+void json_run(JsonWriter& w, const RunFigures& r) {
+  w.begin_object().field("scenario", r.scenario).field("variant", r.variant).field("index", r.index);
+  w.field("dir", r.dir).field("ok", r.ok).field("pass", r.pass).field("problem", r.problem);
+  w.field("sim_s", r.sim_s).field("loop_rtf", r.loop_rtf()).field("total_rtf", r.total_rtf());
+  w.field("total_s", r.total).field("execute_s", r.execute).field("setup_s", r.plant_ready);
+  w.field("controller_start_s", r.controller_start).field("loop_s", r.loop).field("stop_s", r.stop);
+  w.field("merge_s", r.merge).field("judge_s", r.judge);
+  w.field("physics_s", r.physics)
+      .field("nodes_s", r.nodes)
+      .field("telemetry_s", r.telemetry)
+      .field("wait_s", r.wait);
+  w.field("lockstep_waits", r.lockstep_waits).field("cycles", r.cycles);
+  w.field("controller_busy_s", r.controller_busy).field("controller_cycle_us", r.controller_cycle_us);
+  w.field("controller_cpu_s", r.controller_cpu).field("plant_cpu_s", r.plant_cpu);
+  w.field("recorder_cpu_s", r.recorder_cpu).field("hil_cpu_s", r.hil_cpu);
+  w.field("plant_rss_kB", static_cast<int64_t>(r.plant_rss_kB));
+  w.field("controller_rss_kB", static_cast<int64_t>(r.controller_rss_kB));
+  w.field("hil_rss_kB", static_cast<int64_t>(r.hil_rss_kB));
+  w.field("same_bus_log", r.same_bus_log);
+  w.key("physics_only").begin_object().field("wall_s", r.replay.wall_s).field("cpu_s", r.replay.cpu_s);
+  w.field("steps", r.replay.steps).field("rtf", r.replay.rtf()).field("matches_run", r.replay.matches);
+  w.field("mismatch", r.replay.mismatch).end_object();
+  w.end_object();
+}
+
+}  // namespace
+
+int verb_bench(int argc, char** argv) {
+  CLI::App app{
+      "The whole stack's speed: lockstep real-time factor with its split, physics-only figure of the\n"
+      "same trajectory, real-time latency against the bare bus round trip, bus budget, peak RSS.",
+      "hil bench"};
+  bench::StackBenchOptions o;
+  std::vector<std::string> variants;
+  bool quiet = false;
+  app.add_option("SCENARIO", o.scenarios,
+                 "scenario files (default: scenarios/fig8_wall_contact.yaml and fig9)");
+  app.add_option("--runs", o.runs, "lockstep runs per scenario and variant (medians are quoted)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--out", o.out_dir, "folder for the runs and bench.json");
+  app.add_option("--bus", o.bus, "buses for `hil run --bus` (e.g. vcan0,vcan1); default a private simbus");
+  app.add_option("--realtime-s", o.realtime_s, "length of the real-time run of the first scenario (0 = none)")
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--round-trips", o.round_trips, "bare bus round trips measured around the real-time run")
+      ->check(CLI::Range(uint64_t{100}, uint64_t{10'000'000}));
+  app.add_option("--variant", variants,
+                 "NAME;key=value;... (keys hil-exe, plant-exe, controller-exe, plant-arg, controller-arg; "
+                 "repeatable: variants alternate run by run)");
+  app.add_flag("-q,--quiet", quiet, "no progress lines");
+  try {
+    app.parse(argc, argv);
+    for (const auto& s : variants) o.variants.push_back(parse_variant(s));
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (o.variants.empty()) o.variants.emplace_back();
+  std::set<std::string> names;
+  for (const auto& v : o.variants)
+    if (!names.insert(v.name).second) {
+      std::fprintf(stderr, "hil bench: variant name '%s' used twice\n", v.name.c_str());
+      return 2;
+    }
+  if (o.scenarios.empty())
+    o.scenarios = {"scenarios/fig8_wall_contact.yaml", "scenarios/fig9_human_push.yaml"};
+  for (const auto& s : o.scenarios)
+    if (access(s.c_str(), R_OK) != 0) {
+      std::fprintf(stderr, "hil bench: cannot read scenario %s\n", s.c_str());
+      return 2;
+    }
+  o.progress = !quiet;
+
+  utsname u{};
+  uname(&u);
+  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  const std::string load0 = loadavg();
+  std::printf("machine: %ld CPUs, %s, %s %s; load average at start %s\n", ncpu, cpu_model().c_str(),
+              u.sysname, u.release, load0.c_str());
+  const bench::StackBenchResult res = bench::run_stack_bench(o);
+  const std::string load1 = loadavg();
+
+  std::vector<Summary> sums;
+  for (const auto& sc : o.scenarios)
+    for (const auto& v : o.variants) {
+      std::vector<const RunFigures*> rs;
+      for (const auto& r : res.runs)
+        if (r.variant == v.name && r.scenario == std::filesystem::path(sc).stem().string()) rs.push_back(&r);
+      if (!rs.empty()) sums.push_back(summarise(rs));
+    }
+  print_tables(sums);
+  bool all_ok = true;
+  for (const auto& r : res.runs) all_ok = all_ok && r.ok && r.same_bus_log && r.replay.matches;
+
+  if (res.realtime) {
+    const auto& rt = *res.realtime;
+    std::printf("\nreal time, %.0f s of %s at default rates\n", o.realtime_s,
+                std::filesystem::path(o.scenarios.front()).stem().string().c_str());
+    if (!rt.ok) {
+      std::printf("  failed: %s\n", rt.problem.c_str());
+      all_ok = false;
+    } else {
+      std::printf(
+          "  sample-to-command latency: median %.0f us, p99 %.0f us, max %.0f us (mean %.1f, %llu "
+          "commands)\n",
+          rt.lat_median_us, rt.lat_p99_us, rt.lat_max_us, rt.lat_mean_us,
+          static_cast<unsigned long long>(rt.commands));
+      std::printf("  deadline misses %llu of %llu steps; samples unanswered before the next %llu\n",
+                  static_cast<unsigned long long>(rt.deadline_misses),
+                  static_cast<unsigned long long>(rt.steps), static_cast<unsigned long long>(rt.unanswered));
+      for (const auto* rtt : {&rt.round_trip_before, &rt.round_trip_after})
+        std::printf("  bare bus round trip (%s): p50 %.1f us, p99 %.1f us, max %.0f us over %llu%s\n",
+                    rtt == &rt.round_trip_before ? "before" : "after", rtt->p50_us, rtt->p99_us, rtt->max_us,
+                    static_cast<unsigned long long>(rtt->count),
+                    rtt->error.empty() ? "" : (" (" + rtt->error + ")").c_str());
+    }
+  }
+
+  using namespace hil::dronecan;
+  const LoadReport classic = compute_load(default_vehicle_schedule(Transport::kClassic), Transport::kClassic,
+                                          BusTiming{1'000'000, 0});
+  const LoadReport fd =
+      compute_load(default_vehicle_schedule(Transport::kFd), Transport::kFd, BusTiming{1'000'000, 4'000'000});
+  std::printf(
+      "\nbus budget of the default schedule (worst-case stuffing; `hil bus-load`): classic 1 Mbit/s %.1f%%, "
+      "CAN FD 1/4 Mbit/s %.1f%% (budget %.0f%%)\n",
+      100 * classic.utilisation, 100 * fd.utilisation, 100 * kVehicleBusBudget);
+  std::printf("load average at the end %s\n", load1.c_str());
+
+  JsonWriter w;
+  w.begin_object();
+  w.key("machine").begin_object().field("cpus", static_cast<int64_t>(ncpu)).field("cpu_model", cpu_model());
+  w.field("kernel", std::string(u.sysname) + " " + u.release)
+      .field("load_start", load0)
+      .field("load_end", load1);
+  w.end_object();
+  w.key("summaries").begin_array();
+  for (const auto& s : sums) json_summary(w, s);
+  w.end_array();
+  w.key("runs").begin_array();
+  for (const auto& r : res.runs) json_run(w, r);
+  w.end_array();
+  if (res.realtime) {
+    const auto& rt = *res.realtime;
+    w.key("realtime").begin_object().field("ok", rt.ok).field("problem", rt.problem).field("sim_s", rt.sim_s);
+    w.field("commands", rt.commands).field("latency_median_us", rt.lat_median_us);
+    w.field("latency_p99_us", rt.lat_p99_us).field("latency_max_us", rt.lat_max_us);
+    w.field("latency_mean_us", rt.lat_mean_us).field("deadline_misses", rt.deadline_misses);
+    w.field("steps", rt.steps).field("samples_unanswered", rt.unanswered);
+    for (const auto* rtt : {&rt.round_trip_before, &rt.round_trip_after}) {
+      w.key(rtt == &rt.round_trip_before ? "round_trip_before" : "round_trip_after").begin_object();
+      w.field("count", rtt->count).field("p50_us", rtt->p50_us).field("p99_us", rtt->p99_us);
+      w.field("max_us", rtt->max_us).field("mean_us", rtt->mean_us).field("error", rtt->error).end_object();
+    }
+    w.end_object();
+  }
+  w.key("bus_budget").begin_object().field("classic_1M_utilisation", classic.utilisation);
+  w.field("fd_1M_4M_utilisation", fd.utilisation).field("budget", kVehicleBusBudget).end_object();
+  w.end_object();
+  const std::string json_path = o.out_dir + "/bench.json";
+  std::ofstream(json_path) << w.str() << "\n";
+  std::printf("figures of every run: %s\n", json_path.c_str());
+  if (!all_ok)
+    std::printf("NOTE: some runs failed, differed from the first run, or did not replay exactly\n");
+  return all_ok ? 0 : 1;
+}
 
 }  // namespace hil::harness

@@ -66,3 +66,11 @@ add_test(NAME vm_scenarios_vcan
                  ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
 set_tests_properties(vm_scenarios_vcan PROPERTIES
   LABELS "vm;socketcan;harness" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)
+
+# hil bench on a short scenario, twice: exits 0 only if both runs complete, give the same bus.log,
+# and the physics-only replay of each run's recorded commands reproduces its final state exactly
+# (the physics-only figure is measured on the same trajectory as the stack).
+add_test(NAME harness.bench_replay
+         COMMAND hil bench ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml --runs 2 --realtime-s 0 -q
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/bench-replay)
+set_tests_properties(harness.bench_replay PROPERTIES LABELS "harness;bench" TIMEOUT 300)

@@ -1,0 +1,286 @@
+#include "bench/stack_bench.hpp"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "hil/bus/simbus.hpp"
+#include "process.hpp"
+
+namespace hil::harness::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string self_exe() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("hil");
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::ifstream x(a, std::ios::binary), y(b, std::ios::binary);
+  if (!x || !y) return false;
+  std::istreambuf_iterator<char> i(x), j(y), end;
+  for (; i != end && j != end; ++i, ++j)
+    if (*i != *j) return false;
+  return i == end && j == end;
+}
+
+YAML::Node load_json(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const std::exception&) {
+    return YAML::Node();
+  }
+}
+
+// A number at a path of keys, or 0 when absent (older binaries write fewer figures).
+double num(const YAML::Node& root, std::initializer_list<const char*> keys) {
+  // reset(), not operator=: assigning to a YAML::Node that refers to a tree node rewrites that node.
+  YAML::Node n;
+  n.reset(root);
+  for (const char* k : keys) {
+    if (!n || !n.IsMap() || !n[k]) return 0.0;
+    n.reset(n[k]);
+  }
+  try {
+    return n.as<double>();
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+struct Spawned {
+  std::optional<ExitInfo> exit;
+  double wall_s = 0;
+};
+
+Spawned run_hil(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+                int64_t timeout_ms) {
+  SpawnSpec s;
+  s.exe = exe;
+  s.args = args;
+  s.output_path = log;
+  Spawned r;
+  const auto t0 = std::chrono::steady_clock::now();
+  Child c = Child::spawn(s);
+  r.exit = c.wait_for(timeout_ms);
+  if (!r.exit) r.exit = c.stop(2000);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::vector<std::string> run_args(const Variant& v, const StackBenchOptions& o, const std::string& scenario,
+                                  const std::string& dir) {
+  std::vector<std::string> a{"run", scenario, "--out", dir, "-q"};
+  if (!o.bus.empty()) a.insert(a.end(), {"--bus", o.bus});
+  if (!v.plant_exe.empty()) a.insert(a.end(), {"--plant-exe", v.plant_exe});
+  if (!v.controller_exe.empty()) a.insert(a.end(), {"--controller-exe", v.controller_exe});
+  for (const auto& x : v.plant_args) a.push_back("--plant-arg=" + x);
+  for (const auto& x : v.controller_args) a.push_back("--controller-arg=" + x);
+  return a;
+}
+
+std::string vehicle_label(const StackBenchOptions& o) {
+  if (o.bus.empty()) return "vehicle";
+  std::string v = o.bus.substr(0, o.bus.find(','));
+  if (v == "simbus") return "vehicle";
+  const auto c = v.find(':');
+  return c == std::string::npos ? v : v.substr(c + 1);
+}
+
+RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::string& scenario, int index) {
+  RunFigures f;
+  f.scenario = fs::path(scenario).stem().string();
+  f.variant = v.name;
+  f.index = index;
+  f.dir = o.out_dir + "/" + f.scenario + "/" + v.name + "-" + std::to_string(index);
+  fs::remove_all(f.dir);
+  fs::create_directories(f.dir);
+  const std::string exe = v.hil_exe.empty() ? self_exe() : v.hil_exe;
+  Spawned s;
+  try {
+    s = run_hil(exe, run_args(v, o, scenario, f.dir), f.dir + "/hil.log", 600'000);
+  } catch (const std::exception& e) {
+    f.problem = e.what();
+    return f;
+  }
+  f.total = s.wall_s;
+  if (s.exit) {
+    f.hil_cpu = s.exit->user_s + s.exit->sys_s;
+    f.hil_rss_kB = s.exit->max_rss_kb;
+  }
+  if (!s.exit || s.exit->signaled || s.exit->code > 1) {
+    f.problem = "hil run " + (s.exit ? s.exit->describe() : std::string("did not end")) + " (see " + f.dir +
+                "/hil.log)";
+    return f;
+  }
+  f.pass = s.exit->code == 0;
+  const YAML::Node res = load_json(f.dir + "/result.json");
+  const YAML::Node pl = load_json(f.dir + "/plant.json");
+  const YAML::Node ct = load_json(f.dir + "/controller.json");
+  if (!res || !pl) {
+    f.problem = "no result.json or plant.json in " + f.dir;
+    return f;
+  }
+  const YAML::Node out = res["outcome"];
+  f.ok = out && out["end"] && out["end"].as<std::string>() == "completed";
+  if (!f.ok) f.problem = out && out["message"] ? out["message"].as<std::string>() : "run did not complete";
+  f.sim_s = num(pl, {"sim_time_s"});
+  f.execute = num(res, {"outcome", "wall_time_s"});
+  f.plant_ready = num(res, {"outcome", "phases_s", "plant_ready"});
+  const double ended = num(res, {"outcome", "phases_s", "ended"});
+  const double stopped = num(res, {"outcome", "phases_s", "stopped"});
+  f.stop = stopped > 0 ? stopped - ended : 0;
+  f.merge = stopped > 0 ? num(res, {"outcome", "phases_s", "logs_merged"}) - stopped : 0;
+  f.judge = f.total - f.execute;
+  f.controller_start = num(pl, {"timing", "start_wait_s"});
+  f.loop = num(pl, {"timing", "wall_s"}) - f.controller_start;
+  f.physics = num(pl, {"timing", "physics_s"});
+  f.nodes = num(pl, {"timing", "nodes_s"});
+  f.telemetry = num(pl, {"timing", "telemetry_s"});
+  f.wait = num(pl, {"timing", "wait_s"});
+  f.lockstep_waits = static_cast<uint64_t>(num(pl, {"timing", "lockstep_waits"}));
+  f.controller_busy = num(ct, {"timing", "busy_s"});
+  f.controller_cycle_us = num(ct, {"timing", "cycle_us", "mean"});
+  f.cycles = static_cast<uint64_t>(num(ct, {"cycles"}));
+  auto count = [](const YAML::Node& n, std::initializer_list<const char*> k) {
+    return static_cast<uint64_t>(num(n, k));
+  };
+  f.plant_waits = count(pl, {"buses", "vehicle", "transport", "rx_waits"});
+  f.plant_spin_hits = count(pl, {"buses", "vehicle", "transport", "rx_spin_hits"});
+  f.plant_sleeps = count(pl, {"buses", "vehicle", "transport", "rx_sleeps"});
+  f.plant_wakeups = count(pl, {"buses", "vehicle", "transport", "tx_wakeups"});
+  f.ctl_waits = count(ct, {"transport", "rx_waits"});
+  f.ctl_spin_hits = count(ct, {"transport", "rx_spin_hits"});
+  f.ctl_sleeps = count(ct, {"transport", "rx_sleeps"});
+  f.ctl_wakeups = count(ct, {"transport", "tx_wakeups"});
+  if (const YAML::Node procs = res["processes"]; procs && procs.IsSequence()) {
+    for (const auto& p : procs) {
+      const bool is_plant = p["name"] && p["name"].as<std::string>() == "hil-plant";
+      const double cpu = num(p, {"cpu_user_s"}) + num(p, {"cpu_sys_s"});
+      const auto rss = static_cast<long>(num(p, {"peak_rss_kB"}));
+      (is_plant ? f.plant_cpu : f.controller_cpu) = cpu;
+      (is_plant ? f.plant_rss_kB : f.controller_rss_kB) = rss;
+    }
+  }
+  if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
+    for (const auto& r : rec) f.recorder_cpu = std::max(f.recorder_cpu, num(r, {"cpu_s"}));  // one thread
+  if (f.ok) {
+    try {
+      f.replay = replay_physics(load_replay(f.dir, vehicle_label(o)));
+    } catch (const std::exception& e) {
+      f.replay.mismatch = e.what();
+    }
+  }
+  return f;
+}
+
+RealtimeFigures realtime_run(const StackBenchOptions& o, const std::string& scenario) {
+  RealtimeFigures r;
+  const std::string stem = fs::path(scenario).stem().string();
+  r.dir = o.out_dir + "/realtime";
+  fs::remove_all(r.dir);
+  fs::create_directories(r.dir);
+  // A copy of the scenario with the duration of the real-time run (its other keys unchanged).
+  const std::string text = read_text(scenario);
+  const std::regex dur("^duration_s:.*$", std::regex::multiline);
+  if (!std::regex_search(text, dur)) {
+    r.problem = scenario + " has no top-level duration_s line to override";
+    return r;
+  }
+  char d[64];
+  std::snprintf(d, sizeof d, "duration_s: %g", o.realtime_s);
+  const std::string copy = o.out_dir + "/" + stem + "_realtime.yaml";
+  std::ofstream(copy) << std::regex_replace(text, dur, d);
+
+  const std::string rtt_name = "rtt";
+  std::string rtt_uri = "simbus:" + rtt_name;
+  std::unique_ptr<bus::SimbusOwner> owner;
+  if (!o.bus.empty() && vehicle_label(o) != "vehicle") {
+    rtt_uri = o.bus.substr(0, o.bus.find(','));
+  } else {
+    setenv("HIL_SIMBUS_SCOPE", ("bench-" + std::to_string(getpid())).c_str(), 1);
+    owner = std::make_unique<bus::SimbusOwner>(rtt_name);
+  }
+  r.round_trip_before = bus_round_trip(rtt_uri, o.round_trips, 0);
+  Variant v = o.variants.front();
+  std::vector<std::string> args = run_args(v, o, copy, r.dir + "/run");
+  args.push_back("--realtime");
+  Spawned s;
+  try {
+    s = run_hil(v.hil_exe.empty() ? self_exe() : v.hil_exe, args, r.dir + "/hil.log",
+                static_cast<int64_t>(o.realtime_s * 1000) + 120'000);
+  } catch (const std::exception& e) {
+    r.problem = e.what();
+    return r;
+  }
+  r.round_trip_after = bus_round_trip(rtt_uri, o.round_trips, 0);
+  const YAML::Node pl = load_json(r.dir + "/run/plant.json");
+  if (!pl || !pl["realtime"] || !pl["realtime"].IsMap()) {
+    r.problem = "no real-time report in " + r.dir + "/run/plant.json";
+    return r;
+  }
+  r.ok = true;
+  r.sim_s = num(pl, {"sim_time_s"});
+  r.commands = static_cast<uint64_t>(num(pl, {"realtime", "command_latency_us", "count"}));
+  r.lat_median_us = num(pl, {"realtime", "command_latency_us", "median"});
+  r.lat_p99_us = num(pl, {"realtime", "command_latency_us", "p99"});
+  r.lat_max_us = num(pl, {"realtime", "command_latency_us", "max"});
+  r.lat_mean_us = num(pl, {"realtime", "command_latency_us", "mean"});
+  r.deadline_misses = static_cast<uint64_t>(num(pl, {"realtime", "deadline_misses"}));
+  r.steps = static_cast<uint64_t>(num(pl, {"physics_steps"}));
+  r.unanswered = static_cast<uint64_t>(num(pl, {"samples_unanswered"}));
+  return r;
+}
+
+}  // namespace
+
+StackBenchResult run_stack_bench(const StackBenchOptions& o) {
+  StackBenchResult res;
+  fs::create_directories(o.out_dir);
+  for (const std::string& sc : o.scenarios) {
+    std::string first_log;
+    for (int k = 0; k < o.runs; ++k) {
+      // Variants alternate run by run (A B A B ...), so that a change of the machine's load hits both.
+      for (const Variant& v : o.variants) {
+        RunFigures f = one_run(v, o, sc, k);
+        if (f.ok) {
+          if (first_log.empty())
+            first_log = f.dir + "/bus.log";
+          else
+            f.same_bus_log = same_file(first_log, f.dir + "/bus.log");
+        }
+        if (o.progress)
+          std::fprintf(stderr, "  %-20s %-10s run %d: %s loop %.1fx, physics only %.1fx, hil run %.2f s%s\n",
+                       f.scenario.c_str(), f.variant.c_str(), k + 1,
+                       f.ok ? (f.pass ? "pass" : "FAIL") : "ERROR", f.loop_rtf(), f.replay.rtf(), f.total,
+                       f.ok ? "" : (" (" + f.problem + ")").c_str());
+        res.runs.push_back(std::move(f));
+      }
+    }
+  }
+  if (o.realtime_s > 0 && !o.scenarios.empty()) {
+    if (o.progress)
+      std::fprintf(stderr, "  real time: %.0f s of %s\n", o.realtime_s,
+                   fs::path(o.scenarios.front()).stem().string().c_str());
+    res.realtime = realtime_run(o, o.scenarios.front());
+  }
+  return res;
+}
+
+}  // namespace hil::harness::bench

@@ -1,0 +1,94 @@
+// hil bench: the whole stack's speed, measured the way a user runs it (issue 10).
+//
+// One lockstep run = one `hil run SCENARIO` child process (the harness, hil-plant and
+// hil-controller as in CI), timed from spawn to exit; its run folder then gives the split of the
+// wall time (result.json: the harness's phases, every process's CPU time and peak RSS, the
+// recorder threads' CPU time; plant.json: physics, node and telemetry work and the waits for the
+// controller; controller.json: the controller's sampled busy time). Right after each run the
+// physics-only figure is measured in this process by replaying the run's recorded ESC commands into
+// a fresh Plant (bench/replay.hpp), so every ratio pairs two measurements taken seconds apart.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench/replay.hpp"
+#include "bench/round_trip.hpp"
+
+namespace hil::harness::bench {
+
+/// One way of running the stack (A/B comparisons alternate variants run by run).
+struct Variant {
+  std::string name = "default";
+  std::string hil_exe;         ///< the `hil` that runs the scenario ("" = this one)
+  std::string plant_exe;       ///< "" = the one next to that hil
+  std::string controller_exe;  ///< likewise
+  std::vector<std::string> plant_args, controller_args;
+};
+
+/// Wall and CPU figures of one lockstep run. Durations in seconds (wall unless named _cpu).
+struct RunFigures {
+  std::string scenario, variant, dir;
+  int index = 0;
+  bool ok = false;      ///< ran to the end (whatever the verdict)
+  bool pass = false;    ///< the verdict
+  std::string problem;  ///< why !ok
+  double sim_s = 0;
+  double total = 0;             ///< `hil run` from spawn to exit
+  double execute = 0;           ///< inside it: buses, processes, recording, merge (result.json wall_time_s)
+  double plant_ready = 0;       ///< setup: buses, recorder, hil-plant started and ready
+  double controller_start = 0;  ///< hil-plant waiting for hil-controller's first NodeStatus
+  double loop = 0;              ///< hil-plant's lockstep loop: first sample to the end
+  double stop = 0;              ///< stopping hil-controller and the recorder
+  double merge = 0;             ///< merging the per-bus logs into bus.log
+  double judge = 0;             ///< decoding, judging, result.json, junit.xml, plots (total - execute)
+  // Inside the loop (hil-plant's own clocks).
+  double physics = 0, nodes = 0, telemetry = 0, wait = 0;
+  uint64_t lockstep_waits = 0;
+  // Concurrent with the loop (CPU time).
+  double controller_busy = 0;      ///< sampled busy time of hil-controller (decode, control, encode, send)
+  double controller_cycle_us = 0;  ///< mean cost of one control cycle's last frame
+  double controller_cpu = 0, plant_cpu = 0, recorder_cpu = 0, hil_cpu = 0;
+  long plant_rss_kB = 0, controller_rss_kB = 0, hil_rss_kB = 0;
+  uint64_t cycles = 0;
+  // How the handoffs were paid (transport counters of the two vehicle-bus endpoints).
+  uint64_t plant_waits = 0, plant_spin_hits = 0, plant_sleeps = 0, plant_wakeups = 0;
+  uint64_t ctl_waits = 0, ctl_spin_hits = 0, ctl_sleeps = 0, ctl_wakeups = 0;
+  ReplayResult replay;       ///< physics only, right after the run
+  bool same_bus_log = true;  ///< bus.log byte-identical to the first run of this scenario
+  [[nodiscard]] double loop_rtf() const { return loop > 0 ? sim_s / loop : 0; }
+  [[nodiscard]] double total_rtf() const { return total > 0 ? sim_s / total : 0; }
+};
+
+struct StackBenchOptions {
+  std::vector<std::string> scenarios;
+  std::vector<Variant> variants;
+  int runs = 5;
+  std::string out_dir = "bench";
+  std::string bus;         ///< "" = private simbus; else VEHICLE[,INSTRUMENT] as `hil run --bus`
+  double realtime_s = 60;  ///< 0 = no real-time run
+  uint64_t round_trips = 20000;
+  bool progress = true;
+};
+
+struct RealtimeFigures {
+  bool ok = false;
+  std::string problem, dir;
+  double sim_s = 0;
+  uint64_t commands = 0;
+  double lat_median_us = 0, lat_p99_us = 0, lat_max_us = 0, lat_mean_us = 0;
+  uint64_t deadline_misses = 0, steps = 0, unanswered = 0;
+  RoundTripStats round_trip_before, round_trip_after;
+};
+
+struct StackBenchResult {
+  std::vector<RunFigures> runs;
+  std::optional<RealtimeFigures> realtime;
+};
+
+/// Runs everything; never throws for a failed run (it is reported in its figures).
+StackBenchResult run_stack_bench(const StackBenchOptions& o);
+
+}  // namespace hil::harness::bench
