@@ -49,6 +49,10 @@ constexpr std::size_t kMaxNameLen = 48;
 constexpr std::size_t kTrackedEndpoints = 64;
 constexpr uint32_t kPhaseRunning = 1;  // outside receive()'s wait: may send at any moment
 constexpr uint32_t kPhaseWaiting = 2;  // spinning or asleep in receive()
+// A sender waits for the holding reader while fewer than this many slots would stay free (room
+// for a few bursts of other senders that checked at the same time).
+constexpr uint64_t kHoldMargin = 256;
+constexpr int64_t kHoldPollNs = 50'000;  // how often a held sender looks again
 
 static_assert(std::atomic<uint64_t>::is_always_lock_free && std::atomic<uint32_t>::is_always_lock_free,
               "shared-memory atomics must be lock-free (address-free)");
@@ -96,6 +100,10 @@ struct Header {
   };
   alignas(64) std::atomic<uint64_t> tracked;
   Activity activity[kTrackedEndpoints];
+  // The holding reader (BusOptions::hold_senders): its endpoint number + 1 (0: none), and the
+  // number of the next frame it will read, which it stores after every frame it takes.
+  alignas(64) std::atomic<uint64_t> holder;
+  std::atomic<uint64_t> held_cursor;
 };
 static_assert(sizeof(std::atomic<uint64_t>) == 8 && sizeof(std::atomic<int64_t>) == 8);
 
@@ -292,8 +300,21 @@ class Simbus final : public Transport {
     }
     me_ = seg_.h->next_endpoint.fetch_add(1, std::memory_order_relaxed);
     cursor_ = seg_.h->write_seq.load(std::memory_order_acquire);
+    if (options.hold_senders) {
+      uint64_t none = 0;
+      if (!seg_.h->holder.compare_exchange_strong(none, me_ + 1, std::memory_order_acq_rel)) {
+        munmap(seg_.h, seg_.size);
+        throw std::invalid_argument("simbus: bus '" + std::string(name) +
+                                    "' already has a holding reader (hold_senders)");
+      }
+      // A sender that reads the cursor between these two stores sees an older one and only waits
+      // one more poll.
+      seg_.h->held_cursor.store(cursor_, std::memory_order_release);
+      holding_ = true;
+    }
   }
   ~Simbus() override {
+    release_hold();
     untrack();
     munmap(seg_.h, seg_.size);
   }
@@ -303,6 +324,7 @@ class Simbus final : public Transport {
       return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
     if (f.fd() && !options_.fd) return reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
     if (is_bus_off()) return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
+    hold_for_reader(1);
     const Status st = lock();
     if (st != Status::kOk) return st;
     append(f);
@@ -318,6 +340,7 @@ class Simbus final : public Transport {
     if (frames.empty()) return Status::kOk;
     if (is_bus_off()) return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
     Status result = Status::kOk;
+    hold_for_reader(frames.size());
     const Status st = lock();
     if (st != Status::kOk) return st;
     for (const CanFrame& f : frames) {
@@ -578,6 +601,45 @@ class Simbus final : public Transport {
     return e;
   }
 
+  // --- The hold (BusOptions::hold_senders) ----------------------------------------------------
+
+  // Before appending n frames: while a holding reader exists and they would leave it fewer than
+  // kHoldMargin free slots, wait for it to read (polling; it registers no futex wake-up), at most
+  // kSimbusHoldTimeoutUs, after which the hold is released for every sender. One relaxed load when
+  // there is no holder.
+  void hold_for_reader(std::size_t n) noexcept {
+    Header* h = seg_.h;
+    if (h->holder.load(std::memory_order_relaxed) == 0) return;
+    const uint64_t need = std::min<uint64_t>(n, kSlots / 2);
+    int64_t deadline = 0;
+    for (;;) {
+      const uint64_t holder = h->holder.load(std::memory_order_acquire);
+      if (holder == 0 || holder == me_ + 1) return;
+      const uint64_t read = h->held_cursor.load(std::memory_order_acquire);
+      const uint64_t w = h->write_seq.load(std::memory_order_acquire);
+      if (w + need + kHoldMargin <= read + kSlots) return;
+      const int64_t now = clock_ns(CLOCK_MONOTONIC);
+      if (deadline == 0) {
+        deadline = now + kSimbusHoldTimeoutUs * 1000;
+        stats_.add(Counter::kTxHeld);
+      } else if (now >= deadline) {
+        uint64_t expected = holder;
+        (void)h->holder.compare_exchange_strong(expected, 0, std::memory_order_acq_rel);
+        stats_.add(Counter::kTxHoldTimeouts);
+        return;
+      }
+      const timespec ts{0, kHoldPollNs};
+      nanosleep(&ts, nullptr);
+    }
+  }
+
+  void release_hold() noexcept {
+    if (!holding_) return;
+    uint64_t mine = me_ + 1;
+    (void)seg_.h->holder.compare_exchange_strong(mine, 0, std::memory_order_acq_rel);
+    holding_ = false;
+  }
+
   Status lock() noexcept {
     const int rc = pthread_mutex_lock(&seg_.h->lock);
     if (rc == 0) return Status::kOk;
@@ -673,6 +735,7 @@ class Simbus final : public Transport {
       return Status::kTimeout;
     }
     ++cursor_;
+    if (holding_) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
     if (sender == me_ && !options_.receive_own) return Status::kTimeout;
     if (is_bus_off()) return Status::kTimeout;  // a bus-off controller takes no part in the bus
     if (out.error()) {
@@ -695,6 +758,7 @@ class Simbus final : public Transport {
     if (next <= cursor_) next = cursor_ + 1;  // the slot under the cursor is being rewritten
     stats_.add(Counter::kRxOverrun, next - cursor_);
     cursor_ = next;
+    if (holding_) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
   }
 
   static constexpr int64_t kMinSpinNs = 2000;
@@ -702,6 +766,7 @@ class Simbus final : public Transport {
   Segment seg_;
   uint64_t me_ = 0;
   uint64_t cursor_ = 0;
+  bool holding_ = false;  // this endpoint is the bus's holding reader
   std::vector<CanFilter> filters_;
   // Adaptive spin (see begin_wait).
   bool tracked_ = false;      // has waited with kAdaptive: publishes its activity

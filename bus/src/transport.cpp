@@ -70,6 +70,8 @@ const char* to_string(Counter c) noexcept {
     case Counter::kRxSpinHits: return "rx_spin_hits";
     case Counter::kRxSleeps: return "rx_sleeps";
     case Counter::kTxWakeups: return "tx_wakeups";
+    case Counter::kTxHeld: return "tx_held";
+    case Counter::kTxHoldTimeouts: return "tx_hold_timeouts";
     case Counter::kCount: break;
   }
   return "unknown_counter";

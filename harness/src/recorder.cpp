@@ -7,6 +7,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <set>
 #include <stdexcept>
 
 #include "hil/bus/candump.hpp"
@@ -59,7 +60,8 @@ struct Recorder::Lane {
   }
 };
 
-Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us) : poll_us_(poll_us) {
+Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us, bool hold_senders) : poll_us_(poll_us) {
+  std::set<std::string> held;
   for (auto& b : buses) {
     auto lane = std::make_unique<Lane>();
     lane->bus = b;
@@ -68,6 +70,7 @@ Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us) : poll_us_(p
     opt.error_frames = true;
     opt.spin_us = 0;
     opt.rx_buffer_bytes = 32 * 1024 * 1024;  // SocketCAN: seconds of traffic while descheduled
+    opt.hold_senders = hold_senders && held.insert(b.uri).second;  // one holding reader per bus
     lane->endpoint = bus::open_bus(b.uri, opt);
     if (!b.stamps_are_sim_time) {
       dronecan::Receiver::Config cfg;

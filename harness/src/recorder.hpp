@@ -4,7 +4,10 @@
 // write(2) per drained batch (a batch is whatever arrived since the last drain, at most 64 KiB). On
 // simbus it then sleeps `poll_us` and never registers as a sleeping reader, so senders on the critical
 // path of a lockstep run pay no wake-up for it; on SocketCAN, where the kernel queues every frame for
-// every socket anyway, it blocks in receive so the socket's queue cannot overflow. A frame the recorder could not keep up with is counted
+// every socket anyway, it blocks in receive so the socket's queue cannot overflow. In a lockstep run
+// on simbus it holds the senders (BusOptions::hold_senders: they wait while the ring is nearly full
+// of frames it has not read), so a machine that deschedules it for longer than the ring lasts costs
+// time, not frames. A frame the recorder could not keep up with is counted
 // (transport counter rx_overrun) and reported, never silently lost. merge_logs() then joins the
 // per-bus logs into the run's bus.log, ordered by timestamp (the simulated bus time in lockstep),
 // with ties in bus order, so a lockstep run gives the same bytes every time.
@@ -33,7 +36,7 @@ struct RecordedBus {
 struct RecorderStats {
   uint64_t frames = 0;
   uint64_t error_frames = 0;
-  uint64_t overrun = 0;      ///< frames lost because the recorder fell behind
+  uint64_t overrun = 0;  ///< frames lost because the recorder fell behind
   uint64_t write_errors = 0;
   int64_t last_timestamp_us = -1;
   double cpu_s = 0.0;  ///< CPU time of this bus's recorder thread (known once it has stopped)
@@ -43,7 +46,9 @@ class Recorder {
  public:
   /// Opens an endpoint on every bus (before any process starts, so nothing is missed). Throws
   /// std::runtime_error when a bus cannot be opened or a log cannot be created.
-  Recorder(std::vector<RecordedBus> buses, int64_t poll_us = 500);
+  /// hold_senders: the recorder loses no frame on a simbus bus (BusOptions::hold_senders; a
+  /// sender waits while the ring is nearly full of frames it has not read). For lockstep runs.
+  Recorder(std::vector<RecordedBus> buses, int64_t poll_us = 500, bool hold_senders = false);
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;

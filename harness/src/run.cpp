@@ -194,7 +194,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
 
   std::unique_ptr<Recorder> recorder;
   try {
-    recorder = std::make_unique<Recorder>(out.buses, opt.recorder_poll_us);
+    // Lockstep: the recorder holds the senders of a simbus bus rather than lose frames to a loaded
+    // machine that deschedules it (simulated time does not care); real time: never.
+    recorder = std::make_unique<Recorder>(out.buses, opt.recorder_poll_us, sc.mode == RunMode::kLockstep);
   } catch (const std::exception& e) {
     out.message = std::string("cannot open the buses: ") + e.what();
     return out;

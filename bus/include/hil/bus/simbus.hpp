@@ -33,6 +33,9 @@ namespace hil::bus {
 /// a polling recorder has on a loaded 2-core machine before it would lose frames (4096 was too few
 /// at load average 7).
 inline constexpr uint32_t kSimbusSlots = 65536;
+/// How long a sender waits for a holding reader (BusOptions::hold_senders) before it releases the
+/// hold [µs]: a reader that stopped reading (hung, or killed without closing) costs one such wait.
+inline constexpr int64_t kSimbusHoldTimeoutUs = 2'000'000;
 
 /// Throws std::invalid_argument naming the rule when `name` is not a valid simbus name.
 void validate_simbus_name(std::string_view name);

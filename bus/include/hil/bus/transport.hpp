@@ -91,6 +91,9 @@ enum class Counter : uint8_t {
   kRxSpinHits,  ///< spins that a new frame ended (no sleep)
   kRxSleeps,    ///< futex sleeps (FUTEX_WAIT calls)
   kTxWakeups,   ///< sends that woke sleeping endpoints (FUTEX_WAKE calls)
+  // simbus hold (BusOptions::hold_senders), per send or burst.
+  kTxHeld,          ///< sends that waited for the bus's holding reader to make room
+  kTxHoldTimeouts,  ///< holds given up after kSimbusHoldTimeoutUs (the hold is then released)
   kCount
 };
 inline constexpr std::size_t kCounterCount = static_cast<std::size_t>(Counter::kCount);
@@ -180,6 +183,13 @@ struct BusOptions {
   /// that must not lose frames while it is descheduled asks for megabytes. Ignored by simbus.
   int32_t rx_buffer_bytes = 0;
   SpinPolicy spin_policy = SpinPolicy::kFixed;  ///< simbus: see SpinPolicy
+  /// simbus: this endpoint loses no frame. A sender whose frames would overrun it (the ring nearly
+  /// full of frames it has not read) waits until it has read, or until kSimbusHoldTimeoutUs have
+  /// passed (then the hold is released for good and overruns are counted as usual). For the
+  /// recorder of a lockstep run, where a loaded machine may deschedule it for longer than the ring
+  /// lasts; never for a real-time run (senders must not wait). At most one per bus (a second one
+  /// throws). Ignored by SocketCAN.
+  bool hold_senders = false;
   /// Receive filters; the default accepts every frame. An empty vector receives no data frames.
   std::vector<CanFilter> filters{CanFilter::all()};
 };
@@ -192,7 +202,8 @@ class Transport {
   Transport(const Transport&) = delete;
   Transport& operator=(const Transport&) = delete;
 
-  /// Puts `frame` on the bus (never blocks). frame.timestamp_us is ignored.
+  /// Puts `frame` on the bus (never blocks, except for a holding reader: BusOptions::hold_senders).
+  /// frame.timestamp_us is ignored.
   /// Returns kOk, or kInvalidFrame / kFdNotEnabled / kTxBufferFull / kNetworkDown / kBusBroken /
   /// kIoError (each counted).
   [[nodiscard]] virtual Status send(const CanFrame& frame) noexcept = 0;
