@@ -232,7 +232,8 @@ RealtimeFigures realtime_run(const StackBenchOptions& o, const std::string& scen
   r.round_trip_after = bus_round_trip(rtt_uri, o.round_trips, 0);
   const YAML::Node pl = load_json(r.dir + "/run/plant.json");
   if (!pl || !pl["realtime"] || !pl["realtime"].IsMap()) {
-    r.problem = "no real-time report in " + r.dir + "/run/plant.json";
+    const std::string log = read_text(r.dir + "/hil.log");
+    r.problem = "no real-time report in " + r.dir + "/run/plant.json; hil run said: " + log.substr(0, log.find('\n'));
     return r;
   }
   r.ok = true;
