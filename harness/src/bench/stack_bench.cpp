@@ -179,7 +179,7 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
     }
   }
   if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
-    for (const auto& r : rec) f.recorder_cpu = std::max(f.recorder_cpu, num(r, {"cpu_s"}));  // one thread
+    for (const auto& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
   if (f.ok) {
     try {
       f.replay = replay_physics(load_replay(f.dir, vehicle_label(o)));
