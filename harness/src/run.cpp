@@ -265,6 +265,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              "--seed",     seed,        "--telemetry",      out.truth_csv,  "--report", out.plant.report_path,
              "--ready-fd", "3",         "--stall-timeout",  stall};
   if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
+  if (sc.harness.telemetry_period_us > 0)
+    ps.args.insert(ps.args.end(), {"--telemetry-every-us", std::to_string(sc.harness.telemetry_period_us)});
   if (opt.external_gcs) ps.args.insert(ps.args.end(), {"--disable-node", "40"});
   if (!sc.faults_text.empty()) {
     ps.args.push_back("--faults");

@@ -157,6 +157,10 @@ void read_harness(MapReader& top, Scenario& sc) {
   sc.harness.stall_timeout_s = h.optional_number("stall_timeout_s", sc.harness.stall_timeout_s, 0.1, 600.0);
   sc.harness.wall_timeout_s = h.optional_number("wall_timeout_s", 0.0, 0.0, 86400.0);
   sc.harness.telemetry_period_us = h.optional_int("telemetry_period_us", 0, 0, 1000000);
+  if (sc.harness.telemetry_period_us > 0 && sc.world.dt_us > 0 &&
+      sc.harness.telemetry_period_us % sc.world.dt_us != 0)
+    h.fail("telemetry_period_us",
+           "must be a multiple of the physics step (" + std::to_string(sc.world.dt_us) + " us)");
   std::string end =
       h.optional_enum("expect_end", "completed",
                       {"completed", "controller_stalled", "controller_died", "plant_failed", "hung"});
