@@ -26,3 +26,7 @@ add_test(NAME vehicle.controller_rt_flags
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rt_flags.sh $<TARGET_FILE:hil-controller>
                  ${CMAKE_SOURCE_DIR}/controller/params/pelican.yaml)
 set_tests_properties(vehicle.controller_rt_flags PROPERTIES LABELS "vehicle;controller" SKIP_RETURN_CODE 77 TIMEOUT 60)
+if(HIL_SANITIZE)
+  # ASan turns mlockall into a no-op that succeeds: rt_flags.sh leaves out the --lock-memory case.
+  set_tests_properties(vehicle.controller_rt_flags PROPERTIES ENVIRONMENT HIL_SANITIZED=1)
+endif()

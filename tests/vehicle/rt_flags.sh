@@ -21,22 +21,28 @@ out=$("$ctl" --bus simbus:rt --node-id 10 --params "$params" --cpu 4096 2>&1)
 rc=$?
 echo "$out" | tail -1
 [ $rc -eq 2 ] && echo "$out" | grep -q 'this machine has CPUs' || { echo "FAIL: --cpu 4096: exit $rc"; fail=1; }
-# The controller logs "node 10 on ..." once it runs; read its log line by line until then.
-exec {cfd}< <(exec prlimit --memlock=0 setpriv --inh-caps=-ipc_lock --bounding-set=-ipc_lock \
-  "$ctl" --bus simbus:rt --node-id 10 --params "$params" --lock-memory 2>&1)
-pid=$!
-log=
-while read -r -t 20 l <&$cfd; do
-  log+="$l"$'\n'
-  case $l in *"node 10 on"*) break ;; esac
-done
-kill -TERM $pid
-cat <&$cfd > /dev/null
-wait $pid
-rc=$?
-echo "$log" | grep 'memory' | head -1
-echo "$log" | grep -q 'memory NOT locked.*RLIMIT_MEMLOCK' || { echo "FAIL: no memory-lock warning naming RLIMIT_MEMLOCK"; fail=1; }
-echo "$log" | grep -q 'node 10 on' || { echo "FAIL: the controller did not run on after the warning"; fail=1; }
-[ $rc -eq 0 ] || { echo "FAIL: SIGTERM exit $rc, expected 0"; fail=1; }
+if [ -n "${HIL_SANITIZED:-}" ]; then
+  # AddressSanitizer intercepts mlockall and makes it a no-op that succeeds (its shadow memory
+  # cannot be locked), so the RLIMIT_MEMLOCK case cannot be observed in a sanitized build.
+  echo "--lock-memory case not checked: sanitized build (mlockall is a no-op under ASan)"
+else
+  # The controller logs "node 10 on ..." once it runs; read its log line by line until then.
+  exec {cfd}< <(exec prlimit --memlock=0 setpriv --inh-caps=-ipc_lock --bounding-set=-ipc_lock \
+    "$ctl" --bus simbus:rt --node-id 10 --params "$params" --lock-memory 2>&1)
+  pid=$!
+  log=
+  while read -r -t 20 l <&$cfd; do
+    log+="$l"$'\n'
+    case $l in *"node 10 on"*) break ;; esac
+  done
+  kill -TERM $pid
+  cat <&$cfd > /dev/null
+  wait $pid
+  rc=$?
+  echo "$log" | grep 'memory' | head -1
+  echo "$log" | grep -q 'memory NOT locked.*RLIMIT_MEMLOCK' || { echo "FAIL: no memory-lock warning naming RLIMIT_MEMLOCK"; fail=1; }
+  echo "$log" | grep -q 'node 10 on' || { echo "FAIL: the controller did not run on after the warning"; fail=1; }
+  [ $rc -eq 0 ] || { echo "FAIL: SIGTERM exit $rc, expected 0"; fail=1; }
+fi
 [ $fail -eq 0 ] && echo "PASS: real-time flags"
 exit $fail
