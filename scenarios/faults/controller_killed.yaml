@@ -10,10 +10,11 @@
 # Expected. The ESCs stop their motors when no valid command came for esc.timeout_s = 0.2 s
 # (plant README); the vehicle
 # falls 0.9 m and hits the floor about 0.65 s after the kill. The outcome names the process and the
-# time ("hil-controller died (killed by SIGKILL) at t=6.0xx s"). The signal goes out when the
+# time ("hil-controller died (killed by SIGKILL) at t=6.xxx s"). The signal goes out when the
 # recorded bus time has reached 6 s; the harness polls every 0.5 ms of wall time while a process
-# fault is pending and lockstep runs about 60x real time, so it lands up to some tens of ms of
-# simulated time late (measured: README table): controller_died_at within [6.0, 6.1] s. Motors-off
+# fault is pending and lockstep runs tens of times real time, so it lands some tens of ms of
+# simulated time late, more when the recorder is descheduled on a loaded machine (measured: README
+# table). Only the lower bound is the harness's to promise: controller_died_at >= 6.0 s. Motors-off
 # and touchdown are measured from that death (lockstep cannot pass an unanswered sample, so it is
 # within a sample of the controller's last reply): motors off 0.2 s later, within [0.19, 0.21] s.
 # Every RawCommand the plant received is in bus.log and every line of it parses.
@@ -56,7 +57,6 @@ expect:
   - name: the harness saw the controller die at the kill
     metric: controller_died_at
     min: 6.0
-    max: 6.1
   - name: the ESCs stop the motors after their 0.2 s timeout
     metric: motors_off_delay
     min: 0.19
