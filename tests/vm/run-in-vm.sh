@@ -142,14 +142,23 @@ RUN=""
 for x in $(cat /proc/cmdline); do
   case "$x" in hil.run=*) RUN=${x#hil.run=} ;; esac
 done
-if mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=262144 host /host &&
-  mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 out "/host$RUN"; then
+# The guest gets its own writable /tmp and /run; a checkout (and so $RUN) below the host's /tmp or
+# /run would be hidden by them, so its top folder there is bound back over the guest's tmpfs.
+KEEP=""
+case "$RUN" in
+  /tmp/*|/run/*) KEEP=$(echo "$RUN" | cut -d/ -f1-3) ;;
+esac
+if mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=262144 host /host; then
+  if [ -n "$KEEP" ]; then mkdir -p /keep && mount -o bind "/host$KEEP" /keep; fi
   mount -t proc proc /host/proc
   mount -t sysfs sys /host/sys
   mount -t devtmpfs dev /host/dev
   mount -t tmpfs tmp /host/tmp
   mkdir -p /host/dev/shm && mount -t tmpfs shm /host/dev/shm
   mount -t tmpfs run /host/run
+  if [ -n "$KEEP" ]; then mkdir -p "/host$KEEP" && mount -o bind /keep "/host$KEEP"; fi
+fi
+if [ -d /host/proc ] && mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 out "/host$RUN"; then
   echo "hil-vm: running"
   chroot /host /bin/sh "$RUN/cmd.sh" >"/host$RUN/output" 2>&1
   echo $? >"/host$RUN/status"
