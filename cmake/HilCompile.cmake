@@ -11,6 +11,12 @@ add_compile_options(-ffp-contract=off)
 if(HIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC's -Wmaybe-uninitialized is unreliable under -fsanitize=address (GCC's manual says so): with
+  # GCC 12 it fires inside libstdc++'s own <regex> and <functional> once ASan instruments them. It
+  # stays an error in the release build, which compiles the same code without the sanitizers.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND HIL_WARNINGS -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 function(hil_project_target target)
