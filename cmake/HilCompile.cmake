@@ -11,6 +11,10 @@ add_compile_options(-ffp-contract=off)
 if(HIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # -O1 with line tables only (these come after the build type's -O2 -g on the command line, so they
+  # win): the sanitizers' own manual recommends -O1, and this tree builds in well under half the time
+  # of -O2 -g (a heavy harness file: 49 s -> 21 s) while every report still names file and line.
+  add_compile_options(-O1 -g1)
   # GCC's -Wmaybe-uninitialized is unreliable under -fsanitize=address (GCC's manual says so): with
   # GCC 12 it fires inside libstdc++'s own <regex> and <functional> once ASan instruments them. It
   # stays an error in the release build, which compiles the same code without the sanitizers.
