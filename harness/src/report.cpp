@@ -1,6 +1,7 @@
 #include "report.hpp"
 
 #include <sys/resource.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <charconv>
@@ -10,26 +11,14 @@
 #include <limits>
 #include <stdexcept>
 
-#include <yaml-cpp/yaml.h>
-
 #include "json_writer.hpp"
 #include "plot.hpp"
+#include "text_file.hpp"
 
 namespace hil::harness {
 namespace {
 
 namespace fs = std::filesystem;
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o << text;
-    o.flush();
-    if (!o) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -37,23 +26,9 @@ std::string read_text(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-std::string xml_escape(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&apos;"; break;
-      default:
-        if (static_cast<unsigned char>(c) >= 0x20 || c == '\n' || c == '\t') o += c;
-    }
-  }
-  return o;
+const char* mode_name(RunMode m) {
+  return m == RunMode::kLockstep ? "lockstep" : "realtime";
 }
-
-const char* mode_name(RunMode m) { return m == RunMode::kLockstep ? "lockstep" : "realtime"; }
 
 /// A child's JSON report as it wrote it, if it is one JSON object (yaml-cpp reads JSON); else "null"
 /// (a process that crashed may have written none).
@@ -160,7 +135,8 @@ void write_result_json(const Report& r, const std::string& path) {
   w.field("message", run.message);
   w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
   w.field("wall_time_s", run.wall_s);
-  w.field("real_time_factor", run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
+  w.field("real_time_factor",
+          run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
   w.key("phases_s").begin_object();  // wall seconds since the run started
   w.field("plant_ready", run.phases.plant_ready_s);
   w.field("ended", run.phases.ended_s);
@@ -183,7 +159,11 @@ void write_result_json(const Report& r, const std::string& path) {
     w.field("name", e.name);
     w.field("metric", e.metric);
     if (!is_builtin_metric(e.metric)) w.field("stat", to_string(e.stat));
-    w.key("window_s").begin_array().value(static_cast<double>(e.t0_us) / 1e6).value(static_cast<double>(e.t1_us) / 1e6).end_array();
+    w.key("window_s")
+        .begin_array()
+        .value(static_cast<double>(e.t0_us) / 1e6)
+        .value(static_cast<double>(e.t1_us) / 1e6)
+        .end_array();
     if (e.min) w.field("min", *e.min);
     if (e.max) w.field("max", *e.max);
     if (e.near) {
@@ -271,13 +251,14 @@ void write_result_json(const Report& r, const std::string& path) {
   std::string text = w.str();
   std::string reports;
   for (const auto* p : {&run.plant, &run.controller}) {
-    reports += std::string(reports.empty() ? "" : ",\n") + "    \"" + p->name + "\": " + json_report_or_null(p->report_path);
+    reports += std::string(reports.empty() ? "" : ",\n") + "    \"" + p->name +
+               "\": " + json_report_or_null(p->report_path);
   }
   const auto last = text.rfind('}');
   text = text.substr(0, last);
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
   text += ",\n  \"reports\": {\n" + reports + "\n  }\n}\n";
-  write_atomically(path, text);
+  write_file_atomically(path, text);
 }
 
 void write_junit_xml(const Report& r, const std::string& path) {
@@ -286,7 +267,8 @@ void write_junit_xml(const Report& r, const std::string& path) {
   std::string cases;
   auto add = [&](const std::string& name, bool pass, const std::string& detail) {
     ++tests;
-    cases += "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) + "\">\n";
+    cases +=
+        "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) + "\">\n";
     if (!pass) {
       ++failures;
       cases += "      <failure message=\"" + xml_escape(detail) + "\">" + xml_escape(detail) + "</failure>\n";
@@ -298,16 +280,18 @@ void write_junit_xml(const Report& r, const std::string& path) {
   for (const auto& c : r.checks) add(c.name, c.pass, c.detail);
   for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, v.detail);
   char head[512];
-  std::snprintf(head, sizeof head,
-                "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"hil\" tests=\"%zu\" failures=\"%zu\" "
-                "time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"0\" time=\"%.3f\">\n",
-                tests, failures, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, r.run->wall_s);
-  write_atomically(path, std::string(head) + cases + "  </testsuite>\n</testsuites>\n");
+  std::snprintf(
+      head, sizeof head,
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"hil\" tests=\"%zu\" failures=\"%zu\" "
+      "time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"0\" time=\"%.3f\">\n",
+      tests, failures, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, r.run->wall_s);
+  write_file_atomically(path, std::string(head) + cases + "  </testsuite>\n</testsuites>\n");
 }
 
 void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, const std::string& path) {
   const auto t_it = truth.find("p_x_m");
-  const Series* time_base = t_it != truth.end() ? &t_it->second : (truth.empty() ? nullptr : &truth.begin()->second);
+  const Series* time_base =
+      t_it != truth.end() ? &t_it->second : (truth.empty() ? nullptr : &truth.begin()->second);
   std::string out = "t_s";
   std::vector<const Series*> tcols, dcols;
   std::vector<std::string> names;
@@ -349,11 +333,11 @@ void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, c
       out += "\n";
     }
   }
-  write_atomically(path, out);
+  write_file_atomically(path, out);
 }
 
-std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv, const std::string& dir,
-                                     std::string& note) {
+std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv,
+                                     const std::string& dir, std::string& note) {
   std::vector<std::string> written;
   // Column numbers of telemetry.csv (1-based) by name.
   std::ifstream in(telemetry_csv);
@@ -377,7 +361,8 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
   // once per series cost ~0.3 s of gnuplot CPU per 25 s run.
   const std::string data_path = dir + "/.plot-data.bin";
   std::vector<int> wanted{1};  // CSV columns copied, in this order (binary column k+1 = wanted[k])
-  auto series = [&](const std::string& n, const std::string& title, bool dashed, int color, double scale = 1.0) {
+  auto series = [&](const std::string& n, const std::string& title, bool dashed, int color,
+                    double scale = 1.0) {
     plot::Series s;
     s.csv_path = data_path;
     s.x_column = 1;
@@ -402,7 +387,8 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
     p.title = std::string(ax[i]) + " (world NED)";
     p.x_label = "t [s]";
     p.y_label = std::string(ax[i]) + " [m]";
-    if (col(std::string("p_") + ax[i] + "_m")) p.series.push_back(series(std::string("p_") + ax[i] + "_m", "vehicle", false, 1));
+    if (col(std::string("p_") + ax[i] + "_m"))
+      p.series.push_back(series(std::string("p_") + ax[i] + "_m", "vehicle", false, 1));
     if (col(std::string("ctl_vm_") + ax[i] + "_m"))
       p.series.push_back(series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
     if (!p.series.empty()) pos.panels.push_back(p);
@@ -422,10 +408,12 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
     if (col(n)) fp.series.push_back(series(n, "wall contact (truth)", true, 3));
     break;
   }
-  if (col("ctl_fext_normal_N")) fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
+  if (col("ctl_fext_normal_N"))
+    fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
   for (int i = 0; i < 3; ++i) {
     const std::string n = std::string("hand_f") + ax[i] + "_N";
-    if (col(n) && !sc.world.pushes.empty()) fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
+    if (col(n) && !sc.world.pushes.empty())
+      fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
   }
   if (!fp.series.empty()) frc.panels.push_back(fp);
   std::vector<plot::Figure> figs;
@@ -464,10 +452,12 @@ std::string summary_text(const Report& r, const std::string& out_dir) {
   std::snprintf(b, sizeof b, "%s  %s  seed %llu  %.2f s simulated in %.2f s wall (%.1fx real time)\n",
                 r.pass() ? "PASS" : "FAIL", sc.name.c_str(), static_cast<unsigned long long>(sc.world.seed),
                 static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6, run.wall_s,
-                run.wall_s > 0 ? static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6 / run.wall_s
-                               : 0.0);
+                run.wall_s > 0
+                    ? static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6 / run.wall_s
+                    : 0.0);
   s += b;
-  for (const auto& c : r.checks) s += std::string("  ") + (c.pass ? "ok  " : "FAIL") + "  " + c.name + ": " + c.detail + "\n";
+  for (const auto& c : r.checks)
+    s += std::string("  ") + (c.pass ? "ok  " : "FAIL") + "  " + c.name + ": " + c.detail + "\n";
   for (const auto& v : r.judgement->verdicts)
     s += std::string("  ") + (v.pass ? "ok  " : "FAIL") + "  " + v.expectation->name + ": " + v.detail + "\n";
   for (const RunEvent& e : r.events) {

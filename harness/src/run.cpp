@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "hil/bus/simbus.hpp"
+#include "text_file.hpp"
 
 namespace hil::harness {
 namespace {
@@ -30,16 +31,6 @@ void on_signal(int sig) {
 
 bool is_private_simbus(const std::string& spec) {
   return spec == "simbus";
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o << text;
-    if (!o) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
 }
 
 std::string unique_scope() {
@@ -151,9 +142,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
 
   // Files the processes read.
   copy_push_files(sc, dir);
-  write_file(dir + "/world.yaml", sc.world_text);
-  write_file(dir + "/params.yaml", params_yaml(sc.params));
-  if (!sc.faults_text.empty()) write_file(dir + "/faults.yaml", sc.faults_text);
+  write_file_atomically(dir + "/world.yaml", sc.world_text);
+  write_file_atomically(dir + "/params.yaml", params_yaml(sc.params));
+  if (!sc.faults_text.empty()) write_file_atomically(dir + "/faults.yaml", sc.faults_text);
 
   // Buses.
   const std::string scope = unique_scope();

@@ -14,6 +14,7 @@
 
 #include "bench1d/bench1d.hpp"
 #include "plot.hpp"
+#include "text_file.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
@@ -36,17 +37,6 @@ std::string ratio_tag(double r) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", r);
   return b;
-}
-
-void write_file_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
 }
 
 std::string trace_csv(const std::vector<b1::Sample>& tr) {
@@ -179,7 +169,7 @@ int verb_bench1d(int argc, char** argv) {
                 "peak[N]", "ss f[N]", "k_r/k_v f_v", "ss x_r[m]", "ss x_v[m]");
     for (Run& r : runs) {
       r.trace = b1::simulate(r.params, &r.summary);
-      write_file_atomically(out / r.csv, trace_csv(r.trace));
+      write_file_atomically((out / r.csv).string(), trace_csv(r.trace));
       const b1::Summary& s = r.summary;
       const double expected = r.params.k_r / r.params.k_v * std::abs(r.params.f_v);
       char line[512];
@@ -191,7 +181,7 @@ int verb_bench1d(int argc, char** argv) {
                   s.impact_time_s, s.settling_time_s, s.settled ? " " : "*", s.peak_force_N, s.ss_force_N,
                   expected, s.ss_x_r_m, s.ss_x_v_m);
     }
-    write_file_atomically(out / "summary.csv", summary_csv);
+    write_file_atomically((out / "summary.csv").string(), summary_csv);
     if (std::any_of(runs.begin(), runs.end(), [](const Run& r) { return !r.summary.settled; }))
       std::printf("* not settled within 90%% of --duration: the steady-state columns are not final\n");
     if (!no_plot) {

@@ -12,29 +12,13 @@
 #include <cstdlib>
 #include <new>
 
+#include "../common/counting_new.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/control/params.hpp"
 #include "hil/controller_node/node.hpp"
 #include "hil/dronecan/node.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+using hil::test::g_allocations;
 
 namespace hil::controller_node {
 namespace {
@@ -61,12 +45,14 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
 
   dc::Publisher<dc::ImuSample> imu(30, dc::dtid_of<dc::ImuSample>(ids), 2, dc::Transport::kClassic);
   dc::Publisher<dc::MocapPose> mocap(31, dc::dtid_of<dc::MocapPose>(ids), 3, dc::Transport::kClassic);
-  dc::Publisher<dc::InteractionCommand> gs(40, dc::dtid_of<dc::InteractionCommand>(ids), 16, dc::Transport::kClassic);
+  dc::Publisher<dc::InteractionCommand> gs(40, dc::dtid_of<dc::InteractionCommand>(ids), 16,
+                                           dc::Transport::kClassic);
   dc::Publisher<dc::InteractionCommand> foreign(41, dc::dtid_of<dc::InteractionCommand>(ids), 16,
                                                 dc::Transport::kClassic);
   std::vector<dc::Publisher<dc::EscStatus>> esc;
   std::vector<dc::Publisher<dc::NodeStatus>> status;
-  for (uint8_t i = 0; i < 4; ++i) esc.emplace_back(20 + i, dc::EscStatus::kDefaultDtid, 16, dc::Transport::kClassic);
+  for (uint8_t i = 0; i < 4; ++i)
+    esc.emplace_back(20 + i, dc::EscStatus::kDefaultDtid, 16, dc::Transport::kClassic);
   for (uint8_t id : {20, 21, 22, 23, 30, 31, 40})
     status.emplace_back(id, dc::NodeStatus::kDefaultDtid, 24, dc::Transport::kClassic);
   dc::GetNodeInfoClient client(100, dc::Transport::kClassic);
@@ -91,10 +77,11 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
     }
   };
 
-  g_counting = true;  // the counter counts
+  const long probe0 = g_allocations.load();
+  hil::test::count_all();                 // the counter counts
   ::operator delete(::operator new(16));  // a call, not a new-expression: never elided
-  g_counting = false;
-  ASSERT_EQ(g_allocations.load(), 1);
+  hil::test::count_none();
+  ASSERT_EQ(g_allocations.load() - probe0, 1);
   g_allocations = 0;
 
   for (const CanFrame& f : node.start()) ASSERT_EQ(bus->send(f), bus::Status::kOk);
@@ -102,7 +89,7 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
   const int warmup = 2000;  // 4 s of sensor time: estimate valid, armed, climbing in hold
   for (int k = 0; k < warmup + 5000; ++k) {
     const int64_t t = 2000 * static_cast<int64_t>(k + 1);
-    g_counting = k >= warmup;
+    k >= warmup ? hil::test::count_all() : hil::test::count_none();
     (void)peer->set_bus_time_us(t);
     if (k % 5 == 0) {
       dc::MocapPose m;
@@ -151,7 +138,7 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
     send(*peer, imu, s);
     controller_side();
   }
-  g_counting = false;
+  hil::test::count_none();
   EXPECT_EQ(in_loop, 0) << "allocations in the controller's per-sample loop";
   EXPECT_EQ(cycles, 7000u);
   EXPECT_TRUE(node.controller().armed());  // the loop flew (nothing was refused)

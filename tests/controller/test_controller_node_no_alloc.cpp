@@ -7,37 +7,10 @@
 #include <cstdlib>
 #include <new>
 
+#include "../common/counting_new.hpp"
 #include "node_harness.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// A replacement allocator: new → malloc, delete → free. GCC's -Wmismatched-new-delete cannot tell a
-// replacement from a mismatch, so it is silenced for these definitions only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
+using hil::test::g_allocations;
 
 namespace hil::controller_test {
 namespace {

@@ -13,38 +13,11 @@
 #include <new>
 #include <random>
 
+#include "../common/counting_new.hpp"
 #include "hil/plant/plant.hpp"
 #include "simbody_body.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// A replacement allocator: new → malloc, delete → free. GCC's -Wmismatched-new-delete cannot tell a
-// replacement from a mismatch, so it is silenced for these definitions only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
+using hil::test::g_allocations;
 
 namespace hil::plant {
 namespace {
@@ -63,7 +36,9 @@ long realisation_allocations() {
   return (g_allocations.load() - before) / 100;
 }
 
-TEST(PlantNoAlloc, SimbodyRealisationAllocatesNothing) { EXPECT_EQ(realisation_allocations(), 0); }
+TEST(PlantNoAlloc, SimbodyRealisationAllocatesNothing) {
+  EXPECT_EQ(realisation_allocations(), 0);
+}
 
 // The route against the Newton-Euler equations of a rigid body about its centre of mass, in W:
 // m a = F, J_W alpha = tau - w x (J_W w), J_W = R J_B R^T.

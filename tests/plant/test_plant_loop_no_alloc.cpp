@@ -16,28 +16,12 @@
 #include <new>
 #include <thread>
 
+#include "../common/counting_new.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/plant_app/loop.hpp"
 #include "hil/plant_app/telemetry.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool t_counting = false;
-}  // namespace
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (t_counting) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+using hil::test::g_allocations;
 
 namespace hil::plant_app {
 namespace {
@@ -83,7 +67,8 @@ TEST(PlantLoopNoAlloc, RunWithEveryFaultAllocatesNothing) {
          "      rate_hz: 500\nhand_ft_sensor:\n  rate_hz: 500\npushes:\n  - magnitude_N: 1\n"
          "ground_station:\n  - t_s: 0.1\n    arm: true\n  - t_s: 0.2\n    mode: hold\n";
   std::ofstream(faults) << kFaults;
-  const char* argv[] = {"hil-plant", "--world", world.c_str(), "--faults", faults.c_str(), "--stall-timeout", "5"};
+  const char* argv[] = {"hil-plant",       "--world", world.c_str(), "--faults", faults.c_str(),
+                        "--stall-timeout", "5"};
   const RunConfig c = make_run_config(*parse_options(7, argv));
   PlantLoop loop(c, *vehicle, instrument.get(), nullptr, nullptr);
   const int null_fd = ::open("/dev/null", O_WRONLY);
@@ -120,15 +105,16 @@ TEST(PlantLoopNoAlloc, RunWithEveryFaultAllocatesNothing) {
     }
   });
 
-  t_counting = true;  // the counter counts on this thread
+  const long probe0 = g_allocations.load();
+  hil::test::count_this_thread(true);     // the counter counts on this thread
   ::operator delete(::operator new(16));  // a call, not a new-expression: never elided
-  t_counting = false;
-  ASSERT_EQ(g_allocations.load(), 1);
+  hil::test::count_this_thread(false);
+  ASSERT_EQ(g_allocations.load() - probe0, 1);
 
   const long before = g_allocations.load();
-  t_counting = true;
+  hil::test::count_this_thread(true);
   const RunResult res = loop.run();
-  t_counting = false;
+  hil::test::count_this_thread(false);
   const long during = g_allocations.load() - before;
   done = true;
   controller.join();

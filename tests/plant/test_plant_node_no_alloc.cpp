@@ -13,38 +13,13 @@
 #include <fstream>
 #include <new>
 
+#include "../common/counting_new.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/plant_app/loop.hpp"
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/telemetry.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
+using hil::test::g_allocations;
 
 namespace hil::plant_app {
 namespace {

@@ -34,17 +34,6 @@ std::string str(const YAML::Node& n, const char* key, const std::string& path) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o << text;
-    o.flush();
-    if (!o) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
-
 std::string sweep_json(const SweepSpec& spec, const Expansion& ex) {
   std::string s = "{\n";
   s += "  \"format\": " + q(kSweepFormat) + ",\n";

@@ -19,6 +19,7 @@
 #include "sweep/checks.hpp"
 #include "sweep/expand.hpp"
 #include "sweep/sweep_file.hpp"
+#include "text_file.hpp"  // write_file_atomically, used by the sweep writers
 
 namespace hil::harness::sweep {
 
@@ -51,8 +52,5 @@ std::string run_json(const SweepSpec& spec, const Expansion& ex, const SweepRun&
 /// Readers; throw InputError naming the file for what is not such a file.
 SweepInfo read_sweep_json(const std::string& path);
 RunInfo read_run_json(const std::string& path);
-
-/// Writes text to path through a temporary file and a rename.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace hil::harness::sweep

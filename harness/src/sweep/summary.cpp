@@ -8,6 +8,7 @@
 #include <set>
 
 #include "plot.hpp"
+#include "text_file.hpp"
 #include "yaml_reader.hpp"
 
 namespace hil::harness::sweep {
@@ -32,22 +33,6 @@ std::string csv(const std::string& s) {
     o += c;
   }
   return o + "\"";
-}
-
-std::string xml(std::string_view s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&apos;"; break;
-      default:
-        if (static_cast<unsigned char>(c) >= 0x20 || c == '\n' || c == '\t') o += c;
-    }
-  }
-  return o;
 }
 
 std::optional<double> number_or_null(const YAML::Node& n) {
@@ -242,25 +227,26 @@ std::string junit_xml(const Collection& c, const std::vector<SweepVerdict>& verd
     std::size_t failures = 0, skipped = 0;
     std::string body;
     for (const auto& k : cases) {
-      body += "    <testcase classname=\"" + xml(cls) + "\" name=\"" + xml(k.name) + "\">\n";
+      body += "    <testcase classname=\"" + xml_escape(cls) + "\" name=\"" + xml_escape(k.name) + "\">\n";
       if (k.skipped) {
         ++skipped;
-        body += "      <skipped message=\"" + xml(k.detail) + "\"/>\n";
+        body += "      <skipped message=\"" + xml_escape(k.detail) + "\"/>\n";
       } else if (!k.pass) {
         ++failures;
-        body += "      <failure message=\"" + xml(k.detail) + "\">" + xml(k.detail) + "</failure>\n";
+        body += "      <failure message=\"" + xml_escape(k.detail) + "\">" + xml_escape(k.detail) +
+                "</failure>\n";
       } else {
-        body += "      <system-out>" + xml(k.detail) + "</system-out>\n";
+        body += "      <system-out>" + xml_escape(k.detail) + "</system-out>\n";
       }
       body += "    </testcase>\n";
     }
-    suites += "  <testsuite name=\"" + xml(name) + "\" tests=\"" + std::to_string(cases.size()) +
+    suites += "  <testsuite name=\"" + xml_escape(name) + "\" tests=\"" + std::to_string(cases.size()) +
               "\" failures=\"" + std::to_string(failures) + "\" errors=\"0\" skipped=\"" +
               std::to_string(skipped) + "\">\n";
     if (!props.empty()) {
       suites += "    <properties>\n";
       for (const auto& [k, v] : props)
-        suites += "      <property name=\"" + xml(k) + "\" value=\"" + xml(v) + "\"/>\n";
+        suites += "      <property name=\"" + xml_escape(k) + "\" value=\"" + xml_escape(v) + "\"/>\n";
       suites += "    </properties>\n";
     }
     suites += body + "  </testsuite>\n";
