@@ -1,6 +1,7 @@
 #include "process.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -85,7 +86,9 @@ Child Child::spawn(const SpawnSpec& spec) {
   return c;
 }
 
-Child::Child(Child&& o) noexcept : pid_(o.pid_), exit_(o.exit_) { o.pid_ = -1; }
+Child::Child(Child&& o) noexcept : pid_(o.pid_), exit_(o.exit_) {
+  o.pid_ = -1;
+}
 
 Child& Child::operator=(Child&& o) noexcept {
   if (this != &o) {
@@ -180,6 +183,17 @@ std::string find_program(const std::string& name, const std::string& build_subdi
     }
   }
   return "";
+}
+
+int available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return n;
+  }
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? static_cast<int>(n) : 1;
 }
 
 }  // namespace hil::harness

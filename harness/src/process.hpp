@@ -16,12 +16,12 @@
 namespace hil::harness {
 
 struct SpawnSpec {
-  std::string exe;                ///< path of the program
-  std::vector<std::string> args;  ///< argv[1..]
+  std::string exe;                                       ///< path of the program
+  std::vector<std::string> args;                         ///< argv[1..]
   std::vector<std::pair<std::string, std::string>> env;  ///< added to (or replacing in) the environment
-  std::string output_path;        ///< stdout and stderr go here (appended); empty: inherit
-  int pass_fd = -1;               ///< if >= 0, the child gets this descriptor as fd 3
-  int nice = 0;                   ///< added to the child's nice value before exec (> 0: lower priority)
+  std::string output_path;  ///< stdout and stderr go here (appended); empty: inherit
+  int pass_fd = -1;         ///< if >= 0, the child gets this descriptor as fd 3
+  int nice = 0;             ///< added to the child's nice value before exec (> 0: lower priority)
 };
 
 /// How a process ended.
@@ -68,5 +68,8 @@ class Child {
 /// Finds a sibling program: next to the running executable, then in ../<subdir>/ of it (the build
 /// tree layout), then on PATH. Returns "" when not found.
 std::string find_program(const std::string& name, const std::string& build_subdir);
+
+/// The number of CPUs this process may run on (sched_getaffinity), at least 1.
+int available_cores();
 
 }  // namespace hil::harness

@@ -33,6 +33,24 @@ bool is_private_simbus(const std::string& spec) {
   return spec == "simbus";
 }
 
+// True when `args` sets the option `name` (as "NAME VALUE" or "NAME=VALUE").
+bool has_option(const std::vector<std::string>& args, const std::string& name) {
+  for (const std::string& a : args)
+    if (a == name || a.rfind(name + "=", 0) == 0) return true;
+  return false;
+}
+
+// The busy-wait of both processes in lockstep (RunOptions::spin_us), or -1: leave them their own
+// default (real time, or a SocketCAN bus, where the simbus spin does not apply). Spinning is what
+// keeps the plant and the controller on two CPUs: when both sleep on the futex at every handoff,
+// the scheduler wakes each onto the other's CPU and every cycle pays two wake-ups (README
+// "Performance": about 3x the loop's wall time on 2 cores).
+int lockstep_spin_us(const Scenario& sc, const RunOptions& opt) {
+  if (sc.mode != RunMode::kLockstep || !is_private_simbus(sc.buses.vehicle)) return -1;
+  if (opt.spin_us >= 0) return opt.spin_us;
+  return available_cores() >= 2 ? kLockstepSpinUs : 0;
+}
+
 std::string unique_scope() {
   std::random_device rd;
   char buf[64];
@@ -269,6 +287,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     ps.args.push_back("--bitrate");
     ps.args.push_back(std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000)));
   }
+  const int spin = lockstep_spin_us(sc, opt);
+  if (spin >= 0 && !has_option(opt.plant_args, "--spin-us"))
+    ps.args.insert(ps.args.end(), {"--spin-us", std::to_string(spin)});
   ps.args.insert(ps.args.end(), opt.plant_args.begin(), opt.plant_args.end());
   ps.env = env;
   if (sc.mode == RunMode::kLockstep) ps.nice = opt.child_nice;
@@ -340,6 +361,9 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              "40",
              "--report",
              out.controller.report_path};
+  if (spin >= 0 && !has_option(opt.controller_args, "--spin-us"))
+    cs.args.insert(cs.args.end(), {"--spin-us", std::to_string(spin)});
+  cs.args.insert(cs.args.end(), opt.controller_args.begin(), opt.controller_args.end());
   cs.env = env;
   if (sc.mode == RunMode::kLockstep) cs.nice = opt.child_nice;
   cs.output_path = out.controller.log_path;
@@ -349,7 +373,6 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     return finish(RunEnd::kSetupFailed, e.what());
   }
 
-  cs.args.insert(cs.args.end(), opt.controller_args.begin(), opt.controller_args.end());
   // Supervision.
   const double wall_bound_s = sc.harness.wall_timeout_s > 0 ? sc.harness.wall_timeout_s
                                                             : 60.0 + 10.0 * (double)sc.duration_us() / 1e6;

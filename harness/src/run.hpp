@@ -18,12 +18,24 @@
 
 namespace hil::harness {
 
+/// Defaults of RunOptions (README "Performance" has the measurements behind them).
+inline constexpr int64_t kDefaultRecorderPollUs = 5000;
+inline constexpr int kLockstepSpinUs = 100;
+
 struct RunOptions {
-  std::string out_dir;          ///< the run folder (created)
-  std::string plant_exe;        ///< "" = find hil-plant next to hil or in the build tree
-  std::string controller_exe;   ///< "" = find hil-controller likewise
-  bool progress = false;        ///< a progress line on stderr (a terminal)
-  int64_t recorder_poll_us = 500;
+  std::string out_dir;         ///< the run folder (created)
+  std::string plant_exe;       ///< "" = find hil-plant next to hil or in the build tree
+  std::string controller_exe;  ///< "" = find hil-controller likewise
+  bool progress = false;       ///< a progress line on stderr (a terminal)
+  /// How often the recorder looks for new frames on a simbus bus while it finds none [µs]. Lockstep
+  /// senders are held for it (the ring never overruns it), so a long period only costs memory of
+  /// the ring, never frames; a short one wakes it (and preempts a process) more often.
+  int64_t recorder_poll_us = kDefaultRecorderPollUs;
+  /// Lockstep on private simbus buses: how long hil-plant and hil-controller busy-wait for each
+  /// other's frames before they sleep on the futex (their --spin-us) [µs]. -1 = automatic:
+  /// kLockstepSpinUs when this process may use at least 2 CPUs, else 0. Results do not depend on
+  /// it (lockstep); only the wall time does. A --spin-us in plant_args/controller_args wins.
+  int spin_us = -1;
   /// The ground station as its own process: `hil gcs --script world.yaml` plays the scenario's
   /// ground_station list (bus clock in lockstep, wall clock in real time) and the plant's scripted
   /// ground-station node is disabled (--disable-node). `hil_exe` is the hil to run ("" = this one).
@@ -66,8 +78,8 @@ struct RunOutcome {
   ProcessOutcome gcs;  ///< only with RunOptions::external_gcs
   std::vector<RecordedBus> buses;
   std::vector<RecorderStats> recorder;
-  std::string bus_log;           ///< the merged candump log of every bus
-  std::string truth_csv;         ///< the plant's ground-truth telemetry
+  std::string bus_log;    ///< the merged candump log of every bus
+  std::string truth_csv;  ///< the plant's ground-truth telemetry
   int64_t sim_time_reached_us = -1;
   /// Process faults applied: (index into Scenario::process_faults, simulated time of the signal).
   std::vector<std::pair<std::size_t, int64_t>> faults_applied;

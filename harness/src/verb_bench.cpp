@@ -44,7 +44,8 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// Parses "NAME;key=value;..." (keys: hil-exe, plant-exe, controller-exe, plant-arg, controller-arg).
+/// Parses "NAME;key=value;..." (keys: hil-exe, plant-exe, controller-exe, plant-arg, controller-arg,
+/// run-arg).
 bench::Variant parse_variant(const std::string& spec) {
   bench::Variant v;
   std::size_t a = 0;
@@ -72,10 +73,12 @@ bench::Variant parse_variant(const std::string& spec) {
       v.plant_args.push_back(val);
     else if (k == "controller-arg")
       v.controller_args.push_back(val);
+    else if (k == "run-arg")
+      v.run_args.push_back(val);
     else
       throw CLI::ValidationError(
           "--variant",
-          "unknown key '" + k + "' (hil-exe, plant-exe, controller-exe, plant-arg, controller-arg)");
+          "unknown key '" + k + "' (hil-exe, plant-exe, controller-exe, plant-arg, controller-arg, run-arg)");
   }
   return v;
 }
@@ -254,9 +257,10 @@ int verb_bench(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--round-trips", o.round_trips, "bare bus round trips measured around the real-time run")
       ->check(CLI::Range(uint64_t{100}, uint64_t{10'000'000}));
-  app.add_option("--variant", variants,
-                 "NAME;key=value;... (keys hil-exe, plant-exe, controller-exe, plant-arg, controller-arg; "
-                 "repeatable: variants alternate run by run)");
+  app.add_option(
+      "--variant", variants,
+      "NAME;key=value;... (keys hil-exe, plant-exe, controller-exe, plant-arg, controller-arg, run-arg; "
+      "repeatable: variants alternate run by run)");
   app.add_flag("-q,--quiet", quiet, "no progress lines");
   try {
     app.parse(argc, argv);

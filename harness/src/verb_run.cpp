@@ -73,12 +73,24 @@ int verb_run(int argc, char** argv) {
                "clock in lockstep, wall clock in real time) instead of the plant's scripted node");
   std::string scenario_dir;
   int child_nice = 0;
-  app.add_option("--child-nice", child_nice,
-                 "lockstep: run hil-plant and hil-controller N nice levels lower, so the recorder keeps up on "
-                 "busy cores (hil sweep passes 5)")
+  app.add_option(
+         "--child-nice", child_nice,
+         "lockstep: run hil-plant and hil-controller N nice levels lower, so the recorder keeps up on "
+         "busy cores (hil sweep passes 5)")
       ->check(CLI::Range(0, 19));
   app.add_option("--scenario-dir", scenario_dir,
                  "resolve the scenario's relative paths against DIR, not its own folder (hil sweep's runs)");
+  int spin_us = -1;
+  app.add_option("--spin-us", spin_us,
+                 "lockstep on simbus: how long hil-plant and hil-controller busy-wait for each other before "
+                 "sleeping [us]; -1 (default) = " +
+                     std::to_string(kLockstepSpinUs) +
+                     " with 2 or more CPUs, else 0. Results do not depend on it")
+      ->check(CLI::Range(-1, 1'000'000));
+  int64_t recorder_poll_us = RunOptions{}.recorder_poll_us;
+  app.add_option("--recorder-poll-us", recorder_poll_us,
+                 "simbus: the recorder looks for new frames this often while the bus is quiet [us]")
+      ->check(CLI::Range(int64_t{50}, int64_t{100'000}));
   std::vector<std::string> plant_args, ctl_args;
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
@@ -115,6 +127,8 @@ int verb_run(int argc, char** argv) {
   opt.controller_exe = ctl_exe;
   opt.external_gcs = gcs_script;
   opt.child_nice = child_nice;
+  opt.recorder_poll_us = recorder_poll_us;
+  opt.spin_us = spin_us;
   opt.plant_args = plant_args;
   opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;

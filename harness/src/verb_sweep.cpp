@@ -11,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "process.hpp"
 #include "sweep/expand.hpp"
 #include "sweep/metadata.hpp"
 #include "sweep/runner.hpp"
@@ -155,6 +156,9 @@ int verb_sweep(int argc, char** argv) {
   }
   const std::string base_dir =
       fs::absolute(fs::path(spec.base_path).parent_path()).lexically_normal().string();
+  // Parallel runs: the lockstep busy-wait pays only while each process has a CPU of its own (two
+  // per run); past that, spinners would take the CPU their peers need, so runs sleep instead.
+  const std::string spin = 2 * jobs <= available_cores() ? "-1" : "0";
   std::vector<Job> joblist;
   try {
     check_out_dir(out, ex, selected);
@@ -169,7 +173,7 @@ int verb_sweep(int argc, char** argv) {
       write_file_atomically(dir + "/sweep_run.json", run_json(spec, ex, r, std::nullopt));
       joblist.push_back({r.id,
                          {"run", dir + "/scenario.yaml", "--out", dir, "-q", "--scenario-dir", base_dir,
-                          "--child-nice", std::to_string(kChildNice)},
+                          "--child-nice", std::to_string(kChildNice), "--spin-us", spin},
                          dir + "/hil-run.log"});
     }
   } catch (const InputError& e) {

@@ -43,6 +43,12 @@ add_test(NAME harness.determinism_fig8
                  ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_CURRENT_BINARY_DIR}/determinism)
 set_tests_properties(harness.determinism_fig8 PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
 
+# The lockstep busy-wait and the per-process extra arguments reach both processes; results do not move.
+add_test(NAME harness.run_options
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_options.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/run-options)
+set_tests_properties(harness.run_options PROPERTIES LABELS "harness;cli" TIMEOUT 300)
+
 # Supervision: a crash or a hang of either process ends the run with its reason and a complete log.
 file(GLOB HIL_SUPERVISION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/supervision/*.yaml)
 foreach(f ${HIL_SUPERVISION})

@@ -92,6 +92,7 @@ std::vector<std::string> run_args(const Variant& v, const StackBenchOptions& o, 
   if (!v.controller_exe.empty()) a.insert(a.end(), {"--controller-exe", v.controller_exe});
   for (const auto& x : v.plant_args) a.push_back("--plant-arg=" + x);
   for (const auto& x : v.controller_args) a.push_back("--controller-arg=" + x);
+  a.insert(a.end(), v.run_args.begin(), v.run_args.end());
   return a;
 }
 
@@ -233,7 +234,8 @@ RealtimeFigures realtime_run(const StackBenchOptions& o, const std::string& scen
   const YAML::Node pl = load_json(r.dir + "/run/plant.json");
   if (!pl || !pl["realtime"] || !pl["realtime"].IsMap()) {
     const std::string log = read_text(r.dir + "/hil.log");
-    r.problem = "no real-time report in " + r.dir + "/run/plant.json; hil run said: " + log.substr(0, log.find('\n'));
+    r.problem =
+        "no real-time report in " + r.dir + "/run/plant.json; hil run said: " + log.substr(0, log.find('\n'));
     return r;
   }
   r.ok = true;

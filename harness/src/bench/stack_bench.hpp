@@ -26,6 +26,7 @@ struct Variant {
   std::string plant_exe;       ///< "" = the one next to that hil
   std::string controller_exe;  ///< likewise
   std::vector<std::string> plant_args, controller_args;
+  std::vector<std::string> run_args;  ///< more arguments for `hil run` itself
 };
 
 /// Wall and CPU figures of one lockstep run. Durations in seconds (wall unless named _cpu).

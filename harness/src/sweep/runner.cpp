@@ -44,17 +44,6 @@ bool interrupted() {
   return g_stop.load() != 0;
 }
 
-int available_cores() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) {
-    const int n = CPU_COUNT(&set);
-    if (n > 0) return n;
-  }
-  const long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n > 0 ? static_cast<int>(n) : 1;
-}
-
 std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, const RunnerOptions& opt, std::FILE* out) {
   g_stop.store(0);
   struct sigaction sa {

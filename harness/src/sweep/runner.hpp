@@ -47,7 +47,4 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, const RunnerOption
 /// True once SIGINT or SIGTERM arrived during run_jobs().
 bool interrupted();
 
-/// The number of CPUs this process may run on (sched_getaffinity), at least 1.
-int available_cores();
-
 }  // namespace hil::harness::sweep

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "process.hpp"
 #include "sweep/runner.hpp"
 
 namespace {
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   if (!given) args.insert(args.begin() + 1, interleave.data());
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  const int cores = hil::harness::sweep::available_cores();
+  const int cores = hil::harness::available_cores();
   auto* b = benchmark::RegisterBenchmark("BM_SweepJobs", BM_SweepJobs);
   for (int j = 1; j <= cores; ++j) b->Arg(j);
   b->Arg(2 * cores)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
