@@ -6,9 +6,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 extern char** environ;
 
@@ -184,6 +186,33 @@ std::vector<Result> render_all(const std::vector<Figure>& figs) {
     }
   }
   return res;
+}
+
+std::vector<double> min_max_decimate(const std::vector<double>& rec, std::size_t width, std::size_t buckets) {
+  if (width == 0 || buckets == 0) return rec;
+  const std::size_t rows = rec.size() / width;
+  if (rows <= 2 * buckets) return rec;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> out;
+  out.reserve(2 * buckets * width);
+  std::vector<double> lo(width), hi(width);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t first = b * rows / buckets, last = (b + 1) * rows / buckets;  // [first, last)
+    std::fill(lo.begin(), lo.end(), nan);
+    std::fill(hi.begin(), hi.end(), nan);
+    for (std::size_t r = first; r < last; ++r)
+      for (std::size_t c = 1; c < width; ++c) {
+        const double v = rec[r * width + c];
+        if (std::isnan(v)) continue;
+        if (std::isnan(lo[c]) || v < lo[c]) lo[c] = v;
+        if (std::isnan(hi[c]) || v > hi[c]) hi[c] = v;
+      }
+    lo[0] = rec[first * width];
+    hi[0] = rec[(last - 1) * width];
+    out.insert(out.end(), lo.begin(), lo.end());
+    out.insert(out.end(), hi.begin(), hi.end());
+  }
+  return out;
 }
 
 bool gnuplot_available() {

@@ -55,6 +55,16 @@ Result render(const Figure& fig);
 /// one result per figure, in order. Never throws.
 std::vector<Result> render_all(const std::vector<Figure>& figs);
 
+/// Thins a table for drawing: `rec` holds rows of `width` values, column 0 the x value (ascending).
+/// With more than 2 × `buckets` rows, the rows are split into `buckets` runs of consecutive rows and
+/// each run becomes two rows: the per-column minimum at the run's first x and the per-column maximum
+/// at its last x (NaN values are skipped; a column with none in a run stays NaN). A line through them
+/// covers, in each run, exactly the range the full data covers there, so at one run per pixel column
+/// the picture keeps every peak and crossing while gnuplot draws a fraction of the segments.
+/// Fewer rows are returned unchanged.
+[[nodiscard]] std::vector<double> min_max_decimate(const std::vector<double>& rec, std::size_t width,
+                                                   std::size_t buckets);
+
 /// True if a `gnuplot` executable can be started.
 bool gnuplot_available();
 

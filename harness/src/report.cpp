@@ -62,15 +62,16 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
 
 /// Copies the `wanted` columns (1-based) of the rest of a CSV stream (after its header, `ncols`
 /// columns a row) into a file of native doubles, one record of wanted.size() values per row; an
-/// empty or unreadable cell becomes NaN (gnuplot draws no point there).
-bool write_plot_data(std::istream& in, std::size_t ncols, const std::vector<int>& wanted,
+/// empty or unreadable cell becomes NaN (gnuplot draws no point there). Long runs are thinned to one
+/// min/max pair per run of rows (plot::min_max_decimate, `buckets` runs).
+bool write_plot_data(std::istream& in, std::size_t ncols, const std::vector<int>& wanted, std::size_t buckets,
                      const std::string& path) {
   std::vector<int> slot(ncols + 1, -1);  // CSV column -> position in the record
   for (std::size_t k = 0; k < wanted.size(); ++k)
     if (wanted[k] >= 1 && static_cast<std::size_t>(wanted[k]) <= ncols)
       slot[static_cast<std::size_t>(wanted[k])] = static_cast<int>(k);
   std::vector<double> rec(wanted.size());
-  std::string data;
+  std::vector<double> data;
   std::string line;
   while (std::getline(in, line)) {
     std::fill(rec.begin(), rec.end(), std::numeric_limits<double>::quiet_NaN());
@@ -85,10 +86,12 @@ bool write_plot_data(std::istream& in, std::size_t ncols, const std::vector<int>
       }
       a = b + 1;
     }
-    data.append(reinterpret_cast<const char*>(rec.data()), rec.size() * sizeof(double));
+    data.insert(data.end(), rec.begin(), rec.end());
   }
+  data = plot::min_max_decimate(data, wanted.size(), buckets);
   std::ofstream o(path, std::ios::binary | std::ios::trunc);
-  o.write(data.data(), static_cast<std::streamsize>(data.size()));
+  o.write(reinterpret_cast<const char*>(data.data()),
+          static_cast<std::streamsize>(data.size() * sizeof(double)));
   return static_cast<bool>(o);
 }
 
@@ -420,7 +423,10 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
   for (plot::Figure* f : {&pos, &frc})
     if (!f->panels.empty()) figs.push_back(*f);
   if (figs.empty()) return written;
-  if (!write_plot_data(in, cols.size(), wanted, data_path)) {
+  // One min/max pair per pixel column of the widest figure (write_plot_data, min_max_decimate).
+  std::size_t buckets = 0;
+  for (const auto& f : figs) buckets = std::max(buckets, static_cast<std::size_t>(f.width_px));
+  if (!write_plot_data(in, cols.size(), wanted, buckets, data_path)) {
     note = "cannot write " + data_path;
     return written;
   }
