@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -240,35 +241,62 @@ CandumpParseError::CandumpParseError(const std::string& file, uint64_t line, Can
       reason_(reason) {}
 
 CandumpReader::CandumpReader(const std::string& path, Mode mode) : path_(path), mode_(mode) {
-  file_ = std::fopen(path.c_str(), "rb");
-  if (file_ == nullptr)
-    throw std::runtime_error("candump log " + path + ": cannot open: " + errno_text(errno));
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error("candump log " + path + ": cannot open: " + errno_text(errno));
 }
 
 CandumpReader::~CandumpReader() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool CandumpReader::next_line(const char*& line, std::size_t& n, bool& too_long) {
+  too_long = false;
+  bool skipping = false;  // inside a line longer than the buffer: drop bytes up to its newline
+  for (;;) {
+    const char* base = buf_.data();
+    if (const void* nl = pos_ < end_ ? std::memchr(base + pos_, '\n', end_ - pos_) : nullptr) {
+      const std::size_t at = static_cast<std::size_t>(static_cast<const char*>(nl) - base);
+      line = base + pos_;
+      n = skipping ? 0 : at - pos_;
+      too_long = too_long || n > kCandumpMaxLine;
+      pos_ = at + 1;
+      return true;
+    }
+    if (eof_) {
+      if (pos_ == end_ && !skipping) return false;
+      line = base + pos_;  // the last line has no newline
+      n = skipping ? 0 : end_ - pos_;
+      too_long = too_long || n > kCandumpMaxLine;
+      pos_ = end_;
+      return true;
+    }
+    if (pos_ == 0 && end_ == buf_.size()) {  // no newline in a full buffer: a very long line
+      skipping = too_long = true;
+      end_ = 0;
+    } else if (pos_ > 0) {
+      std::memmove(buf_.data(), base + pos_, end_ - pos_);
+      end_ -= pos_;
+      pos_ = 0;
+    }
+    const ssize_t got = ::read(fd_, buf_.data() + end_, buf_.size() - end_);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("candump log " + path_ + ":" + std::to_string(line_ + 1) +
+                               ": read error: " + errno_text(errno));
+    }
+    if (got == 0) eof_ = true;
+    end_ += static_cast<std::size_t>(got);
+  }
 }
 
 bool CandumpReader::next(CandumpRecord& out) {
-  char buf[kCandumpMaxLine + 1];
   for (;;) {
+    const char* p = nullptr;
     std::size_t n = 0;
     bool too_long = false;
-    int ch = 0;
-    bool any = false;
-    while ((ch = getc_unlocked(file_)) != EOF && ch != '\n') {
-      any = true;
-      if (n < sizeof buf)
-        buf[n++] = static_cast<char>(ch);
-      else
-        too_long = true;
-    }
-    if (ch == EOF && std::ferror(file_))
-      throw std::runtime_error("candump log " + path_ + ":" + std::to_string(line_ + 1) +
-                               ": read error: " + errno_text(errno));
-    if (ch == EOF && !any) return false;
+    if (!next_line(p, n, too_long)) return false;
     ++line_;
-    std::string_view text(buf, n);
+    std::string_view text(p, too_long ? std::min(n, kCandumpMaxLine) : n);
     if (text.find_first_not_of(" \t\r") == std::string_view::npos && !too_long) continue;  // blank line
     const CandumpError e = too_long ? CandumpError::kLineTooLong : parse_candump_line(text, out);
     if (e == CandumpError::kNone) {

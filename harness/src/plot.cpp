@@ -24,15 +24,23 @@ struct RunResult {
   std::string err;
 };
 
-// Runs `gnuplot` (found on PATH) with `input` on its stdin; collects its stderr.
-RunResult run_gnuplot(const std::string& input) {
-  RunResult r;
+// A gnuplot child that has its whole script on stdin (stdin closed) and is still running.
+struct Started {
+  pid_t pid = -1;
+  int err_fd = -1;  // its stderr
+  RunResult r;      // started / err when it could not start
+};
+
+// Starts `gnuplot` (found on PATH) with `input` on its stdin. The scripts are a few kB, far less
+// than a pipe holds, so the write returns while gnuplot still reads.
+Started start_gnuplot(const std::string& input) {
+  Started s;
   int in_pipe[2], err_pipe[2];
-  if (pipe2(in_pipe, O_CLOEXEC) != 0) return r;
+  if (pipe2(in_pipe, O_CLOEXEC) != 0) return s;
   if (pipe2(err_pipe, O_CLOEXEC) != 0) {
     close(in_pipe[0]);
     close(in_pipe[1]);
-    return r;
+    return s;
   }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -41,18 +49,18 @@ RunResult run_gnuplot(const std::string& input) {
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   char arg0[] = "gnuplot";
   char* argv[] = {arg0, nullptr};
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv, environ);
+  const int rc = posix_spawnp(&s.pid, "gnuplot", &fa, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&fa);
   close(in_pipe[0]);
   close(err_pipe[1]);
   if (rc != 0) {
     close(in_pipe[1]);
     close(err_pipe[0]);
-    r.err = std::string("cannot start gnuplot: ") + std::strerror(rc);
-    return r;
+    s.r.err = std::string("cannot start gnuplot: ") + std::strerror(rc);
+    return s;
   }
-  r.started = true;
+  s.r.started = true;
+  s.err_fd = err_pipe[0];
   const char* p = input.data();
   size_t left = input.size();
   while (left > 0) {
@@ -65,19 +73,32 @@ RunResult run_gnuplot(const std::string& input) {
     left -= static_cast<size_t>(n);
   }
   close(in_pipe[1]);
+  return s;
+}
+
+// Collects the stderr of a started gnuplot and waits for it to exit.
+RunResult finish_gnuplot(Started& s) {
+  if (!s.r.started) return s.r;
   char buf[4096];
   for (;;) {
-    const ssize_t n = read(err_pipe[0], buf, sizeof buf);
+    const ssize_t n = read(s.err_fd, buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
-    r.err.append(buf, static_cast<size_t>(n));
+    s.r.err.append(buf, static_cast<size_t>(n));
   }
-  close(err_pipe[0]);
+  close(s.err_fd);
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  while (waitpid(s.pid, &status, 0) < 0 && errno == EINTR) {
   }
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  return r;
+  s.r.exit_code =
+      WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return s.r;
+}
+
+// Runs `gnuplot` with `input` on its stdin; collects its stderr.
+RunResult run_gnuplot(const std::string& input) {
+  Started s = start_gnuplot(input);
+  return finish_gnuplot(s);
 }
 
 }  // namespace
@@ -153,23 +174,28 @@ Result render(const Figure& fig) {
 }
 
 std::vector<Result> render_all(const std::vector<Figure>& figs) {
+  // One gnuplot per figure, all running at once: most of a gnuplot's time is its own start-up and
+  // the cairo terminal's, which the processes then spend on separate cores.
   std::vector<Result> res(figs.size());
   for (const char* term : {"pngcairo", "png"}) {
-    std::string input;
+    std::vector<std::size_t> todo;
     for (std::size_t i = 0; i < figs.size(); ++i)
-      if (!res[i].ok) input += script(figs[i], term, figs[i].png_path + ".tmp");
-    if (input.empty()) break;
-    const RunResult r = run_gnuplot(input);
-    if (!r.started) {
-      for (auto& x : res)
-        if (!x.ok) x.error = r.err;
-      return res;
-    }
-    for (std::size_t i = 0; i < figs.size(); ++i) {
-      if (res[i].ok) continue;
+      if (!res[i].ok) todo.push_back(i);
+    if (todo.empty()) break;
+    std::vector<Started> running;
+    for (const std::size_t i : todo)
+      running.push_back(start_gnuplot(script(figs[i], term, figs[i].png_path + ".tmp")));
+    bool cannot_start = false;
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      const std::size_t i = todo[k];
+      const RunResult r = finish_gnuplot(running[k]);
+      if (!r.started) {
+        res[i].error = r.err;
+        cannot_start = true;
+        continue;
+      }
       const std::string tmp = figs[i].png_path + ".tmp";
       std::error_code ec;
-      // A figure is complete once gnuplot has gone on past it (or exited cleanly after it).
       if (r.exit_code == 0 && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
         std::filesystem::rename(tmp, figs[i].png_path, ec);
         if (ec) {
@@ -184,6 +210,7 @@ std::vector<Result> render_all(const std::vector<Figure>& figs) {
         res[i].error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
       }
     }
+    if (cannot_start) return res;
   }
   return res;
 }

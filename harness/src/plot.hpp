@@ -51,8 +51,8 @@ std::string script(const Figure& fig, std::string_view terminal, const std::stri
 /// Renders fig. Never throws; the result says what went wrong.
 Result render(const Figure& fig);
 
-/// Renders several figures with one gnuplot process (one start-up instead of one per figure);
-/// one result per figure, in order. Never throws.
+/// Renders several figures, one gnuplot process per figure, all at once (their start-up and the
+/// cairo terminal's run on separate cores); one result per figure, in order. Never throws.
 std::vector<Result> render_all(const std::vector<Figure>& figs);
 
 /// Thins a table for drawing: `rec` holds rows of `width` values, column 0 the x value (ascending).

@@ -244,6 +244,42 @@ TEST(Candump, LenientReaderCountsAndSkips) {
   EXPECT_EQ(r.messages()[3], path + ":6: odd number of hex digits in the data");
 }
 
+// The reader works through its file in blocks: lines that straddle blocks, a line longer than a
+// block (skipped as too long, the next line read), and a last line without a newline.
+TEST(Candump, ReaderAcrossBlocksAndAVeryLongLine) {
+  const std::string path = temp_path("blocks.log");
+  std::string text;
+  std::vector<uint32_t> ids;
+  for (uint32_t i = 0; i < 30000; ++i) {  // about 1 MB: many 64 KiB blocks
+    char line[96];
+    std::snprintf(line, sizeof line, "(%u.%06u) vcan0 %08X#%02X%02X%s\n", 1000 + i / 1000, (i % 1000) * 1000,
+                  i & 0x1FFFFFFF, i & 0xFF, (i >> 8) & 0xFF, i % 7 == 0 ? "1122334455" : "");
+    text += line;
+    ids.push_back(i);
+    if (i == 12345) text += std::string(200 * 1024, 'y') + "\n";  // longer than a block
+  }
+  text += "(2000.000000) vcan0 7FF#AB";  // no newline at the end
+  spit(path, text);
+  CandumpReader r(path, CandumpReader::Mode::kLenient);
+  CandumpRecord rec;
+  std::size_t k = 0;
+  while (r.next(rec)) {
+    if (k < ids.size()) {
+      ASSERT_EQ(rec.frame.id, ids[k]) << "record " << k;
+      ASSERT_EQ(rec.line, k + 1 + (k > 12345 ? 1 : 0));
+    }
+    ++k;
+  }
+  EXPECT_EQ(k, ids.size() + 1);
+  EXPECT_EQ(rec.frame.id, 0x7FFU);
+  EXPECT_EQ(rec.frame.len, 1U);
+  EXPECT_EQ(r.errors(), 1U);
+  EXPECT_EQ(r.errors(CandumpError::kLineTooLong), 1U);
+  ASSERT_EQ(r.messages().size(), 1U);
+  EXPECT_EQ(r.messages()[0], path + ":12347: line too long");
+  EXPECT_EQ(r.line(), ids.size() + 2);
+}
+
 // Random bytes and mutated lines never crash the parser; what it accepts, it writes back the same.
 TEST(Candump, MutatedLinesNeverCrashAndRoundTrip) {
   std::mt19937 rng(12345);

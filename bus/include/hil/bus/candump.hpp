@@ -140,8 +140,16 @@ class CandumpReader {
   [[nodiscard]] uint64_t line() const noexcept { return line_; }
 
  private:
+  // Reads the next line into [line, line + n), true at its end; false at the end of the file.
+  // too_long: the line did not fit kCandumpMaxLine (its text is then cut).
+  bool next_line(const char*& line, std::size_t& n, bool& too_long);
+
+  static constexpr std::size_t kBufferBytes = 64 * 1024;
   std::string path_;
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  std::vector<char> buf_ = std::vector<char>(kBufferBytes);
+  std::size_t pos_ = 0, end_ = 0;  // unread bytes: buf_[pos_, end_)
+  bool eof_ = false;
   Mode mode_;
   uint64_t line_ = 0;
   uint64_t errors_ = 0;
