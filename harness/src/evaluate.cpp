@@ -1,6 +1,7 @@
 #include "evaluate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -27,7 +28,8 @@ std::string fmt(double v) {
 
 std::string fmt_window(const Expectation& e) {
   char b[64];
-  std::snprintf(b, sizeof b, "[%.4g, %.4g] s", static_cast<double>(e.t0_us) / 1e6, static_cast<double>(e.t1_us) / 1e6);
+  std::snprintf(b, sizeof b, "[%.4g, %.4g] s", static_cast<double>(e.t0_us) / 1e6,
+                static_cast<double>(e.t1_us) / 1e6);
   return b;
 }
 
@@ -88,7 +90,8 @@ MetricValue missing(std::string_view name, std::string_view unit, std::string wh
 }
 
 /// Computes one built-in metric over [t0, t1].
-MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string& name, int64_t t0, int64_t t1) {
+MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string& name, int64_t t0,
+                    int64_t t1) {
   const auto wall = sensed_wall(sc);
   const std::string ftz = wall ? "ft" + std::to_string(wall->second) + "_fz_N" : "";
   if (name == "contact_force" || name == "peak_contact_force" || name == "contact_force_error") {
@@ -102,10 +105,12 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
     auto mean = window_stat(*f, Stat::kMean, t0, t1);
     if (name == "contact_force") return {name, "N", mean, "mean of " + ftz};
     const auto pred = predicted_contact_force(sc, t0);
-    if (!pred || *pred <= 0) return missing(name, "-", "no virtual force toward the wall is commanded at the window start");
+    if (!pred || *pred <= 0)
+      return missing(name, "-", "no virtual force toward the wall is commanded at the window start");
     if (!mean) return missing(name, "-", "no F/T readings in the window");
     return {name, "-", std::abs(*mean - *pred) / *pred,
-            "|mean " + ftz + " (" + fmt(*mean) + " N) - (K_p^r/K_p^v)|f_v| (" + fmt(*pred) + " N)| / " + fmt(*pred)};
+            "|mean " + ftz + " (" + fmt(*mean) + " N) - (K_p^r/K_p^v)|f_v| (" + fmt(*pred) + " N)| / " +
+                fmt(*pred)};
   }
   if (name == "max_penetration") {
     // The wall being pressed (the first with an F/T sensor), else the deepest of all walls.
@@ -158,7 +163,8 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
     if (!f) return missing(name, "s", "no " + col + " in the truth");
     for (std::size_t i = 0; i < f->v.size(); ++i)
       if (f->t_us[i] >= t0 && f->t_us[i] <= t1 && f->v[i] > 0)
-        return {name, "s", static_cast<double>(f->t_us[i]) / 1e6, "first sample of " + col + " > 0 in the window"};
+        return {name, "s", static_cast<double>(f->t_us[i]) / 1e6,
+                "first sample of " + col + " > 0 in the window"};
     return missing(name, "s", "no contact in the window");
   }
   if (name == "force_estimate_error") {
@@ -168,7 +174,8 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
     const Series* ex = find(s, "ctl_fext_x_N");
     const Series* ey = find(s, "ctl_fext_y_N");
     const Series* ez = find(s, "ctl_fext_z_N");
-    if (!f || !ex || !ey || !ez) return missing(name, "N", "no F/T readings or no controller state in the bus log");
+    if (!f || !ex || !ey || !ez)
+      return missing(name, "N", "no F/T readings or no controller state in the bus log");
     double acc = 0;
     std::size_t k = 0;
     for (std::size_t i = 0; i < ex->v.size(); ++i) {
@@ -202,11 +209,14 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
     const auto x1 = window_stat(*px, Stat::kMean, t0, t1);
     const auto y1 = window_stat(*py, Stat::kMean, t0, t1);
     const auto z1 = window_stat(*pz, Stat::kMean, t0, t1);
-    if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1) return missing(name, "m", "no position before the push or in the window");
+    if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1)
+      return missing(name, "m", "no position before the push or in the window");
     const double disp = d.x() * (*x1 - *x0) + d.y() * (*y1 - *y0) + d.z() * (*z1 - *z0);
-    if (name == "rest_displacement") return {name, "m", disp, "mean position in the window minus before the push, along the push"};
+    if (name == "rest_displacement")
+      return {name, "m", disp, "mean position in the window minus before the push, along the push"};
     const auto pred = predicted_rest_displacement(sc, s);
-    if (!pred || *pred == 0) return missing(name, "-", "no closed form (no push impulse, or an anchor on the push axis)");
+    if (!pred || *pred == 0)
+      return missing(name, "-", "no closed form (no push impulse, or an anchor on the push axis)");
     return {name, "-", std::abs(disp - *pred) / std::abs(*pred),
             "|" + fmt(disp) + " m - closed form " + fmt(*pred) + " m| / " + fmt(std::abs(*pred))};
   }
@@ -299,12 +309,13 @@ SeriesTable read_truth_csv(const std::string& path) {
       double v = 0;
       const auto r = std::from_chars(p, end, v);
       if (r.ec != std::errc())
-        throw std::runtime_error(path + ":" + std::to_string(ln) + ": column " + names[i] + " is not a number");
+        throw std::runtime_error(path + ":" + std::to_string(ln) + ": column " + names[i] +
+                                 " is not a number");
       p = r.ptr;
       if (i + 1 < names.size()) {
         if (p == end || *p != ',')
-          throw std::runtime_error(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) +
-                                   " columns");
+          throw std::runtime_error(path + ":" + std::to_string(ln) + ": expected " +
+                                   std::to_string(names.size()) + " columns");
         ++p;
       }
       if (i == 0)
@@ -321,10 +332,36 @@ SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary
   bus::CandumpReader reader(bus_log, bus::CandumpReader::Mode::kLenient);
   std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
   bus::CandumpRecord rec;
-  auto push3 = [&](const std::string& prefix, const char* suffix, int64_t ts, const std::array<float, 3>& v) {
+  // Series are looked up by name once, when first needed, and then written through pointers
+  // (std::map keeps its elements in place): names are not built per frame.
+  using Vec3 = std::array<Series*, 3>;
+  auto series3 = [&](const std::string& prefix, const char* suffix) {
     const char* ax[3] = {"x", "y", "z"};
-    for (int i = 0; i < 3; ++i) t[prefix + ax[i] + suffix].push(ts, v[static_cast<std::size_t>(i)]);
+    Vec3 v{};
+    for (int i = 0; i < 3; ++i) v[static_cast<std::size_t>(i)] = &t[prefix + ax[i] + suffix];
+    return v;
   };
+  auto push3 = [](const Vec3& s, int64_t ts, const std::array<float, 3>& v) {
+    for (std::size_t i = 0; i < 3; ++i) s[i]->push(ts, v[i]);
+  };
+  struct StateSeries {
+    Series *mode, *armed, *fs_action, *fs_reason;
+    Vec3 p, v, f;
+  };
+  std::optional<StateSeries> state;
+  struct WrenchSeries {
+    Vec3 f, t;
+  };
+  std::array<std::optional<WrenchSeries>, 128> wrench;  // by source node
+  std::array<Series*, 4> esc_cmd{};
+  // Transfers per message type, added to summary.messages at the end (a type that never came has
+  // no entry).
+  enum Kind { kState, kWrench, kRawCommand, kImu, kMocap, kNodeStatus, kEscStatus, kCommand, kKinds };
+  static constexpr const char* kKindNames[kKinds] = {
+      "hil.interaction.State",       "hil.sensors.Wrench",     "uavcan.equipment.esc.RawCommand",
+      "hil.sensors.ImuSample",       "hil.sensors.MocapPose",  "uavcan.protocol.NodeStatus",
+      "uavcan.equipment.esc.Status", "hil.interaction.Command"};
+  std::array<uint64_t, kKinds> count{};
   while (reader.next(rec)) {
     ++summary.frames;
     auto it = rx.find(rec.iface());
@@ -340,44 +377,60 @@ SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary
     const uint8_t src = ev.transfer.can_id.source_node_id;
     const int64_t ts = rec.frame.timestamp_us;
     if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
-      ++summary.messages["hil.interaction.State"];
+      ++count[kState];
       if (src != kControllerNode) continue;
+      if (!state)
+        state = StateSeries{&t["ctl_mode"],
+                            &t["ctl_armed"],
+                            &t["ctl_failsafe_action"],
+                            &t["ctl_failsafe_reason"],
+                            series3("ctl_vm_", "_m"),
+                            series3("ctl_vm_v", "_m_s"),
+                            series3("ctl_fext_", "_N")};
       const int64_t tm = m->timestamp_us;
-      t["ctl_mode"].push(tm, static_cast<double>(m->mode));
-      t["ctl_armed"].push(tm, m->armed ? 1.0 : 0.0);
-      t["ctl_failsafe_action"].push(tm, static_cast<double>(m->failsafe_action));
-      t["ctl_failsafe_reason"].push(tm, static_cast<double>(m->failsafe_reason));
-      push3("ctl_vm_", "_m", tm, m->p_v_W);
-      push3("ctl_vm_v", "_m_s", tm, m->v_v_W);
-      push3("ctl_fext_", "_N", tm, m->f_ext_W);
+      state->mode->push(tm, static_cast<double>(m->mode));
+      state->armed->push(tm, m->armed ? 1.0 : 0.0);
+      state->fs_action->push(tm, static_cast<double>(m->failsafe_action));
+      state->fs_reason->push(tm, static_cast<double>(m->failsafe_reason));
+      push3(state->p, tm, m->p_v_W);
+      push3(state->v, tm, m->v_v_W);
+      push3(state->f, tm, m->f_ext_W);
     } else if (const auto* w = std::get_if<dronecan::Wrench>(&ev.message)) {
-      ++summary.messages["hil.sensors.Wrench"];
-      std::string prefix;
-      if (src == kHandFtNode)
-        prefix = "hand_";
-      else if (const int k = ft_index_of_node(src); k >= 0)
-        prefix = "ft" + std::to_string(k) + "_";
-      else
-        continue;
+      ++count[kWrench];
+      std::optional<WrenchSeries>& ws = wrench[src & 0x7F];
+      if (!ws) {
+        std::string prefix;
+        if (src == kHandFtNode)
+          prefix = "hand_";
+        else if (const int k = ft_index_of_node(src); k >= 0)
+          prefix = "ft" + std::to_string(k) + "_";
+        else
+          continue;
+        ws = WrenchSeries{series3(prefix + "f", "_N"), series3(prefix + "t", "_N_m")};
+      }
       const int64_t tm = w->timestamp_us;
-      push3(prefix + "f", "_N", tm, w->force_S);
-      push3(prefix + "t", "_N_m", tm, w->torque_S);
+      push3(ws->f, tm, w->force_S);
+      push3(ws->t, tm, w->torque_S);
     } else if (const auto* r = std::get_if<dronecan::RawCommand>(&ev.message)) {
-      ++summary.messages["uavcan.equipment.esc.RawCommand"];
-      for (std::size_t i = 0; i < r->count && i < 4; ++i)
-        t["esc_cmd" + std::to_string(i) + "_bus"].push(ts, static_cast<double>(r->cmd[i]));
+      ++count[kRawCommand];
+      for (std::size_t i = 0; i < r->count && i < 4; ++i) {
+        if (esc_cmd[i] == nullptr) esc_cmd[i] = &t["esc_cmd" + std::to_string(i) + "_bus"];
+        esc_cmd[i]->push(ts, static_cast<double>(r->cmd[i]));
+      }
     } else if (std::holds_alternative<dronecan::ImuSample>(ev.message)) {
-      ++summary.messages["hil.sensors.ImuSample"];
+      ++count[kImu];
     } else if (std::holds_alternative<dronecan::MocapPose>(ev.message)) {
-      ++summary.messages["hil.sensors.MocapPose"];
+      ++count[kMocap];
     } else if (std::holds_alternative<dronecan::NodeStatus>(ev.message)) {
-      ++summary.messages["uavcan.protocol.NodeStatus"];
+      ++count[kNodeStatus];
     } else if (std::holds_alternative<dronecan::EscStatus>(ev.message)) {
-      ++summary.messages["uavcan.equipment.esc.Status"];
+      ++count[kEscStatus];
     } else if (std::holds_alternative<dronecan::InteractionCommand>(ev.message)) {
-      ++summary.messages["hil.interaction.Command"];
+      ++count[kCommand];
     }
   }
+  for (std::size_t k = 0; k < kKinds; ++k)
+    if (count[k] > 0) summary.messages[kKindNames[k]] += count[k];
   for (const auto& [iface, r] : rx) {
     for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) {
       const auto st = static_cast<dronecan::RxStatus>(i);
