@@ -39,17 +39,101 @@ void sleep_us(int64_t us) {
 
 }  // namespace
 
+std::size_t append_lane_record(char* out, const bus::CanFrame& f) noexcept {
+  const int64_t ts = f.timestamp_us;
+  std::memcpy(out, &ts, 8);
+  std::memcpy(out + 8, &f.id, 4);
+  out[12] = static_cast<char>(f.flags);
+  out[13] = static_cast<char>(f.len);
+  out[14] = out[15] = 0;
+  const std::size_t n = std::min<std::size_t>(f.len, bus::CanFrame::kMaxFdLen);
+  const std::size_t padded = (n + 7) & ~std::size_t{7};
+  std::memcpy(out + 16, f.data.data(), n);
+  std::memset(out + 16 + n, 0, padded - n);
+  return 16 + padded;
+}
+
+namespace {
+
+// Reads the records of one lane in blocks.
+class LaneReader {
+ public:
+  explicit LaneReader(std::string path) : path_(std::move(path)) {
+    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path_ + ": " + std::strerror(errno));
+  }
+  ~LaneReader() { ::close(fd_); }
+  LaneReader(const LaneReader&) = delete;
+  LaneReader& operator=(const LaneReader&) = delete;
+
+  bool next(bus::CanFrame& f) {
+    if (!fill(16)) {
+      if (end_ == pos_) return false;
+      damaged("cut off");
+    }
+    const char* p = buf_.data() + pos_;
+    int64_t ts = 0;
+    std::memcpy(&ts, p, 8);
+    uint32_t id = 0;
+    std::memcpy(&id, p + 8, 4);
+    const auto flags = static_cast<uint8_t>(p[12]), len = static_cast<uint8_t>(p[13]);
+    if (len > bus::CanFrame::kMaxFdLen || p[14] != 0 || p[15] != 0) damaged("damaged");
+    const std::size_t size = 16 + ((std::size_t{len} + 7) & ~std::size_t{7});
+    if (!fill(size)) damaged("cut off");
+    p = buf_.data() + pos_;
+    f = bus::CanFrame{};
+    f.timestamp_us = ts;
+    f.id = id;
+    f.flags = flags;
+    f.len = len;
+    std::memcpy(f.data.data(), p + 16, len);
+    pos_ += size;
+    ++records_;
+    return true;
+  }
+
+ private:
+  // True once at least n unread bytes are buffered; false at the end of the file before that.
+  bool fill(std::size_t n) {
+    while (end_ - pos_ < n) {
+      if (pos_ > 0) {
+        std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
+        end_ -= pos_;
+        pos_ = 0;
+      }
+      const ssize_t got = ::read(fd_, buf_.data() + end_, buf_.size() - end_);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw std::runtime_error("read error on " + path_ + ": " + std::strerror(errno));
+      if (got == 0) return false;
+      end_ += static_cast<std::size_t>(got);
+    }
+    return true;
+  }
+  [[noreturn]] void damaged(const char* how) const {
+    throw std::runtime_error(path_ + ": record " + std::to_string(records_ + 1) + " is " + how +
+                             " (a bus capture of the recorder)");
+  }
+
+  std::string path_;
+  int fd_ = -1;
+  std::vector<char> buf_ = std::vector<char>(256 * 1024);
+  std::size_t pos_ = 0, end_ = 0;
+  uint64_t records_ = 0;
+};
+
+}  // namespace
+
 struct Recorder::Lane {
   RecordedBus bus;
   std::unique_ptr<bus::Transport> endpoint;
   int fd = -1;
   std::thread thread;
-  std::vector<char> buf = std::vector<char>(kBatchBytes + bus::kCandumpLineBuf);
+  std::vector<char> buf = std::vector<char>(kBatchBytes + kLaneRecordMax);
   std::size_t used = 0;
   std::atomic<uint64_t> frames{0}, error_frames{0}, write_errors{0};
   std::atomic<int64_t> last_ts{-1};
   std::atomic<int64_t> sim_ts{-1};
-  std::atomic<int64_t> cpu_ns{0};  // this lane's thread CPU time, stored when it ends
+  std::atomic<int64_t> cpu_ns{0};                // this lane's thread CPU time, stored when it ends
   std::unique_ptr<dronecan::Receiver> clock_rx;  // decodes ImuSample where frames carry wall time
   RecorderStats final_stats;
 
@@ -112,9 +196,7 @@ void Recorder::run(Lane& lane) {
       const bus::Status s = lane.endpoint->receive(f, 0);
       if (s != bus::Status::kOk && s != bus::Status::kErrorFrame) break;
       got_any = true;
-      const std::size_t n = bus::format_candump_line(
-          f, lane.bus.label, std::span<char>(lane.buf.data() + lane.used, lane.buf.size() - lane.used));
-      lane.used += n;
+      lane.used += append_lane_record(lane.buf.data() + lane.used, f);
       (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
       lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
       note_clock(lane, f, s);
@@ -135,8 +217,7 @@ void Recorder::run(Lane& lane) {
       // stop) so the socket's receive queue never overflows while the recorder sleeps.
       const bus::Status s = lane.endpoint->receive(f, 20000);
       if (s == bus::Status::kOk || s == bus::Status::kErrorFrame) {
-        lane.used += bus::format_candump_line(
-            f, lane.bus.label, std::span<char>(lane.buf.data() + lane.used, lane.buf.size() - lane.used));
+        lane.used += append_lane_record(lane.buf.data() + lane.used, f);
         (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
         lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
         note_clock(lane, f, s);
@@ -173,12 +254,12 @@ int64_t Recorder::sim_time_us() const {
   return t;
 }
 
-uint64_t merge_logs(const std::vector<std::string>& inputs, const std::string& out_path) {
-  std::vector<std::unique_ptr<bus::CandumpReader>> readers;
-  std::vector<bus::CandumpRecord> head(inputs.size());
-  std::vector<bool> has(inputs.size(), false);
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    readers.push_back(std::make_unique<bus::CandumpReader>(inputs[i], bus::CandumpReader::Mode::kStrict));
+uint64_t merge_lanes(const std::vector<Lane>& lanes, const std::string& out_path) {
+  std::vector<std::unique_ptr<LaneReader>> readers;
+  std::vector<bus::CanFrame> head(lanes.size());
+  std::vector<bool> has(lanes.size(), false);
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    readers.push_back(std::make_unique<LaneReader>(lanes[i].path));
     has[i] = readers[i]->next(head[i]);
   }
   const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -188,12 +269,11 @@ uint64_t merge_logs(const std::vector<std::string>& inputs, const std::string& o
   uint64_t lines = 0;
   bool ok = true;
   for (;;) {
-    std::size_t best = inputs.size();
-    for (std::size_t i = 0; i < inputs.size(); ++i)
-      if (has[i] && (best == inputs.size() || head[i].frame.timestamp_us < head[best].frame.timestamp_us))
-        best = i;
-    if (best == inputs.size()) break;
-    used += bus::format_candump_line(head[best].frame, head[best].iface(),
+    std::size_t best = lanes.size();
+    for (std::size_t i = 0; i < lanes.size(); ++i)
+      if (has[i] && (best == lanes.size() || head[i].timestamp_us < head[best].timestamp_us)) best = i;
+    if (best == lanes.size()) break;
+    used += bus::format_candump_line(head[best], lanes[best].label,
                                      std::span<char>(buf.data() + used, buf.size() - used));
     ++lines;
     if (used >= kBatchBytes) {

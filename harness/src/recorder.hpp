@@ -1,16 +1,22 @@
-// The run's recorder: one more endpoint on every bus, writing every frame it sees to a candump log.
+// The run's recorder: one more endpoint on every bus, capturing every frame it sees.
 //
-// Each bus gets a thread that drains its endpoint and appends the lines to its own log with one
-// write(2) per drained batch (a batch is whatever arrived since the last drain, at most 64 KiB). On
+// Each bus gets a thread that drains its endpoint and appends the frames to its own capture file
+// (the lane: binary records, see append_lane_record; no text is formatted while the run goes) with
+// one write(2) per drained batch (a batch is whatever arrived since the last drain, at most 64 KiB). On
 // simbus it then sleeps `poll_us` and never registers as a sleeping reader, so senders on the critical
 // path of a lockstep run pay no wake-up for it; on SocketCAN, where the kernel queues every frame for
 // every socket anyway, it blocks in receive so the socket's queue cannot overflow. In a lockstep run
 // on simbus it holds the senders (BusOptions::hold_senders: they wait while the ring is nearly full
 // of frames it has not read), so a machine that deschedules it for longer than the ring lasts costs
 // time, not frames. A frame the recorder could not keep up with is counted
-// (transport counter rx_overrun) and reported, never silently lost. merge_logs() then joins the
-// per-bus logs into the run's bus.log, ordered by timestamp (the simulated bus time in lockstep),
+// (transport counter rx_overrun) and reported, never silently lost. merge_lanes() then joins the
+// lanes into the run's candump bus.log, ordered by timestamp (the simulated bus time in lockstep),
 // with ties in bus order, so a lockstep run gives the same bytes every time.
+//
+// A lane record: int64 timestamp [µs], uint32 identifier, uint8 flags, uint8 length, two zero bytes
+// (native byte order; 16 bytes), then the data padded with zeros to a multiple of 8 bytes. Lanes
+// live only until the merge (bus-<label>.rec in the run folder; left there only if hil itself is
+// killed before it merges).
 #pragma once
 
 #include <atomic>
@@ -27,7 +33,7 @@ namespace hil::harness {
 struct RecordedBus {
   std::string label;     ///< interface name written in the log (e.g. "vehicle", "vcan0")
   std::string uri;       ///< bus URI the recorder opens
-  std::string log_path;  ///< this bus's own candump log
+  std::string log_path;  ///< this bus's own capture (the lane), merged into bus.log at the end
   /// The simulated clock comes from the frames' timestamps (simbus with the plant's bus time) or,
   /// when false (SocketCAN stamps with the kernel's wall clock), from the IMU samples' timestamps.
   bool stamps_are_sim_time = true;
@@ -70,9 +76,19 @@ class Recorder {
   int64_t poll_us_;
 };
 
-/// Merges candump logs into `out_path` by timestamp, stable (ties keep the order of `inputs`, and
-/// each input's own order). Returns the number of lines. Throws std::runtime_error on I/O errors or
-/// a malformed line (naming file:line).
-uint64_t merge_logs(const std::vector<std::string>& inputs, const std::string& out_path);
+/// Longest lane record [bytes].
+inline constexpr std::size_t kLaneRecordMax = 16 + bus::CanFrame::kMaxFdLen;
+/// Appends frame `f` as one lane record at `out` (room for kLaneRecordMax); returns its size.
+std::size_t append_lane_record(char* out, const bus::CanFrame& f) noexcept;
+
+/// One lane to merge: its capture file and the interface name its frames get in bus.log.
+struct Lane {
+  std::string path;
+  std::string label;
+};
+/// Merges lanes into the candump log `out_path` by timestamp, stable (ties keep the order of
+/// `lanes`, and each lane's own order). Returns the number of lines. Throws std::runtime_error on
+/// I/O errors or a damaged or cut-off record (naming the file and the record's number).
+uint64_t merge_lanes(const std::vector<Lane>& lanes, const std::string& out_path);
 
 }  // namespace hil::harness

@@ -195,11 +195,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   auto is_simbus = [&](const std::string& uri) {
     return uri.rfind("simbus:", 0) == 0 && sc.mode == RunMode::kLockstep;
   };
-  out.buses.push_back({label_of(vehicle_uri), vehicle_uri, dir + "/bus-" + label_of(vehicle_uri) + ".log",
+  out.buses.push_back({label_of(vehicle_uri), vehicle_uri, dir + "/bus-" + label_of(vehicle_uri) + ".rec",
                        is_simbus(vehicle_uri)});
   if (instrument_uri != vehicle_uri)
     out.buses.push_back({label_of(instrument_uri), instrument_uri,
-                         dir + "/bus-" + label_of(instrument_uri) + ".log", is_simbus(instrument_uri)});
+                         dir + "/bus-" + label_of(instrument_uri) + ".rec", is_simbus(instrument_uri)});
 
   std::unique_ptr<Recorder> recorder;
   try {
@@ -249,12 +249,12 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.recorder = recorder->stats();
     out.sim_time_reached_us = recorder->sim_time_us();
     out.phases.stopped_s = since_start();
-    std::vector<std::string> logs;
-    for (const auto& b : out.buses) logs.push_back(b.log_path);
+    std::vector<Lane> logs;
+    for (const auto& b : out.buses) logs.push_back({b.log_path, b.label});
     out.bus_log = dir + "/bus.log";
     try {
-      (void)merge_logs(logs, out.bus_log);
-      for (const auto& l : logs) fs::remove(l);
+      (void)merge_lanes(logs, out.bus_log);
+      for (const auto& l : logs) fs::remove(l.path);
     } catch (const std::exception& e) {
       msg += std::string("; the bus logs could not be merged: ") + e.what();
     }

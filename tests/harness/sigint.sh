@@ -3,20 +3,23 @@
 # partial result and logs, and exits non-zero (130).
 #
 # The run is in real time (--realtime), so it is still going when the signal comes; the script
-# waits for the run's own progress (frames spanning 2 s in the recorder's log of the vehicle bus:
+# waits for the run's own progress (frames spanning 2 s in the recorder's capture of the vehicle bus:
 # in real time they carry the wall clock; polled every 50 ms for at most 60 s), never for a fixed
-# time.
+# time. The capture is binary (harness/src/recorder.hpp): a classic frame is a 24-byte record whose
+# first 8 bytes are its timestamp in µs, and this scenario's bus is classic.
 hil=$1 file=$2 scratch=$3
 rm -rf "$scratch"; mkdir -p "$(dirname "$scratch")"
 "$hil" run "$file" --realtime --out "$scratch" > "$scratch.out" 2>&1 &
 pid=$!
-log="$scratch/bus-vehicle.log"
+log="$scratch/bus-vehicle.rec"
+stamp() { od -An -t d8 -j "$1" -N 8 "$log" | tr -d ' '; }  # stamp OFFSET: a record's timestamp
 n=0
 while :; do
   if ! kill -0 "$pid" 2>/dev/null; then echo "hil run ended before it was interrupted:"; cat "$scratch.out"; exit 1; fi
-  if [ -s "$log" ]; then
-    span=$(awk -F'[()]' 'NR == 1 { t0 = $2 } { t = $2 } END { if (NR) print (t - t0 >= 2) ? "yes" : "no" }' "$log")
-    [ "$span" = yes ] && break
+  size=$(stat -c %s "$log" 2>/dev/null || echo 0)
+  if [ "$size" -ge 48 ]; then
+    first=$(stamp 0) last=$(stamp $(( (size / 24 - 1) * 24 )))
+    [ $((last - first)) -ge 2000000 ] && break
   fi
   n=$((n + 1))
   [ $n -le 1200 ] || { echo "the recorded frames did not span 2 s within 60 s"; kill -TERM "$pid"; wait "$pid"; exit 1; }

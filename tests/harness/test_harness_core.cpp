@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "evaluate.hpp"
+#include "hil/bus/candump.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "json_writer.hpp"
 #include "recorder.hpp"
@@ -91,7 +92,8 @@ TEST(Scenario, ParamsFileRoundTripsThroughTheControllerLoader) {
   const auto path = std::filesystem::temp_directory_path() / "hil_params_roundtrip.yaml";
   std::ofstream(path) << text;
   const hil::control::ParamValues back = hil::control::load_params_file(path.string());
-  for (const auto& s : hil::control::param_table()) EXPECT_DOUBLE_EQ(back.get(s.id), sc.params.get(s.id)) << s.key;
+  for (const auto& s : hil::control::param_table())
+    EXPECT_DOUBLE_EQ(back.get(s.id), sc.params.get(s.id)) << s.key;
   std::filesystem::remove(path);
 }
 
@@ -121,10 +123,11 @@ TEST(Judge, PredictedContactForceIsTheSteadyStateOfEq20) {
 }
 
 TEST(Judge, ContactForceErrorAndBounds) {
-  std::string t = std::string(kBase) +
-                  "expect:\n  - metric: contact_force_error\n    window_s: [5, 10]\n    max: 0.05\n"
-                  "  - metric: ft0_fz_N\n    stat: mean\n    window_s: [5, 10]\n    near: 3.0\n    tol: 0.01\n"
-                  "    relative: true\n";
+  std::string t =
+      std::string(kBase) +
+      "expect:\n  - metric: contact_force_error\n    window_s: [5, 10]\n    max: 0.05\n"
+      "  - metric: ft0_fz_N\n    stat: mean\n    window_s: [5, 10]\n    near: 3.0\n    tol: 0.01\n"
+      "    relative: true\n";
   const Scenario sc = parse_scenario(t, "s.yaml", ".");
   SeriesTable s;
   for (int64_t k = 0; k <= 10000; ++k) s["ft0_fz_N"].push(k * 1000, k >= 5000 ? 3.09 : 0.0);
@@ -170,12 +173,33 @@ TEST(JsonWriter, EscapesAndRoundTripsNumbers) {
   EXPECT_EQ(w.str(), "{\n  \"a\\\"b\": \"x\\ny\",\n  \"v\": 0.1,\n  \"n\": null\n}\n");
 }
 
+namespace {
+// A lane (the recorder's binary capture) holding `frames`.
+void write_lane(const std::filesystem::path& p, const std::vector<hil::bus::CanFrame>& frames) {
+  std::string bytes;
+  char rec[kLaneRecordMax];
+  for (const auto& f : frames) bytes.append(rec, append_lane_record(rec, f));
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+hil::bus::CanFrame frame(int64_t t, uint32_t id, std::vector<uint8_t> data, uint8_t flags = 0) {
+  hil::bus::CanFrame f;
+  f.timestamp_us = t;
+  f.id = id;
+  f.flags = flags;
+  f.len = static_cast<uint8_t>(data.size());
+  std::copy(data.begin(), data.end(), f.data.begin());
+  return f;
+}
+}  // namespace
+
 TEST(Recorder, MergeIsOrderedByTimeAndStableOnTies) {
   const auto dir = std::filesystem::temp_directory_path() / "hil_merge_test";
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "a.log") << "(0.000001) vehicle 123#01\n(0.000003) vehicle 123#02\n(0.000003) vehicle 123#03\n";
-  std::ofstream(dir / "b.log") << "(0.000002) instrument 456#01\n(0.000003) instrument 456#02\n";
-  EXPECT_EQ(merge_logs({(dir / "a.log").string(), (dir / "b.log").string()}, (dir / "out.log").string()), 5U);
+  write_lane(dir / "a.rec", {frame(1, 0x123, {0x01}), frame(3, 0x123, {0x02}), frame(3, 0x123, {0x03})});
+  write_lane(dir / "b.rec", {frame(2, 0x456, {0x01}), frame(3, 0x456, {0x02})});
+  EXPECT_EQ(merge_lanes({{(dir / "a.rec").string(), "vehicle"}, {(dir / "b.rec").string(), "instrument"}},
+                        (dir / "out.log").string()),
+            5U);
   std::ifstream in(dir / "out.log");
   std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // The writer pads seconds to 10 digits as candump -L does.
@@ -183,5 +207,38 @@ TEST(Recorder, MergeIsOrderedByTimeAndStableOnTies) {
             "(0000000000.000001) vehicle 123#01\n(0000000000.000002) instrument 456#01\n"
             "(0000000000.000003) vehicle 123#02\n(0000000000.000003) vehicle 123#03\n"
             "(0000000000.000003) instrument 456#02\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Recorder, LaneRecordsKeepEveryFrameExactly) {
+  const auto dir = std::filesystem::temp_directory_path() / "hil_lane_test";
+  std::filesystem::create_directories(dir);
+  using hil::bus::CanFrame;
+  std::vector<CanFrame> frames;
+  frames.push_back(frame(5, 0x1F334455, {1, 2, 3, 4, 5, 6, 7, 8}, CanFrame::kExtended));
+  frames.push_back(frame(6, 0x7FF, {}));
+  std::vector<uint8_t> fd(64);
+  for (std::size_t i = 0; i < fd.size(); ++i) fd[i] = static_cast<uint8_t>(i * 7);
+  frames.push_back(frame(7, 0x10, fd, CanFrame::kFd | CanFrame::kBrs));
+  frames.push_back(frame(8, 0x4, std::vector<uint8_t>(8, 0), CanFrame::kError));
+  write_lane(dir / "x.rec", frames);
+  EXPECT_EQ(std::filesystem::file_size(dir / "x.rec"), (16 + 8) + 16 + (16 + 64) + (16 + 8));
+  EXPECT_EQ(merge_lanes({{(dir / "x.rec").string(), "can0"}}, (dir / "x.log").string()), 4U);
+  const auto back = hil::bus::read_candump_file((dir / "x.log").string());
+  ASSERT_EQ(back.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(back[i].frame, frames[i]) << i;
+    EXPECT_EQ(back[i].frame.timestamp_us, frames[i].timestamp_us) << i;
+    EXPECT_EQ(back[i].iface(), "can0");
+  }
+  // A cut-off capture is an error naming the file and the record, not a silent end.
+  const auto full = std::filesystem::file_size(dir / "x.rec");
+  std::filesystem::resize_file(dir / "x.rec", full - 5);
+  try {
+    (void)merge_lanes({{(dir / "x.rec").string(), "can0"}}, (dir / "y.log").string());
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("x.rec: record 4 is cut off"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
