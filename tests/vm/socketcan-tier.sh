@@ -64,9 +64,12 @@ if host_has_vcan; then
 fi
 
 echo "socketcan-tier: no vcan on this host (kernel $(uname -r)): running the SocketCAN cases in a qemu VM" >&2
-# vm_run ARGS...: one VM boot running ARGS; sets r, prints the output; exits 77/1 if the VM is unavailable.
+# vm_run TIMEOUT_S ARGS...: one VM boot running ARGS; sets r, prints the output; exits 77/1 if the
+# VM is unavailable.
 vm_run() {
-  "$HERE/run-in-vm.sh" --timeout 900 --smp "${HIL_VM_SMP:-2}" --env HIL_REQUIRE_VCAN=1 -- "$@" >"$out" 2>&1
+  local timeout=$1
+  shift
+  "$HERE/run-in-vm.sh" --timeout "$timeout" --smp "${HIL_VM_SMP:-2}" --env HIL_REQUIRE_VCAN=1 -- "$@" >"$out" 2>&1
   r=$?
   cat "$out"
   if [ $r -eq 125 ]; then
@@ -80,22 +83,11 @@ vm_run() {
   fi
 }
 if [ "$COMMAND_MODE" = 1 ]; then
-  vm_run "$@"
+  vm_run 900 "$@"
   exit $r
 fi
 for bin in "$@"; do
-  "$HERE/run-in-vm.sh" --timeout 600 --smp "${HIL_VM_SMP:-2}" --env HIL_REQUIRE_VCAN=1 -- "$bin" >"$out" 2>&1
-  r=$?
-  cat "$out"
-  if [ $r -eq 125 ]; then
-    reason=$(grep 'VM unavailable:' "$out" | tail -1)
-    if [ "${HIL_CI:-}" = 1 ]; then
-      echo "socketcan-tier: FAILED: the SocketCAN tier could not run in CI: $reason" >&2
-      exit 1
-    fi
-    echo "socketcan-tier: SKIPPED: $reason" >&2
-    exit 77
-  fi
+  vm_run 600 "$bin"
   [ $r -eq 0 ] && check_output "$out" || rc=1
 done
 exit $rc
