@@ -205,7 +205,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   try {
     // Lockstep: the recorder holds the senders of a simbus bus rather than lose frames to a loaded
     // machine that deschedules it (simulated time does not care); real time: never.
-    recorder = std::make_unique<Recorder>(out.buses, opt.recorder_poll_us, sc.mode == RunMode::kLockstep);
+    const int64_t poll_us = opt.recorder_poll_us >= 0   ? opt.recorder_poll_us
+                            : sc.process_faults.empty() ? kDefaultRecorderPollUs
+                                                        : kProcessFaultRecorderPollUs;
+    recorder = std::make_unique<Recorder>(out.buses, poll_us, sc.mode == RunMode::kLockstep);
   } catch (const std::exception& e) {
     out.message = std::string("cannot open the buses: ") + e.what();
     return out;

@@ -18,8 +18,11 @@
 
 namespace hil::harness {
 
-/// Defaults of RunOptions (README "Performance" has the measurements behind them).
+/// Defaults of RunOptions (README "Performance" has the measurements behind them). The recorder's
+/// clock also times a scenario's process faults (a kill goes out once the recorded bus time passes
+/// its at_s), so runs with process faults poll 10 times as often.
 inline constexpr int64_t kDefaultRecorderPollUs = 5000;
+inline constexpr int64_t kProcessFaultRecorderPollUs = 500;
 inline constexpr int kLockstepSpinUs = 100;
 
 struct RunOptions {
@@ -29,8 +32,10 @@ struct RunOptions {
   bool progress = false;       ///< a progress line on stderr (a terminal)
   /// How often the recorder looks for new frames on a simbus bus while it finds none [µs]. Lockstep
   /// senders are held for it (the ring never overruns it), so a long period only costs memory of
-  /// the ring, never frames; a short one wakes it (and preempts a process) more often.
-  int64_t recorder_poll_us = kDefaultRecorderPollUs;
+  /// the ring, never frames; a short one wakes it (and preempts a process) more often. -1 =
+  /// automatic: kDefaultRecorderPollUs, or kProcessFaultRecorderPollUs when the scenario has
+  /// process faults.
+  int64_t recorder_poll_us = -1;
   /// Lockstep on private simbus buses: how long hil-plant and hil-controller busy-wait for each
   /// other's frames before they sleep on the futex (their --spin-us) [µs]. -1 = automatic:
   /// kLockstepSpinUs when this process may use at least 2 CPUs, else 0. Results do not depend on

@@ -87,10 +87,14 @@ int verb_run(int argc, char** argv) {
                      std::to_string(kLockstepSpinUs) +
                      " with 2 or more CPUs, else 0. Results do not depend on it")
       ->check(CLI::Range(-1, 1'000'000));
-  int64_t recorder_poll_us = RunOptions{}.recorder_poll_us;
+  int64_t recorder_poll_us = -1;
   app.add_option("--recorder-poll-us", recorder_poll_us,
-                 "simbus: the recorder looks for new frames this often while the bus is quiet [us]")
-      ->check(CLI::Range(int64_t{50}, int64_t{100'000}));
+                 "simbus: the recorder looks for new frames this often while the bus is quiet [us]; -1 "
+                 "(default) = " +
+                     std::to_string(kDefaultRecorderPollUs) + ", or " +
+                     std::to_string(kProcessFaultRecorderPollUs) +
+                     " when the scenario has process faults (their timing follows the recorder)")
+      ->check(CLI::Range(int64_t{-1}, int64_t{100'000}));
   std::vector<std::string> plant_args, ctl_args;
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
@@ -99,6 +103,11 @@ int verb_run(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (recorder_poll_us != -1 && recorder_poll_us < 50) {
+    std::fprintf(stderr, "hil run: --recorder-poll-us: %lld is not -1 or in [50, 100000]\n",
+                 static_cast<long long>(recorder_poll_us));
+    return 2;
   }
   ScenarioOverrides ov;
   ov.seed = seed;

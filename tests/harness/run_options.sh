@@ -30,4 +30,8 @@ cmp -s "$scratch/default/bus.log" "$scratch/args/bus.log" || fail "bus.log diffe
 "$hil" run "$file" --out "$scratch/bad" -q --spin-us -5 > "$scratch/bad.out" 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "--spin-us -5 exited $rc, want 2"
 grep -q -- "--spin-us" "$scratch/bad.out" || fail "the error does not name --spin-us: $(cat "$scratch/bad.out")"
+"$hil" run "$file" --out "$scratch/bad2" -q --recorder-poll-us 10 > "$scratch/bad2.out" 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "--recorder-poll-us 10 exited $rc, want 2"
+grep -q -- "--recorder-poll-us" "$scratch/bad2.out" || fail "the error does not name --recorder-poll-us"
+[ ! -e "$scratch/bad2" ] || fail "a refused run left its folder behind"
 echo "ok: spins as asked, bus logs identical"
