@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -469,6 +470,18 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     const bool fault_pending = std::find(fault_done.begin(), fault_done.end(), false) != fault_done.end();
     ::usleep(fault_pending ? 500 : 5000);
   }
+}
+
+std::string default_out_dir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
+  std::string dir = "runs/" + name + "-" + b;
+  // Two runs in the same second get distinct folders.
+  for (int k = 2; std::filesystem::exists(dir); ++k) dir = "runs/" + name + "-" + b + "-" + std::to_string(k);
+  return dir;
 }
 
 }  // namespace hil::harness

@@ -106,4 +106,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt);
 /// Installs SIGINT/SIGTERM handlers that make a running execute_run() stop cleanly.
 void install_interrupt_handlers();
 
+/// The default folder of a run or sweep called `name`: runs/<name>-<YYYYmmdd-HHMMSS>, with -2, -3,
+/// ... appended when that folder already exists (two in the same second).
+[[nodiscard]] std::string default_out_dir(const std::string& name);
+
 }  // namespace hil::harness

@@ -18,18 +18,6 @@
 namespace hil::harness {
 namespace {
 
-std::string default_out_dir(const std::string& name) {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char b[64];
-  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
-  std::string dir = "runs/" + name + "-" + b;
-  // Two runs in the same second get distinct folders.
-  for (int k = 2; std::filesystem::exists(dir); ++k) dir = "runs/" + name + "-" + b + "-" + std::to_string(k);
-  return dir;
-}
-
 /// Adds series derived from the decoded ones: the controller's force estimate along the first
 /// sensed wall's normal (what the wall F/T measures).
 void add_derived(const Scenario& sc, SeriesTable& decoded) {

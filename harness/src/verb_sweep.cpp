@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "process.hpp"
+#include "run.hpp"
 #include "sweep/expand.hpp"
 #include "sweep/metadata.hpp"
 #include "sweep/runner.hpp"
@@ -30,17 +31,6 @@ using namespace hil::harness::sweep;
 // Each run's hil-plant and hil-controller run this many nice levels below its hil run, whose
 // recorder threads must keep up with a lockstep plant that never waits for them (RunOptions).
 constexpr int kChildNice = 5;
-
-std::string default_out_dir(const std::string& name) {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char b[64];
-  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
-  std::string dir = "runs/" + name + "-" + b;
-  for (int k = 2; fs::exists(dir); ++k) dir = "runs/" + name + "-" + b + "-" + std::to_string(k);
-  return dir;
-}
 
 std::string self_exe() {
   std::error_code ec;
