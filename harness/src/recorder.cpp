@@ -254,7 +254,7 @@ int64_t Recorder::sim_time_us() const {
   return t;
 }
 
-uint64_t merge_lanes(const std::vector<Lane>& lanes, const std::string& out_path) {
+uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path) {
   std::vector<std::unique_ptr<LaneReader>> readers;
   std::vector<bus::CanFrame> head(lanes.size());
   std::vector<bool> has(lanes.size(), false);

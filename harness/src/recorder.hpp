@@ -82,13 +82,13 @@ inline constexpr std::size_t kLaneRecordMax = 16 + bus::CanFrame::kMaxFdLen;
 std::size_t append_lane_record(char* out, const bus::CanFrame& f) noexcept;
 
 /// One lane to merge: its capture file and the interface name its frames get in bus.log.
-struct Lane {
+struct LaneFile {
   std::string path;
   std::string label;
 };
 /// Merges lanes into the candump log `out_path` by timestamp, stable (ties keep the order of
 /// `lanes`, and each lane's own order). Returns the number of lines. Throws std::runtime_error on
 /// I/O errors or a damaged or cut-off record (naming the file and the record's number).
-uint64_t merge_lanes(const std::vector<Lane>& lanes, const std::string& out_path);
+uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path);
 
 }  // namespace hil::harness

@@ -253,7 +253,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.recorder = recorder->stats();
     out.sim_time_reached_us = recorder->sim_time_us();
     out.phases.stopped_s = since_start();
-    std::vector<Lane> logs;
+    std::vector<LaneFile> logs;
     for (const auto& b : out.buses) logs.push_back({b.log_path, b.label});
     out.bus_log = dir + "/bus.log";
     try {
