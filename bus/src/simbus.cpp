@@ -343,6 +343,10 @@ class Simbus final : public Transport {
     hold_for_reader(frames.size());
     const Status st = lock();
     if (st != Status::kOk) return st;
+    // The frames go into consecutive slots and are published together (a reader sees the whole
+    // burst at once; a sender that dies in between published none of it). More than a ring's
+    // worth is published in ring-sized parts, so no slot is rewritten before it is published.
+    const uint64_t first = seg_.h->write_seq.load(std::memory_order_relaxed);
     for (const CanFrame& f : frames) {
       if (f.error() || validate(f) != FrameError::kNone) {
         result = reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
@@ -352,9 +356,11 @@ class Simbus final : public Transport {
         result = reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
         break;
       }
-      append(f);
+      write_slot(f, first + sent);
       ++sent;
+      if (sent % (kSlots / 2) == 0) publish_frames(first + sent);
     }
+    if (sent % (kSlots / 2) != 0) publish_frames(first + sent);
     pthread_mutex_unlock(&seg_.h->lock);
     if (sent > 0) wake();
     note_cpu();
@@ -662,8 +668,15 @@ class Simbus final : public Transport {
 
   // Called with the lock held: writes frame number write_seq and publishes it.
   void append(const CanFrame& f) noexcept {
+    const uint64_t s = seg_.h->write_seq.load(std::memory_order_relaxed);
+    write_slot(f, s);
+    publish_frames(s + 1);
+  }
+
+  // Called with the lock held: writes frame number s (>= write_seq) into its slot without
+  // publishing it; readers see it once publish_frames() moves write_seq past it.
+  void write_slot(const CanFrame& f, uint64_t s) noexcept {
     Header* h = seg_.h;
-    const uint64_t s = h->write_seq.load(std::memory_order_relaxed);
     Slot& slot = seg_.slots[s & (kSlots - 1)];
     const int64_t bus_time = h->bus_time_us.load(std::memory_order_acquire);
     int64_t ts = bus_time != kNoBusTime ? bus_time : clock_us(CLOCK_REALTIME);
@@ -692,8 +705,13 @@ class Simbus final : public Transport {
       slot.data[i].store(v, std::memory_order_relaxed);
     }
     slot.seq.store(s + 1, std::memory_order_release);
-    h->write_seq.store(s + 1, std::memory_order_seq_cst);
-    h->notify.fetch_add(1, std::memory_order_seq_cst);
+  }
+
+  // Called with the lock held: publishes every frame written below `end` (one store of write_seq
+  // and one futex-word increment for a whole burst: the line readers spin on moves once).
+  void publish_frames(uint64_t end) noexcept {
+    seg_.h->write_seq.store(end, std::memory_order_seq_cst);
+    seg_.h->notify.fetch_add(1, std::memory_order_seq_cst);
   }
 
   void wake() noexcept {
