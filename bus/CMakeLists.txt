@@ -3,6 +3,7 @@
 add_library(hil_bus STATIC
   src/can_frame.cpp
   src/candump.cpp
+  src/cpu_affinity.cpp
   src/error_event.cpp
   src/simbus.cpp
   src/socketcan.cpp

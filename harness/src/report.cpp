@@ -146,6 +146,13 @@ void write_result_json(const Report& r, const std::string& path) {
   w.field("stopped", run.phases.stopped_s);
   w.field("logs_merged", run.phases.merged_s);
   w.end_object();
+  w.key("placement").begin_object();  // RunOptions::pin
+  w.key("plant_cpu");
+  run.plant_cpu >= 0 ? w.value(static_cast<int64_t>(run.plant_cpu)) : w.null();
+  w.key("controller_cpu");
+  run.controller_cpu >= 0 ? w.value(static_cast<int64_t>(run.controller_cpu)) : w.null();
+  w.field("how", run.placement);
+  w.end_object();
   rusage self{};
   getrusage(RUSAGE_SELF, &self);
   w.field("harness_peak_rss_kB", static_cast<int64_t>(self.ru_maxrss));

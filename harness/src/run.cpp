@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -15,7 +16,9 @@
 #include <fstream>
 #include <random>
 #include <stdexcept>
+#include <string_view>
 
+#include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
 #include "text_file.hpp"
 
@@ -50,6 +53,45 @@ int lockstep_spin_us(const Scenario& sc, const RunOptions& opt) {
   if (sc.mode != RunMode::kLockstep || !is_private_simbus(sc.buses.vehicle)) return -1;
   if (opt.spin_us >= 0) return opt.spin_us;
   return available_cores() >= 2 ? kLockstepSpinUs : 0;
+}
+
+// Where hil-plant and hil-controller run (RunOptions::pin): fills out.plant_cpu, controller_cpu
+// and placement; a reservation (auto) goes to `held` and lasts as long as the run.
+void place_processes(const RunOptions& opt, int spin, RunOutcome& out, bus::CpuReservation& held) {
+  const bool user_plant = has_option(opt.plant_args, "--cpu");
+  const bool user_ctl = has_option(opt.controller_args, "--cpu");
+  if (opt.pin == RunOptions::Pin::kOff) {
+    out.placement = "not pinned (--pin off)";
+    return;
+  }
+  if (opt.pin == RunOptions::Pin::kExplicit) {
+    if (!user_plant) out.plant_cpu = opt.pin_plant;
+    if (!user_ctl) out.controller_cpu = opt.pin_controller;
+    out.placement = "pinned as asked (--pin " + std::to_string(opt.pin_plant) + "," +
+                    std::to_string(opt.pin_controller) + ")";
+    return;
+  }
+  if (spin <= 0) {
+    out.placement = "not pinned: no busy-wait (spin 0, real time or a SocketCAN bus)";
+    return;
+  }
+  if (user_plant || user_ctl) {
+    out.placement = "not pinned: --cpu given in --plant-arg/--controller-arg";
+    return;
+  }
+  // From the highest CPU down: CPU 0 usually takes more of the machine's interrupts.
+  std::vector<int> cpus = bus::allowed_cpus();
+  std::reverse(cpus.begin(), cpus.end());
+  held = bus::CpuReservation::take(2, cpus);
+  if (held.empty()) {
+    out.placement = "not pinned: fewer than 2 of CPUs " + bus::cpu_list_text(bus::allowed_cpus()) +
+                    " free (other runs hold them)";
+    return;
+  }
+  out.plant_cpu = held.cpus()[0];
+  out.controller_cpu = held.cpus()[1];
+  out.placement = "pinned to reserved CPUs (plant " + std::to_string(out.plant_cpu) + ", controller " +
+                  std::to_string(out.controller_cpu) + ")";
 }
 
 std::string unique_scope() {
@@ -231,6 +273,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   char stall[32];
   std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
 
+  bus::CpuReservation cpu_reservation;  // held until the run ends (declared before the children)
   Child plant, controller, gcs;
   auto since_start = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -294,6 +337,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   const int spin = lockstep_spin_us(sc, opt);
   if (spin >= 0 && !has_option(opt.plant_args, "--spin-us"))
     ps.args.insert(ps.args.end(), {"--spin-us", std::to_string(spin)});
+  place_processes(opt, spin, out, cpu_reservation);
+  if (out.plant_cpu >= 0) ps.args.insert(ps.args.end(), {"--cpu", std::to_string(out.plant_cpu)});
   ps.args.insert(ps.args.end(), opt.plant_args.begin(), opt.plant_args.end());
   ps.env = env;
   if (sc.mode == RunMode::kLockstep) ps.nice = opt.child_nice;
@@ -367,6 +412,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
              out.controller.report_path};
   if (spin >= 0 && !has_option(opt.controller_args, "--spin-us"))
     cs.args.insert(cs.args.end(), {"--spin-us", std::to_string(spin)});
+  if (out.controller_cpu >= 0) cs.args.insert(cs.args.end(), {"--cpu", std::to_string(out.controller_cpu)});
   cs.args.insert(cs.args.end(), opt.controller_args.begin(), opt.controller_args.end());
   cs.env = env;
   if (sc.mode == RunMode::kLockstep) cs.nice = opt.child_nice;
@@ -470,6 +516,32 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     const bool fault_pending = std::find(fault_done.begin(), fault_done.end(), false) != fault_done.end();
     ::usleep(fault_pending ? 500 : 5000);
   }
+}
+
+std::string parse_pin(const std::string& text, RunOptions& opt) {
+  if (text == "auto") {
+    opt.pin = RunOptions::Pin::kAuto;
+    return "";
+  }
+  if (text == "off") {
+    opt.pin = RunOptions::Pin::kOff;
+    return "";
+  }
+  const auto c = text.find(',');
+  int p = -1, q = -1;
+  auto num = [](std::string_view v, int& out) {
+    const auto r = std::from_chars(v.data(), v.data() + v.size(), out);
+    return !v.empty() && r.ec == std::errc() && r.ptr == v.data() + v.size() && out >= 0;
+  };
+  if (c == std::string::npos || !num(std::string_view(text).substr(0, c), p) ||
+      !num(std::string_view(text).substr(c + 1), q))
+    return "--pin: '" + text + "' is not auto, off or PLANT_CPU,CONTROLLER_CPU (e.g. 1,0)";
+  const long n = sysconf(_SC_NPROCESSORS_CONF);
+  if (p >= n || q >= n) return "--pin: " + text + ": this machine has CPUs 0.." + std::to_string(n - 1);
+  opt.pin = RunOptions::Pin::kExplicit;
+  opt.pin_plant = p;
+  opt.pin_controller = q;
+  return "";
 }
 
 std::string default_out_dir(const std::string& name) {

@@ -50,6 +50,13 @@ struct RunOptions {
   /// that the recorder's threads keep up when the cores are contended (parallel runs of a sweep).
   /// The simulation does not depend on it (lockstep); only its wall time may.
   int child_nice = 0;
+  /// Lockstep on private simbus with a busy-wait (spin_us > 0): where hil-plant and hil-controller
+  /// run. kAuto reserves two free CPUs of this process's set (bus/cpu_affinity.hpp: machine-wide, so
+  /// concurrent runs take different ones) and pins one process to each (--cpu); with fewer than two
+  /// free CPUs, or without a busy-wait, nothing is pinned. kExplicit pins to pin_plant and
+  /// pin_controller (no reservation). A --cpu in plant_args/controller_args wins for that process.
+  enum class Pin { kAuto, kOff, kExplicit } pin = Pin::kAuto;
+  int pin_plant = -1, pin_controller = -1;
   std::vector<std::string> plant_args;       ///< appended to hil-plant's command line (benchmarks)
   std::vector<std::string> controller_args;  ///< appended to hil-controller's command line
 };
@@ -85,6 +92,9 @@ struct RunOutcome {
   std::vector<RecorderStats> recorder;
   std::string bus_log;    ///< the merged candump log of every bus
   std::string truth_csv;  ///< the plant's ground-truth telemetry
+  /// Where the processes ran: the CPU each was pinned to (-1: not pinned) and why, one line.
+  int plant_cpu = -1, controller_cpu = -1;
+  std::string placement;
   int64_t sim_time_reached_us = -1;
   /// Process faults applied: (index into Scenario::process_faults, simulated time of the signal).
   std::vector<std::pair<std::size_t, int64_t>> faults_applied;
@@ -109,5 +119,9 @@ void install_interrupt_handlers();
 /// The default folder of a run or sweep called `name`: runs/<name>-<YYYYmmdd-HHMMSS>, with -2, -3,
 /// ... appended when that folder already exists (two in the same second).
 [[nodiscard]] std::string default_out_dir(const std::string& name);
+
+/// Parses `hil run --pin` ("auto", "off" or "P,C": the CPUs of hil-plant and hil-controller) into
+/// `opt`. Returns "" or the error message.
+[[nodiscard]] std::string parse_pin(const std::string& text, RunOptions& opt);
 
 }  // namespace hil::harness

@@ -83,6 +83,11 @@ int verb_run(int argc, char** argv) {
                      std::to_string(kProcessFaultRecorderPollUs) +
                      " when the scenario has process faults (their timing follows the recorder)")
       ->check(CLI::Range(int64_t{-1}, int64_t{100'000}));
+  std::string pin = "auto";
+  app.add_option("--pin", pin,
+                 "lockstep with a busy-wait: auto (default) = hil-plant and hil-controller each on a CPU of "
+                 "its own, two free CPUs reserved machine-wide (none free: not pinned); off; or "
+                 "PLANT_CPU,CONTROLLER_CPU");
   std::vector<std::string> plant_args, ctl_args;
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
@@ -126,6 +131,10 @@ int verb_run(int argc, char** argv) {
   opt.child_nice = child_nice;
   opt.recorder_poll_us = recorder_poll_us;
   opt.spin_us = spin_us;
+  if (const std::string err = parse_pin(pin, opt); !err.empty()) {
+    std::fprintf(stderr, "hil run: %s\n", err.c_str());
+    return 2;
+  }
   opt.plant_args = plant_args;
   opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;

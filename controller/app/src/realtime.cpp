@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hil/bus/cpu_affinity.hpp"
+
 namespace hil::controller_node {
 namespace {
 
@@ -34,15 +36,8 @@ std::string apply_realtime(const RealtimeOptions& o) {
     }
   }
   if (o.cpu) {
-    const long n = sysconf(_SC_NPROCESSORS_CONF);
-    if (*o.cpu < 0 || *o.cpu >= n || *o.cpu >= CPU_SETSIZE)
-      return "--cpu " + std::to_string(*o.cpu) + ": this machine has CPUs 0.." + std::to_string(n - 1);
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(*o.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0)
-      return "--cpu " + std::to_string(*o.cpu) + ": sched_setaffinity: " + std::strerror(errno) +
-             " (is the CPU in this process's allowed set, e.g. a cgroup cpuset?)";
+    if (std::string err = bus::pin_to_cpu(*o.cpu, "--cpu " + std::to_string(*o.cpu)); !err.empty())
+      return err;
     spdlog::info("pinned to CPU {}", *o.cpu);
   }
   if (o.rt_priority) {

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "hil/bus/cpu_affinity.hpp"
+
 namespace hil::controller_node {
 
 namespace dc = hil::dronecan;
@@ -135,6 +137,7 @@ std::string report_json(const ControllerNode& node, const bus::TransportStats& t
       .boolean("fd", info.fd)
       .raw("spin_us", std::to_string(info.spin_us))
       .str("spin_policy", info.spin_adaptive ? "adaptive" : "fixed")
+      .str("cpus", bus::cpu_list_text(bus::allowed_cpus()))
       .str("exit_reason", info.exit_reason)
       .raw("wall_time_s", wall)
       .num("cycles", node.count(NodeCounter::kImuCycles))

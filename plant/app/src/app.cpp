@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/plant_app/loop.hpp"
 #include "hil/plant_app/report.hpp"
@@ -54,6 +55,9 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
   std::optional<PlantLoop> loop;
   try {
     check_output(o.report_path, "--report", true);
+    if (o.cpu)
+      if (const std::string err = bus::pin_to_cpu(*o.cpu, "--cpu " + std::to_string(*o.cpu)); !err.empty())
+        throw std::runtime_error(err);
     check_output(o.telemetry_path, "--telemetry", false);
     bus::BusOptions vo;
     vo.fd = c.fd;

@@ -83,6 +83,9 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option("--spin-adaptive", o.spin_adaptive,
                  "simbus: spin only while the peer runs on another CPU, about as long as recent waits "
                  "(BusOptions::spin_policy; true/false)");
+  app.add_option("--cpu", o.cpu,
+                 "pin the process to this CPU (sched_setaffinity; hil run pins hil-plant and hil-controller "
+                 "to two CPUs of their own in lockstep)");
   app.add_option("--gs-repeat-hz", o.gs_repeat_hz, "ground-station command heartbeat rate [Hz] (0 = none)");
   app.add_option("--disable-node", o.disable_nodes,
                  "an emulated node (ESC 20..23, IMU 30, mocap 31, ground station 40, F/T 50..) that does not "

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
 
 namespace hil::plant_app {
@@ -213,6 +214,7 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   j.kv("fd", c.fd);
   j.kv("spin_us", c.spin_us);
   j.kv("spin_policy", c.spin_adaptive ? "adaptive" : "fixed");
+  j.kv("cpus", bus::cpu_list_text(bus::allowed_cpus()));
   j.kv("command_latency_us", c.latency_us);
   j.kv("command_latency_steps", c.latency_steps);
   j.kv("command_latency_source", c.latency_from_bus_model ? "bus_model" : "flag");

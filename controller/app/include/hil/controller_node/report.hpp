@@ -4,7 +4,8 @@
 // so a reader never sees a half-written report.
 //
 // JSON layout (keys are stable; the harness reads them):
-//   program, version, bus, node_id, params, fd, spin_us, exit_reason, wall_time_s,
+//   program, version, bus, node_id, params, fd, spin_us, spin_policy, cpus (the CPUs it may run on,
+//   "0,1"), exit_reason, wall_time_s,
 //   cycles                 control cycles run (= IMU samples answered)
 //   raw_commands_sent      RawCommand transfers (cycles + watchdog + the final zero command)
 //   rejections_total       sum of every rejection counter below

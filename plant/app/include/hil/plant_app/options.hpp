@@ -53,6 +53,7 @@ struct Options {
   int64_t data_bitrate = 0;               ///< FD data-phase bit rate [bit/s]; 0 = nominal
   std::optional<int32_t> spin_us;         ///< simbus: spin before sleeping in receive (BusOptions::spin_us)
   std::optional<bool> spin_adaptive;      ///< simbus: SpinPolicy::kAdaptive instead of kFixed
+  std::optional<int> cpu;                 ///< pin the process to this CPU (sched_setaffinity)
   double gs_repeat_hz = 10.0;             ///< ground-station heartbeat rate; 0 = no repeats
   /// Emulated nodes that do not exist in this run (bring-up and preflight tests; an external ground
   /// station in place of the scripted one): no NodeStatus, no messages, no GetNodeInfo answers.
@@ -97,7 +98,7 @@ struct RunConfig {
   bool spin_adaptive = false;                            ///< its SpinPolicy: kAdaptive (true) or kFixed
   std::vector<uint8_t> disabled_nodes;                   ///< --disable-node, validated
   std::vector<std::pair<uint8_t, uint8_t>> node_health;  ///< --node-health (node ID, health code)
-  FaultPlan faults;     ///< plant-side faults (process entries are the harness's; ignored here)
+  FaultPlan faults;                  ///< plant-side faults (process entries are the harness's; ignored here)
   bool latency_from_stamps = false;  ///< effective time = max(t_k + latency, the RawCommand's stamp)
 };
 
