@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <memory>
 
 extern char** environ;
 
@@ -173,46 +174,101 @@ Result render(const Figure& fig) {
   return res;
 }
 
+namespace {
+
+// Collects the gnuplots of one pass (terminal `term`) over the figures `todo`; false if gnuplot could
+// not be started at all (no second pass then).
+bool collect(const std::vector<Figure>& figs, const std::vector<std::size_t>& todo,
+             std::vector<Started>& running, const char* term, std::vector<Result>& res) {
+  bool cannot_start = false;
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    const std::size_t i = todo[k];
+    const RunResult r = finish_gnuplot(running[k]);
+    if (!r.started) {
+      res[i].error = r.err;
+      cannot_start = true;
+      continue;
+    }
+    const std::string tmp = figs[i].png_path + ".tmp";
+    std::error_code ec;
+    if (r.exit_code == 0 && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
+      std::filesystem::rename(tmp, figs[i].png_path, ec);
+      if (ec) {
+        res[i].error = "cannot rename " + tmp + ": " + ec.message();
+        continue;
+      }
+      res[i].ok = true;
+      res[i].terminal = term;
+      res[i].error = r.err;
+    } else {
+      std::filesystem::remove(tmp, ec);
+      res[i].error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
+    }
+  }
+  running.clear();
+  return !cannot_start;
+}
+
+std::vector<Started> start_pass(const std::vector<Figure>& figs, const std::vector<std::size_t>& todo,
+                                const char* term) {
+  std::vector<Started> running;
+  for (const std::size_t i : todo)
+    running.push_back(start_gnuplot(script(figs[i], term, figs[i].png_path + ".tmp")));
+  return running;
+}
+
+}  // namespace
+
+struct Rendering::Impl {
+  std::vector<Figure> figs;
+  std::vector<std::size_t> todo;
+  std::vector<Started> running;
+};
+
+Rendering::Rendering() = default;
+Rendering::Rendering(Rendering&&) noexcept = default;
+Rendering& Rendering::operator=(Rendering&& o) noexcept {
+  if (this != &o) {
+    (void)finish();
+    impl_ = std::move(o.impl_);
+  }
+  return *this;
+}
+Rendering::~Rendering() {
+  (void)finish();
+}
+
+Rendering Rendering::start(std::vector<Figure> figs) {
+  Rendering r;
+  r.impl_ = std::make_unique<Impl>();
+  r.impl_->figs = std::move(figs);
+  for (std::size_t i = 0; i < r.impl_->figs.size(); ++i) r.impl_->todo.push_back(i);
+  r.impl_->running = start_pass(r.impl_->figs, r.impl_->todo, "pngcairo");
+  return r;
+}
+
+std::vector<Result> Rendering::finish() {
+  if (!impl_) return {};
+  Impl& m = *impl_;
+  std::vector<Result> res(m.figs.size());
+  // Where pngcairo is missing or fails, a second pass with the plain png terminal.
+  if (collect(m.figs, m.todo, m.running, "pngcairo", res)) {
+    std::vector<std::size_t> todo;
+    for (std::size_t i = 0; i < m.figs.size(); ++i)
+      if (!res[i].ok) todo.push_back(i);
+    if (!todo.empty()) {
+      std::vector<Started> again = start_pass(m.figs, todo, "png");
+      (void)collect(m.figs, todo, again, "png", res);
+    }
+  }
+  impl_.reset();
+  return res;
+}
+
 std::vector<Result> render_all(const std::vector<Figure>& figs) {
   // One gnuplot per figure, all running at once: most of a gnuplot's time is its own start-up and
   // the cairo terminal's, which the processes then spend on separate cores.
-  std::vector<Result> res(figs.size());
-  for (const char* term : {"pngcairo", "png"}) {
-    std::vector<std::size_t> todo;
-    for (std::size_t i = 0; i < figs.size(); ++i)
-      if (!res[i].ok) todo.push_back(i);
-    if (todo.empty()) break;
-    std::vector<Started> running;
-    for (const std::size_t i : todo)
-      running.push_back(start_gnuplot(script(figs[i], term, figs[i].png_path + ".tmp")));
-    bool cannot_start = false;
-    for (std::size_t k = 0; k < todo.size(); ++k) {
-      const std::size_t i = todo[k];
-      const RunResult r = finish_gnuplot(running[k]);
-      if (!r.started) {
-        res[i].error = r.err;
-        cannot_start = true;
-        continue;
-      }
-      const std::string tmp = figs[i].png_path + ".tmp";
-      std::error_code ec;
-      if (r.exit_code == 0 && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
-        std::filesystem::rename(tmp, figs[i].png_path, ec);
-        if (ec) {
-          res[i].error = "cannot rename " + tmp + ": " + ec.message();
-          continue;
-        }
-        res[i].ok = true;
-        res[i].terminal = term;
-        res[i].error = r.err;
-      } else {
-        std::filesystem::remove(tmp, ec);
-        res[i].error = r.err.empty() ? "gnuplot exited with status " + std::to_string(r.exit_code) : r.err;
-      }
-    }
-    if (cannot_start) return res;
-  }
-  return res;
+  return Rendering::start(figs).finish();
 }
 
 std::vector<double> min_max_decimate(const std::vector<double>& rec, std::size_t width, std::size_t buckets) {

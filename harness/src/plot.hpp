@@ -6,6 +6,7 @@
 // failed run never leaves a half-written image.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,6 +55,28 @@ Result render(const Figure& fig);
 /// Renders several figures, one gnuplot process per figure, all at once (their start-up and the
 /// cairo terminal's run on separate cores); one result per figure, in order. Never throws.
 std::vector<Result> render_all(const std::vector<Figure>& figs);
+
+/// render_all in two halves, so that the caller works while gnuplot draws: start() starts one
+/// gnuplot per figure and returns at once; finish() waits for them (and retries with the png
+/// terminal where pngcairo failed) and returns one result per figure. A Rendering that is destroyed
+/// unfinished finishes first (no gnuplot is left behind). Never throws.
+class Rendering {
+ public:
+  Rendering();
+  ~Rendering();
+  Rendering(Rendering&&) noexcept;
+  Rendering& operator=(Rendering&&) noexcept;
+  Rendering(const Rendering&) = delete;
+  Rendering& operator=(const Rendering&) = delete;
+
+  static Rendering start(std::vector<Figure> figs);
+  /// The results, in the order of the figures; empty if nothing was started or already finished.
+  std::vector<Result> finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Thins a table for drawing: `rec` holds rows of `width` values, column 0 the x value (ascending).
 /// With more than 2 × `buckets` rows, the rows are split into `buckets` runs of consecutive rows and

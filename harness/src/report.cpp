@@ -60,41 +60,6 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
   w.end_object();
 }
 
-/// Copies the `wanted` columns (1-based) of the rest of a CSV stream (after its header, `ncols`
-/// columns a row) into a file of native doubles, one record of wanted.size() values per row; an
-/// empty or unreadable cell becomes NaN (gnuplot draws no point there). Long runs are thinned to one
-/// min/max pair per run of rows (plot::min_max_decimate, `buckets` runs).
-bool write_plot_data(std::istream& in, std::size_t ncols, const std::vector<int>& wanted, std::size_t buckets,
-                     const std::string& path) {
-  std::vector<int> slot(ncols + 1, -1);  // CSV column -> position in the record
-  for (std::size_t k = 0; k < wanted.size(); ++k)
-    if (wanted[k] >= 1 && static_cast<std::size_t>(wanted[k]) <= ncols)
-      slot[static_cast<std::size_t>(wanted[k])] = static_cast<int>(k);
-  std::vector<double> rec(wanted.size());
-  std::vector<double> data;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::fill(rec.begin(), rec.end(), std::numeric_limits<double>::quiet_NaN());
-    std::size_t a = 0;
-    for (std::size_t c = 1; c <= ncols && a <= line.size(); ++c) {
-      std::size_t b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      if (slot[c] >= 0 && b > a) {
-        double v = 0;
-        if (std::from_chars(line.data() + a, line.data() + b, v).ec == std::errc())
-          rec[static_cast<std::size_t>(slot[c])] = v;
-      }
-      a = b + 1;
-    }
-    data.insert(data.end(), rec.begin(), rec.end());
-  }
-  data = plot::min_max_decimate(data, wanted.size(), buckets);
-  std::ofstream o(path, std::ios::binary | std::ios::trunc);
-  o.write(reinterpret_cast<const char*>(data.data()),
-          static_cast<std::streamsize>(data.size() * sizeof(double)));
-  return static_cast<bool>(o);
-}
-
 }  // namespace
 
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
@@ -346,39 +311,69 @@ void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, c
   write_file_atomically(path, out);
 }
 
-std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv,
-                                     const std::string& dir, std::string& note) {
-  std::vector<std::string> written;
-  // Column numbers of telemetry.csv (1-based) by name.
-  std::ifstream in(telemetry_csv);
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> cols;
-  {
-    std::size_t p = 0;
-    while (p <= header.size()) {
-      const auto c = header.find(',', p);
-      cols.push_back(header.substr(p, c == std::string::npos ? std::string::npos : c - p));
-      if (c == std::string::npos) break;
-      p = c + 1;
+std::vector<double> telemetry_records(const SeriesTable& truth, const SeriesTable& decoded,
+                                      const std::vector<std::string>& columns) {
+  const auto t_it = truth.find("p_x_m");
+  const Series* time_base =
+      t_it != truth.end() ? &t_it->second : (truth.empty() ? nullptr : &truth.begin()->second);
+  std::vector<double> data;
+  if (time_base == nullptr) return data;
+  struct Source {
+    const Series* s = nullptr;  // null: the time, or a column that does not exist (NaN)
+    bool held = false;          // a decoded series: sample and hold
+    bool time = false;
+  };
+  std::vector<Source> src;
+  for (const std::string& n : columns) {
+    if (n == "t_s")
+      src.push_back({nullptr, false, true});
+    else if (const auto it = truth.find(n); it != truth.end())
+      src.push_back({&it->second, false, false});
+    else if (const auto it2 = decoded.find(n); it2 != decoded.end())
+      src.push_back({&it2->second, true, false});
+    else
+      src.push_back({});
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t rows = time_base->t_us.size();
+  data.reserve(rows * src.size());
+  std::vector<std::size_t> cursor(src.size(), 0);
+  for (std::size_t i = 0; i < rows; ++i) {
+    const int64_t t = time_base->t_us[i];
+    for (std::size_t k = 0; k < src.size(); ++k) {
+      const Source& w = src[k];
+      if (w.time) {
+        data.push_back(static_cast<double>(t) / 1e6);
+      } else if (w.s == nullptr) {
+        data.push_back(nan);
+      } else if (!w.held) {
+        data.push_back(i < w.s->v.size() ? w.s->v[i] : 0.0);
+      } else {
+        std::size_t& c = cursor[k];
+        while (c < w.s->t_us.size() && w.s->t_us[c] <= t) ++c;
+        data.push_back(c == 0 ? nan : w.s->v[c - 1]);
+      }
     }
   }
-  auto col = [&](const std::string& n) {
-    const auto it = std::find(cols.begin(), cols.end(), n);
-    return it == cols.end() ? 0 : static_cast<int>(it - cols.begin()) + 1;
-  };
-  // gnuplot reads the plotted columns from a binary copy (write_plot_data): parsing the whole CSV
-  // once per series cost ~0.3 s of gnuplot CPU per 25 s run.
+  return data;
+}
+
+PendingPlots start_plots(const Report& r, const SeriesTable& truth, const SeriesTable& decoded,
+                         const std::string& dir) {
+  PendingPlots out;
+  // The plotted columns come from the table telemetry.csv holds (telemetry_records).
+  auto col = [&](const std::string& n) { return truth.count(n) > 0 || decoded.count(n) > 0; };
+  // gnuplot reads the plotted columns from a binary file of doubles: parsing text once per series
+  // cost ~0.3 s of gnuplot CPU per 25 s run.
   const std::string data_path = dir + "/.plot-data.bin";
-  std::vector<int> wanted{1};  // CSV columns copied, in this order (binary column k+1 = wanted[k])
+  std::vector<std::string> wanted{"t_s"};  // record column k + 1 = wanted[k]
   auto series = [&](const std::string& n, const std::string& title, bool dashed, int color,
                     double scale = 1.0) {
     plot::Series s;
     s.csv_path = data_path;
     s.x_column = 1;
-    const int c = col(n);
-    auto it = std::find(wanted.begin(), wanted.end(), c);
-    if (it == wanted.end()) it = wanted.insert(wanted.end(), c);
+    auto it = std::find(wanted.begin(), wanted.end(), n);
+    if (it == wanted.end()) it = wanted.insert(wanted.end(), n);
     s.y_column = static_cast<int>(it - wanted.begin()) + 1;
     s.title = title;
     s.dashed = dashed;
@@ -429,30 +424,48 @@ std::vector<std::string> write_plots(const Report& r, const std::string& telemet
   std::vector<plot::Figure> figs;
   for (plot::Figure* f : {&pos, &frc})
     if (!f->panels.empty()) figs.push_back(*f);
-  if (figs.empty()) return written;
-  // One min/max pair per pixel column of the widest figure (write_plot_data, min_max_decimate).
+  if (figs.empty()) return out;
+  // The records, thinned to one min/max pair per pixel column of the widest figure.
   std::size_t buckets = 0;
   for (const auto& f : figs) buckets = std::max(buckets, static_cast<std::size_t>(f.width_px));
-  if (!write_plot_data(in, cols.size(), wanted, buckets, data_path)) {
-    note = "cannot write " + data_path;
-    return written;
+  const std::vector<double> data =
+      plot::min_max_decimate(telemetry_records(truth, decoded, wanted), wanted.size(), buckets);
+  {
+    std::ofstream o(data_path, std::ios::binary | std::ios::trunc);
+    o.write(reinterpret_cast<const char*>(data.data()),
+            static_cast<std::streamsize>(data.size() * sizeof(double)));
+    if (!o) {
+      out.note = "cannot write " + data_path;
+      return out;
+    }
   }
-  for (auto& f : figs)
+  for (auto& f : figs) {
+    out.png_paths.push_back(f.png_path);
     for (auto& p : f.panels)
       for (auto& s : p.series) s.binary_doubles = static_cast<int>(wanted.size());
-  const std::vector<plot::Result> res = plot::render_all(figs);
-  std::error_code ec;
-  fs::remove(data_path, ec);
+  }
+  out.data_path = data_path;
+  out.rendering = plot::Rendering::start(std::move(figs));
+  return out;
+}
+
+std::vector<std::string> finish_plots(PendingPlots& p, std::string& note) {
+  std::vector<std::string> written;
+  note = p.note;
+  const std::vector<plot::Result> res = p.rendering.finish();
+  if (!p.data_path.empty()) {
+    std::error_code ec;
+    fs::remove(p.data_path, ec);
+  }
   if (!res.empty() && !res.front().ok && res.front().error.rfind("cannot start gnuplot", 0) == 0) {
     note = "gnuplot is not installed: no plots";
     return written;
   }
-  for (std::size_t i = 0; i < figs.size(); ++i) {
+  for (std::size_t i = 0; i < res.size() && i < p.png_paths.size(); ++i) {
     if (res[i].ok)
-      written.push_back(figs[i].png_path);
+      written.push_back(p.png_paths[i]);
     else
-      note +=
-          (note.empty() ? "" : "; ") + fs::path(figs[i].png_path).filename().string() + ": " + res[i].error;
+      note += (note.empty() ? "" : "; ") + fs::path(p.png_paths[i]).filename().string() + ": " + res[i].error;
   }
   return written;
 }

@@ -11,6 +11,7 @@
 
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "plot.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
 
@@ -42,9 +43,25 @@ void write_junit_xml(const Report& r, const std::string& path);
 /// Joins the truth rows with the decoded series (each sampled at the row's time: last value at or
 /// before it, empty before the first).
 void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, const std::string& path);
-/// Renders the plots; returns the PNG paths written (none without gnuplot; `note` says why).
-std::vector<std::string> write_plots(const Report& r, const std::string& telemetry_csv, const std::string& dir,
-                                     std::string& note);
+/// The table telemetry.csv holds, restricted to `columns` (names of its header; "t_s" is the time
+/// in seconds), as records of columns.size() doubles, one per truth row: truth values as they are,
+/// decoded series sampled at the row's time (last value at or before it; NaN before the first, and
+/// for a name in neither table). Empty without truth rows.
+[[nodiscard]] std::vector<double> telemetry_records(const SeriesTable& truth, const SeriesTable& decoded,
+                                                    const std::vector<std::string>& columns);
+/// The plots of a run (positions.png, forces.png), in two halves so that the caller writes its
+/// reports while gnuplot draws: start_plots takes the plotted columns from the same joined table as
+/// write_telemetry_csv (truth rows, decoded series sampled at each row's time) and starts gnuplot;
+/// finish_plots waits and returns the PNG paths written (none without gnuplot; `note` says why).
+struct PendingPlots {
+  plot::Rendering rendering;
+  std::vector<std::string> png_paths;
+  std::string data_path;  ///< the binary data gnuplot reads (removed by finish_plots)
+  std::string note;
+};
+[[nodiscard]] PendingPlots start_plots(const Report& r, const SeriesTable& truth, const SeriesTable& decoded,
+                                       const std::string& dir);
+std::vector<std::string> finish_plots(PendingPlots& p, std::string& note);
 /// The one-screen summary printed at the end of a run.
 std::string summary_text(const Report& r, const std::string& out_dir);
 

@@ -181,10 +181,12 @@ int verb_run(int argc, char** argv) {
   const std::string telemetry = opt.out_dir + "/telemetry.csv";
   std::string plot_note;
   try {
+    // gnuplot draws on another core while the reports are written.
+    PendingPlots plots = start_plots(rep, series, decoded, opt.out_dir);
     write_telemetry_csv(series, decoded, telemetry);
     write_result_json(rep, opt.out_dir + "/result.json");
     write_junit_xml(rep, opt.out_dir + "/junit.xml");
-    (void)write_plots(rep, telemetry, opt.out_dir, plot_note);
+    (void)finish_plots(plots, plot_note);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: cannot write the report: %s\n", e.what());
     return 2;

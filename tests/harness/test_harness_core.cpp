@@ -2,6 +2,7 @@
 // the judge (against closed forms written here), the JSON writer and the log merge.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "hil/control/params_yaml.hpp"
 #include "json_writer.hpp"
 #include "recorder.hpp"
+#include "report.hpp"
 #include "scenario.hpp"
 #include "series.hpp"
 
@@ -241,4 +243,70 @@ TEST(Recorder, LaneRecordsKeepEveryFrameExactly) {
     EXPECT_NE(std::string(e.what()).find("x.rec: record 4 is cut off"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+// The plots take their data from telemetry_records; it must be the table telemetry.csv holds.
+TEST(Telemetry, RecordsAreTheCsvTable) {
+  SeriesTable truth, decoded;
+  for (int k = 0; k < 4; ++k) {
+    truth["p_x_m"].push(4000 * k, 0.25 + 0.1 * k);
+    truth["wall0_fn_N"].push(4000 * k, k == 2 ? 1.0 / 3.0 : -2.5e-7 * k);
+  }
+  decoded["ctl_vm_x_m"].push(1000, 0.75);
+  decoded["ctl_vm_x_m"].push(8000, -1.125);  // exactly at row 2's time: held from row 2 on
+  const std::filesystem::path csv = std::filesystem::temp_directory_path() / "hil_records_test.csv";
+  write_telemetry_csv(truth, decoded, csv.string());
+  const std::vector<std::string> cols{"t_s", "p_x_m", "ctl_vm_x_m", "wall0_fn_N", "no_such_column"};
+  const std::vector<double> rec = telemetry_records(truth, decoded, cols);
+  ASSERT_EQ(rec.size(), 4 * cols.size());
+  // Closed form: the time in seconds, truth as is, the decoded value held from its time on.
+  const double nan_free[4][4] = {{0.0, 0.25, NAN, 0.0},
+                                 {0.004, 0.35, 0.75, -2.5e-7},
+                                 {0.008, 0.45, -1.125, 1.0 / 3.0},
+                                 {0.012, 0.25 + 0.3, -1.125, -7.5e-7}};
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const double got = rec[static_cast<std::size_t>(r * 5 + c)];
+      if (std::isnan(nan_free[r][c]))
+        EXPECT_TRUE(std::isnan(got)) << "row " << r << " col " << cols[static_cast<std::size_t>(c)];
+      else
+        EXPECT_DOUBLE_EQ(got, nan_free[r][c]) << "row " << r << " col " << cols[static_cast<std::size_t>(c)];
+    }
+    EXPECT_TRUE(std::isnan(rec[static_cast<std::size_t>(r * 5 + 4)])) << "a missing column is NaN";
+  }
+  // And the same as what telemetry.csv says (it prints 9 significant digits; empty = no value).
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = line.find(',', a);
+    header.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  for (int r = 0; r < 4; ++r) {
+    ASSERT_TRUE(std::getline(in, line));
+    std::vector<std::string> cells;
+    for (std::size_t a = 0;;) {
+      const std::size_t b = line.find(',', a);
+      cells.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+      if (b == std::string::npos) break;
+      a = b + 1;
+    }
+    ASSERT_EQ(cells.size(), header.size());
+    for (int c = 0; c < 4; ++c) {
+      const auto it = std::find(header.begin(), header.end(), cols[static_cast<std::size_t>(c)]);
+      ASSERT_NE(it, header.end()) << cols[static_cast<std::size_t>(c)];
+      const std::string& cell = cells[static_cast<std::size_t>(it - header.begin())];
+      const double got = rec[static_cast<std::size_t>(r * 5 + c)];
+      if (cell.empty()) {
+        EXPECT_TRUE(std::isnan(got)) << "row " << r << " " << *it;
+      } else {
+        const double v = std::stod(cell);
+        EXPECT_NEAR(got, v, 1e-8 * std::max(1.0, std::fabs(v))) << "row " << r << " " << *it;
+      }
+    }
+  }
+  std::filesystem::remove(csv);
 }
