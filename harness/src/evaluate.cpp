@@ -327,11 +327,16 @@ SeriesTable read_truth_csv(const std::string& path) {
   return t;
 }
 
-SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary) {
+namespace {
+
+// The decoding of decode_bus_series over any source of frames: next(frame, iface) yields the frames
+// in log order, false at the end.
+template <class Next>
+SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
   SeriesTable t;
-  bus::CandumpReader reader(bus_log, bus::CandumpReader::Mode::kLenient);
+  const bus::CanFrame* frame = nullptr;
+  std::string_view iface;
   std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
-  bus::CandumpRecord rec;
   // Series are looked up by name once, when first needed, and then written through pointers
   // (std::map keeps its elements in place): names are not built per frame.
   using Vec3 = std::array<Series*, 3>;
@@ -362,20 +367,20 @@ SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary
       "hil.sensors.ImuSample",       "hil.sensors.MocapPose",  "uavcan.protocol.NodeStatus",
       "uavcan.equipment.esc.Status", "hil.interaction.Command"};
   std::array<uint64_t, kKinds> count{};
-  while (reader.next(rec)) {
+  while (next(frame, iface)) {
     ++summary.frames;
-    auto it = rx.find(rec.iface());
+    auto it = rx.find(iface);
     if (it == rx.end()) {
       dronecan::Receiver::Config cfg;
       cfg.local_node_id = 0;
-      cfg.transport = rec.frame.fd() ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
-      it = rx.emplace(std::string(rec.iface()), std::make_unique<dronecan::Receiver>(cfg)).first;
+      cfg.transport = frame->fd() ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+      it = rx.emplace(std::string(iface), std::make_unique<dronecan::Receiver>(cfg)).first;
     }
-    const auto& ev = it->second->on_frame(rec.frame, rec.frame.timestamp_us);
+    const auto& ev = it->second->on_frame(*frame, frame->timestamp_us);
     if (!ev.has_message()) continue;
     ++summary.transfers;
     const uint8_t src = ev.transfer.can_id.source_node_id;
-    const int64_t ts = rec.frame.timestamp_us;
+    const int64_t ts = frame->timestamp_us;
     if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
       ++count[kState];
       if (src != kControllerNode) continue;
@@ -442,8 +447,39 @@ SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary
         summary.rejected[iface + ": decode " + dronecan::to_string(static_cast<dronecan::DecodeStatus>(i))] +=
             r->decode_counters()[i];
   }
+  return t;
+}
+
+}  // namespace
+
+SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary) {
+  bus::CandumpReader reader(bus_log, bus::CandumpReader::Mode::kLenient);
+  bus::CandumpRecord rec;
+  SeriesTable t = decode_frames(
+      [&](const bus::CanFrame*& f, std::string_view& iface) {
+        if (!reader.next(rec)) return false;
+        f = &rec.frame;
+        iface = rec.iface();
+        return true;
+      },
+      summary);
   summary.bad_lines = reader.errors();
   return t;
+}
+
+SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std::vector<std::string>& labels,
+                              BusLogSummary& summary) {
+  std::size_t i = 0;
+  return decode_frames(
+      [&](const bus::CanFrame*& f, std::string_view& iface) {
+        if (i == frames.size()) return false;
+        f = &frames[i].frame;
+        iface =
+            frames[i].lane < labels.size() ? std::string_view(labels[frames[i].lane]) : std::string_view("?");
+        ++i;
+        return true;
+      },
+      summary);
 }
 
 std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "recorder.hpp"
 #include "scenario.hpp"
 #include "series.hpp"
 
@@ -25,8 +26,8 @@ namespace hil::harness {
 struct BusLogSummary {
   uint64_t frames = 0;
   uint64_t transfers = 0;
-  std::map<std::string, uint64_t> messages;   ///< per type name
-  std::map<std::string, uint64_t> rejected;   ///< per reason (reassembly or decoding)
+  std::map<std::string, uint64_t> messages;  ///< per type name
+  std::map<std::string, uint64_t> rejected;  ///< per reason (reassembly or decoding)
   uint64_t bad_lines = 0;
 };
 
@@ -36,6 +37,10 @@ SeriesTable read_truth_csv(const std::string& path);
 
 /// Decodes the bus log into series (names above). Never throws on bad frames: they are counted.
 SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary);
+/// The same from the merged frames merge_lanes kept (`labels[lane]` names each frame's bus, as in
+/// bus.log): the result equals decoding the bus.log those frames were written to.
+SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std::vector<std::string>& labels,
+                              BusLogSummary& summary);
 
 struct MetricValue {
   std::string name;

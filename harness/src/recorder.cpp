@@ -254,7 +254,8 @@ int64_t Recorder::sim_time_us() const {
   return t;
 }
 
-uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path) {
+uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path,
+                     std::vector<MergedFrame>* keep) {
   std::vector<std::unique_ptr<LaneReader>> readers;
   std::vector<bus::CanFrame> head(lanes.size());
   std::vector<bool> has(lanes.size(), false);
@@ -276,6 +277,7 @@ uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_
     used += bus::format_candump_line(head[best], lanes[best].label,
                                      std::span<char>(buf.data() + used, buf.size() - used));
     ++lines;
+    if (keep != nullptr) keep->push_back({head[best], static_cast<uint32_t>(best)});
     if (used >= kBatchBytes) {
       ok = ok && write_all(fd, buf.data(), used);
       used = 0;

@@ -86,9 +86,17 @@ struct LaneFile {
   std::string path;
   std::string label;
 };
+/// A frame of the merged log and the index of its lane (in merge_lanes' `lanes`).
+struct MergedFrame {
+  bus::CanFrame frame;
+  uint32_t lane = 0;
+};
 /// Merges lanes into the candump log `out_path` by timestamp, stable (ties keep the order of
-/// `lanes`, and each lane's own order). Returns the number of lines. Throws std::runtime_error on
-/// I/O errors or a damaged or cut-off record (naming the file and the record's number).
-uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path);
+/// `lanes`, and each lane's own order). Returns the number of lines. With `keep`, the merged frames
+/// are also appended there in the order of the log's lines (so that the run is judged without
+/// reading bus.log back). Throws std::runtime_error on I/O errors or a damaged or cut-off record
+/// (naming the file and the record's number).
+uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_path,
+                     std::vector<MergedFrame>* keep = nullptr);
 
 }  // namespace hil::harness

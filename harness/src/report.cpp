@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -285,11 +286,21 @@ void write_telemetry_csv(const SeriesTable& truth, const SeriesTable& decoded, c
   if (time_base != nullptr) {
     std::vector<std::size_t> cursor(dcols.size(), 0);
     char b[48];
-    // std::to_chars with a precision prints what printf's %.9g prints, several times faster.
+    // Each value in the shortest text that identifies it, cheapest first: an integer (modes,
+    // flags, ESC commands, zero forces) as digits; a value that is a float (what the bus carries:
+    // every decoded series) as the shortest text that reads back to that float; anything else with
+    // 9 significant digits (printf's %.9g; the exact values are in truth.csv). std::to_chars: no
+    // locale, several times faster than printf.
     auto number = [&](double v) {
       b[0] = ',';
-      const auto r = std::to_chars(b + 1, b + sizeof b, v, std::chars_format::general, 9);
-      out.append(b, static_cast<std::size_t>(r.ptr - b));
+      char* end;
+      if (v == std::trunc(v) && std::fabs(v) < 1e9 && !(v == 0.0 && std::signbit(v)))
+        end = std::to_chars(b + 1, b + sizeof b, static_cast<int64_t>(v)).ptr;
+      else if (std::isfinite(v) && static_cast<double>(static_cast<float>(v)) == v)
+        end = std::to_chars(b + 1, b + sizeof b, static_cast<float>(v)).ptr;
+      else
+        end = std::to_chars(b + 1, b + sizeof b, v, std::chars_format::general, 9).ptr;
+      out.append(b, static_cast<std::size_t>(end - b));
     };
     out.reserve(out.size() + time_base->t_us.size() * (tcols.size() + dcols.size() + 1) * 12);
     for (std::size_t i = 0; i < time_base->t_us.size(); ++i) {

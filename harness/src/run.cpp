@@ -299,10 +299,12 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     std::vector<LaneFile> logs;
     for (const auto& b : out.buses) logs.push_back({b.log_path, b.label});
     out.bus_log = dir + "/bus.log";
+    for (const auto& l : logs) out.frame_labels.push_back(l.label);
     try {
-      (void)merge_lanes(logs, out.bus_log);
+      (void)merge_lanes(logs, out.bus_log, &out.frames);
       for (const auto& l : logs) fs::remove(l.path);
     } catch (const std::exception& e) {
+      out.frames.clear();  // judge from whatever bus.log holds
       msg += std::string("; the bus logs could not be merged: ") + e.what();
     }
     out.phases.merged_s = since_start();

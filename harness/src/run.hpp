@@ -90,7 +90,11 @@ struct RunOutcome {
   ProcessOutcome gcs;  ///< only with RunOptions::external_gcs
   std::vector<RecordedBus> buses;
   std::vector<RecorderStats> recorder;
-  std::string bus_log;    ///< the merged candump log of every bus
+  std::string bus_log;  ///< the merged candump log of every bus
+  /// bus.log's frames in memory, in its order (empty if the merge failed); frame_labels[lane] is
+  /// each frame's bus as bus.log names it. The verbs judge from these, not from bus.log's text.
+  std::vector<MergedFrame> frames;
+  std::vector<std::string> frame_labels;
   std::string truth_csv;  ///< the plant's ground-truth telemetry
   /// Where the processes ran: the CPU each was pinned to (-1: not pinned) and why, one line.
   int plant_cpu = -1, controller_cpu = -1;

@@ -161,7 +161,9 @@ int verb_run(int argc, char** argv) {
     record_note = e.what();
   }
   try {
-    decoded = decode_bus_series(run.bus_log, bus);
+    decoded = run.frames.empty() ? decode_bus_series(run.bus_log, bus)
+                                 : decode_bus_series(run.frames, run.frame_labels, bus);
+    std::vector<MergedFrame>().swap(run.frames);
   } catch (const std::exception& e) {
     record_note += (record_note.empty() ? "" : "; ") + std::string(e.what());
   }

@@ -11,6 +11,9 @@
 #include "evaluate.hpp"
 #include "hil/bus/candump.hpp"
 #include "hil/control/params_yaml.hpp"
+#include "hil/dronecan/hil_types.hpp"
+#include "hil/dronecan/node.hpp"
+#include "hil/dronecan/standard_types.hpp"
 #include "json_writer.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
@@ -309,4 +312,71 @@ TEST(Telemetry, RecordsAreTheCsvTable) {
     }
   }
   std::filesystem::remove(csv);
+}
+
+// hil run judges from the frames merge_lanes kept; that must be what decoding bus.log gives.
+TEST(Recorder, DecodingTheKeptFramesEqualsDecodingBusLog) {
+  namespace dc = hil::dronecan;
+  const auto dir = std::filesystem::temp_directory_path() / "hil_keep_test";
+  std::filesystem::create_directories(dir);
+  dc::Publisher<dc::Wrench> wrench(50, dc::Wrench::kDefaultDtid, 8, dc::Transport::kClassic);
+  dc::Publisher<dc::RawCommand> raw(10, dc::RawCommand::kDefaultDtid, 8, dc::Transport::kClassic);
+  std::vector<hil::bus::CanFrame> inst, veh;
+  std::array<hil::bus::CanFrame, 8> out{};
+  for (int k = 0; k < 50; ++k) {
+    dc::Wrench w;
+    w.timestamp_us = 2000 * k;
+    w.force_S = {0.5f * static_cast<float>(k), -1.0f, 0.25f};
+    const auto e = wrench.publish(w, out);
+    ASSERT_TRUE(e.ok());
+    for (std::size_t i = 0; i < e.frames; ++i) {
+      out[i].timestamp_us = 2000 * k + 10 * static_cast<int64_t>(i);
+      inst.push_back(out[i]);
+    }
+    dc::RawCommand c;
+    c.count = 4;
+    c.cmd = {};
+    for (std::size_t i = 0; i < 4; ++i) c.cmd[i] = 100 * k + static_cast<int32_t>(i);
+    const auto r = raw.publish(c, out);
+    ASSERT_TRUE(r.ok());
+    for (std::size_t i = 0; i < r.frames; ++i) {
+      out[i].timestamp_us = 2000 * k + 15;  // ties with nothing; interleaves with the wrench frames
+      veh.push_back(out[i]);
+    }
+  }
+  // A stray frame (the middle of a transfer already complete): rejected, and counted under its bus.
+  hil::bus::CanFrame stray = inst[1];
+  stray.timestamp_us = 5001;
+  inst.push_back(stray);
+  std::sort(inst.begin(), inst.end(),
+            [](const auto& a, const auto& b) { return a.timestamp_us < b.timestamp_us; });
+  write_lane(dir / "v.rec", veh);
+  write_lane(dir / "i.rec", inst);
+  std::vector<MergedFrame> kept;
+  const std::vector<LaneFile> lanes{{(dir / "v.rec").string(), "vehicle"},
+                                    {(dir / "i.rec").string(), "instrument"}};
+  const uint64_t lines = merge_lanes(lanes, (dir / "bus.log").string(), &kept);
+  ASSERT_EQ(kept.size(), lines);
+  BusLogSummary from_file, from_memory;
+  const SeriesTable a = decode_bus_series((dir / "bus.log").string(), from_file);
+  const SeriesTable b = decode_bus_series(kept, {"vehicle", "instrument"}, from_memory);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, s] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_EQ(s.t_us, b.at(name).t_us) << name;
+    EXPECT_EQ(s.v, b.at(name).v) << name;
+  }
+  EXPECT_EQ(a.at("ft0_fx_N").v.size(), 50u);
+  EXPECT_EQ(a.at("ft0_fx_N").v.back(), 0.5 * 49);
+  EXPECT_EQ(a.at("esc_cmd3_bus").v.back(), 100.0 * 49 + 3);
+  EXPECT_EQ(from_file.frames, from_memory.frames);
+  EXPECT_EQ(from_file.transfers, from_memory.transfers);
+  EXPECT_EQ(from_file.messages, from_memory.messages);
+  EXPECT_EQ(from_file.rejected, from_memory.rejected);
+  ASSERT_FALSE(from_file.rejected.empty());
+  EXPECT_EQ(from_file.rejected.begin()->first.rfind("instrument: ", 0), 0u)
+      << from_file.rejected.begin()->first;
+  EXPECT_EQ(from_memory.frames, lines);
+  std::filesystem::remove_all(dir);
 }
