@@ -425,7 +425,9 @@ TEST(PlantBin, SigtermAndSigintFlushAndExit143And130) {
     PlantProcess plant(rig.args(), rig.dir.file("stderr.txt"));
     ASSERT_TRUE(plant.wait_ready());
     ScriptedController ctl(rig.vehicle.uri(), hover_script());
-    while (ctl.samples.load() < 2000) ::usleep(1000);  // at least 4 s of simulated time
+    // 2001 samples seen: the one of t = 4 s was sent, so the plant has reached 4 s (with 2000 it may
+    // still be at 3.999 s when the signal lands: one IMU sample every 2 ms, from t = 0).
+    while (ctl.samples.load() < 2001) ::usleep(1000);
     plant.signal(sig);
     ASSERT_EQ(plant.wait_exit(kExitWaitMs), std::optional<int>(code)) << plant.stderr_text();
     ctl.stop();
