@@ -1,13 +1,16 @@
 #include "process.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -83,21 +86,55 @@ Child Child::spawn(const SpawnSpec& spec) {
   if (out_fd >= 0) ::close(out_fd);
   Child c;
   c.pid_ = pid;
+  // A descriptor that becomes readable when the child exits (Linux 5.3+), so waits end at once; -1
+  // where the kernel has none (waits then poll every few ms).
+  c.pidfd_ = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
   return c;
 }
 
-Child::Child(Child&& o) noexcept : pid_(o.pid_), exit_(o.exit_) {
+Child::Child(Child&& o) noexcept : pid_(o.pid_), pidfd_(o.pidfd_), exit_(o.exit_) {
   o.pid_ = -1;
+  o.pidfd_ = -1;
 }
 
 Child& Child::operator=(Child&& o) noexcept {
   if (this != &o) {
     if (running()) (void)stop(0);
+    close_pidfd();
     pid_ = o.pid_;
+    pidfd_ = o.pidfd_;
     exit_ = o.exit_;
     o.pid_ = -1;
+    o.pidfd_ = -1;
   }
   return *this;
+}
+
+void Child::close_pidfd() noexcept {
+  if (pidfd_ >= 0) ::close(pidfd_);
+  pidfd_ = -1;
+}
+
+bool wait_for_any_exit(std::initializer_list<const Child*> children, int64_t timeout_us) {
+  pollfd fds[8];
+  nfds_t n = 0;
+  bool all_have_fd = true;
+  for (const Child* c : children) {
+    if (c == nullptr || !c->running()) continue;
+    if (c->pidfd_ < 0) {
+      all_have_fd = false;
+      continue;
+    }
+    if (n < 8) fds[n++] = {c->pidfd_, POLLIN, 0};
+  }
+  if (n == 0 || !all_have_fd) {
+    ::usleep(
+        static_cast<useconds_t>(std::min<int64_t>(timeout_us, n == 0 && all_have_fd ? timeout_us : 2000)));
+    return false;
+  }
+  const timespec ts{static_cast<time_t>(timeout_us / 1'000'000),
+                    static_cast<long>(timeout_us % 1'000'000) * 1000};
+  return ::ppoll(fds, n, &ts, nullptr) > 0;
 }
 
 namespace {
@@ -110,6 +147,7 @@ void set_usage(ExitInfo& e, const rusage& ru) {
 
 Child::~Child() {
   if (running()) (void)stop(0);
+  close_pidfd();
 }
 
 const std::optional<ExitInfo>& Child::poll() {
@@ -133,8 +171,12 @@ const std::optional<ExitInfo>& Child::poll() {
 
 const std::optional<ExitInfo>& Child::wait_for(int64_t timeout_ms) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  while (!poll() && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  while (!poll()) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    (void)wait_for_any_exit({this}, std::min<int64_t>(left.count(), 100'000));
+  }
   return exit_;
 }
 

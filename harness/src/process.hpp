@@ -8,6 +8,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <utility>
@@ -53,7 +54,7 @@ class Child {
   [[nodiscard]] const std::optional<ExitInfo>& exit_info() const { return exit_; }
   /// Reaps the process if it has ended; returns its exit once known.
   const std::optional<ExitInfo>& poll();
-  /// Waits up to timeout_ms for the process to end (polling every few ms).
+  /// Waits up to timeout_ms for the process to end (woken by its exit; see wait_for_any_exit).
   const std::optional<ExitInfo>& wait_for(int64_t timeout_ms);
   /// Sends a signal if still running.
   void signal(int sig) const;
@@ -61,9 +62,16 @@ class Child {
   ExitInfo stop(int64_t grace_ms);
 
  private:
+  friend bool wait_for_any_exit(std::initializer_list<const Child*> children, int64_t timeout_us);
+  void close_pidfd() noexcept;
   pid_t pid_ = -1;
+  int pidfd_ = -1;  ///< pidfd_open(2) of the child, -1 if the kernel has none
   std::optional<ExitInfo> exit_;
 };
+
+/// Sleeps until one of the running children exits or timeout_us passes; true if one exited (reap it
+/// with poll()). Without pidfds (kernels before 5.3) it sleeps min(timeout, 2 ms) and returns false.
+bool wait_for_any_exit(std::initializer_list<const Child*> children, int64_t timeout_us);
 
 /// Finds a sibling program: next to the running executable, then in ../<subdir>/ of it (the build
 /// tree layout), then on PATH. Returns "" when not found.

@@ -304,9 +304,13 @@ RunResult PlantLoop::run() {
 RunResult PlantLoop::run_lockstep() {
   RunResult r;
   const int64_t duration = config_.duration_us;
+  // Three clock reads per step: the end of one step's physics starts the next step's node work
+  // unless the reply had to be waited for (wait_for_reply times that itself).
+  int64_t d = mono_ns();
   for (;;) {
+    const uint64_t waits = stats_.lockstep_waits;
     if (!wait_for_reply(r)) return r;
-    const int64_t a = mono_ns();
+    const int64_t a = stats_.lockstep_waits == waits ? d : mono_ns();
     if (!drain(vehicle_port_, r)) return r;
     if (BusPort* inst = instrument_port_ptr(); inst != nullptr && inst != &vehicle_port_ && !drain(*inst, r))
       return r;
@@ -325,14 +329,17 @@ RunResult PlantLoop::run_lockstep() {
     if (!record_telemetry())
       return {ExitReason::kTelemetryError, 0, "telemetry write failed", {}, Status::kOk};
     const int64_t c = mono_ns();
-    if (config_.latency_steps == 0 && !wait_for_reply(r)) return r;
-    const int64_t c2 = mono_ns();
+    int64_t c2 = c;
+    if (config_.latency_steps == 0) {
+      if (!wait_for_reply(r)) return r;
+      c2 = mono_ns();
+    }
     if (step_physics() != plant::StepStatus::kOk) {
       r.reason = ExitReason::kNonFinite;
       r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) + " s";
       return r;
     }
-    const int64_t d = mono_ns();
+    d = mono_ns();
     stats_.nodes_ns += b - a;
     stats_.telemetry_ns += c - b;
     stats_.physics_ns += d - c2;
