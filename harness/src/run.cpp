@@ -20,6 +20,7 @@
 
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
+#include "hil/plant_app/telemetry.hpp"
 #include "text_file.hpp"
 
 namespace hil::harness {
@@ -264,7 +265,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   out.controller.log_path = dir + "/controller.log";
   out.controller.report_path = dir + "/controller.json";
   for (const auto& p : {out.plant.log_path, out.controller.log_path, out.plant.report_path,
-                        out.controller.report_path, out.truth_csv})
+                        out.controller.report_path, out.truth_csv, out.truth_csv + ".rows"})
     fs::remove(p);
 
   const std::vector<std::pair<std::string, std::string>> env{{"HIL_SIMBUS_SCOPE", scope}};
@@ -292,6 +293,16 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     }
     out.plant.exit = plant.exit_info();
     out.controller.exit = controller.exit_info();
+    // A plant that died before writing truth.csv's rows left them in truth.csv.rows.
+    {
+      std::string err;
+      const int64_t rows = plant_app::TelemetryWriter::recover(out.truth_csv, err);
+      const char* sep = !msg.empty() && (msg.back() == ':' || msg.back() == '\n') ? " " : "; ";
+      if (rows >= 0)
+        msg += sep + ("truth.csv recovered from hil-plant's rows file (" + std::to_string(rows) + " rows)");
+      else if (!err.empty())
+        msg += sep + ("truth.csv not recovered: " + err);
+    }
     recorder->stop();
     out.recorder = recorder->stats();
     out.sim_time_reached_us = recorder->sim_time_us();

@@ -118,11 +118,12 @@ Summary summarise(const std::vector<const RunFigures*>& rs) {
     v["loop_ms"].push_back(r->loop * per);
     v["setup_ms"].push_back(r->plant_ready * per);
     v["controller_start_ms"].push_back(r->controller_start * per);
+    v["truth_ms"].push_back(r->truth * per);
     v["stop_ms"].push_back(r->stop * per);
     v["merge_ms"].push_back(r->merge * per);
     v["judge_ms"].push_back(r->judge * per);
     v["harness_other_ms"].push_back(
-        (r->execute - r->plant_ready - r->controller_start - r->loop - r->stop - r->merge) * per);
+        (r->execute - r->plant_ready - r->controller_start - r->loop - r->truth - r->stop - r->merge) * per);
     v["total_ms"].push_back(r->total * per);
     v["controller_busy_ms"].push_back(r->controller_busy * per);
     v["controller_cpu_ms"].push_back(r->controller_cpu * per);
@@ -162,20 +163,22 @@ void print_tables(const std::vector<Summary>& sums) {
       "  trajectory replayed into a Plant in-process (no bus); hil run: the whole command, start to exit;\n"
       "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's.\n");
   std::printf("\nsplit of the wall time, ms per simulated second (medians)\n");
-  std::printf("%-20s %-10s | %7s %6s %6s %6s %6s = %6s | %6s %6s %6s %6s %6s %6s = %7s\n", "scenario",
-              "variant", "physics", "nodes", "telem", "wait", "other", "loop", "setup", "ctlup", "stop",
-              "merge", "judge", "misc", "hil run");
+  std::printf("%-20s %-10s | %7s %6s %6s %6s %6s = %6s | %6s %6s %6s %6s %6s %6s %6s = %7s\n", "scenario",
+              "variant", "physics", "nodes", "telem", "wait", "other", "loop", "setup", "ctlup", "truth",
+              "stop", "merge", "judge", "misc", "hil run");
   for (const Summary& s : sums)
     std::printf(
-        "%-20s %-10s | %7.2f %6.2f %6.2f %6.2f %6.2f = %6.2f | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f = %7.2f\n",
+        "%-20s %-10s | %7.2f %6.2f %6.2f %6.2f %6.2f = %6.2f | %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f = "
+        "%7.2f\n",
         s.scenario.c_str(), s.variant.c_str(), s.m.at("physics_ms"), s.m.at("nodes_ms"),
         s.m.at("telemetry_ms"), s.m.at("wait_ms"), s.m.at("loop_other_ms"), s.m.at("loop_ms"),
-        s.m.at("setup_ms"), s.m.at("controller_start_ms"), s.m.at("stop_ms"), s.m.at("merge_ms"),
-        s.m.at("judge_ms"), s.m.at("harness_other_ms"), s.m.at("total_ms"));
+        s.m.at("setup_ms"), s.m.at("controller_start_ms"), s.m.at("truth_ms"), s.m.at("stop_ms"),
+        s.m.at("merge_ms"), s.m.at("judge_ms"), s.m.at("harness_other_ms"), s.m.at("total_ms"));
   std::printf(
-      "  loop = physics (Plant::step) + nodes (encode, send, wake the controller) + telem (truth.csv)\n"
-      "  + wait (for the controller's RawCommand) + other; setup = buses, recorder, hil-plant up;\n"
-      "  ctlup = hil-controller start-up; judge = decode, judge, reports, plots.\n");
+      "  loop = physics (Plant::step) + nodes (encode, send, wake the controller) + telem (truth rows\n"
+      "  stored) + wait (for the controller's RawCommand) + other; setup = buses, recorder, hil-plant up;\n"
+      "  ctlup = hil-controller start-up; truth = hil-plant writing truth.csv's text after its loop;\n"
+      "  judge = decode, judge, reports, plots.\n");
   std::printf("\nconcurrent with the loop: CPU ms per simulated second; peak RSS (medians)\n");
   std::printf("%-20s %-10s | %8s %8s %9s %8s %9s %9s | %9s %9s %9s\n", "scenario", "variant", "ctl busy",
               "ctl cpu", "cycle/us", "plant", "recorder", "hil (all)", "plant MiB", "ctl MiB", "hil MiB");
@@ -217,7 +220,8 @@ void json_run(JsonWriter& w, const RunFigures& r) {
   w.field("dir", r.dir).field("ok", r.ok).field("pass", r.pass).field("problem", r.problem);
   w.field("sim_s", r.sim_s).field("loop_rtf", r.loop_rtf()).field("total_rtf", r.total_rtf());
   w.field("total_s", r.total).field("execute_s", r.execute).field("setup_s", r.plant_ready);
-  w.field("controller_start_s", r.controller_start).field("loop_s", r.loop).field("stop_s", r.stop);
+  w.field("controller_start_s", r.controller_start).field("loop_s", r.loop).field("truth_s", r.truth);
+  w.field("stop_s", r.stop);
   w.field("merge_s", r.merge).field("judge_s", r.judge);
   w.field("physics_s", r.physics)
       .field("nodes_s", r.nodes)

@@ -1,7 +1,7 @@
 #!/bin/sh
 # check_outcome.sh HIL FILE SCRATCH: runs a scenario whose first line says "# expect-end: END" and
 # checks that `hil run` fails (exit 1) with that outcome in result.json, names the time, and leaves a
-# bus log that `hil decode` reads completely, with frames up to the fault.
+# bus log that `hil decode` reads completely, with frames up to the fault, and truth.csv's rows.
 hil=$1 file=$2 scratch=$3
 want=$(head -n 1 "$file" | sed -n 's/^# expect-end: //p')
 rm -rf "$scratch"; mkdir -p "$(dirname "$scratch")"
@@ -13,4 +13,9 @@ grep -q '"message": ".* at t=' "$scratch/result.json" || { echo "the outcome mes
 "$hil" decode "$scratch/bus.log" > "$scratch/decoded.txt" 2>&1 || { echo "hil decode failed on bus.log"; tail -3 "$scratch/decoded.txt"; exit 1; }
 last=$(tail -n 1 "$scratch/bus.log" | sed 's/^(\([0-9]*\)\..*/\1/')
 [ "$last" -ge 2 ] 2>/dev/null || { echo "bus.log ends before the fault at 2 s (last frame at ${last}s)"; exit 1; }
-echo "ok: ended '$want', bus.log complete to t = ${last} s"
+# truth.csv holds the plant's rows, also when the plant itself died (recovered from its rows file):
+# at least up to 1 s of the 2 s before the fault.
+rows=$(($(wc -l < "$scratch/truth.csv") - 1))
+[ "$rows" -ge 250 ] || { echo "truth.csv has $rows rows, want >= 250 (1 s at 4 ms)"; exit 1; }
+[ ! -e "$scratch/truth.csv.rows" ] || { echo "truth.csv.rows left behind"; exit 1; }
+echo "ok: ended '$want', bus.log complete to t = ${last} s, truth.csv $rows rows"

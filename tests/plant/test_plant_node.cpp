@@ -2,9 +2,11 @@
 // histogram, latency model, run configuration and the report, without starting the binary.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -148,7 +150,8 @@ TEST(Telemetry, RowsAreExactAndBuffered) {
     g.esc_command = {6622, 0, -1, 8191};
     g.battery_voltage_V = 12.6;
     EXPECT_TRUE(t.add(g));
-    EXPECT_EQ(t.bytes_written(), 0u) << "one row stays in the buffer";
+    EXPECT_EQ(t.bytes_written(), TelemetryWriter::make_header(w).size() + 1)
+        << "the header goes out at once; the row stays in memory until finish()";
     g.t_us = 2'000'000;
     EXPECT_TRUE(t.add(g));
     EXPECT_EQ(t.rows(), 2u);
@@ -178,10 +181,76 @@ TEST(Telemetry, ManyRowsGoOutInLargeWrites) {
     g.t_us = i * 4000;
     ASSERT_TRUE(t.add(g));
   }
-  ASSERT_TRUE(t.flush());
+  ASSERT_TRUE(t.finish());
   EXPECT_EQ(t.rows(), 1000u);
   EXPECT_GT(t.bytes_written(), 1000u * 50u) << "every row written";
   ::close(fd);
+}
+
+// Rows beyond the 64 KiB row buffer go to PATH.rows; finish() gives the same CSV as rows that never
+// left memory, and removes it. A process that dies before finish() leaves PATH.rows, which
+// recover() turns into the CSV of every complete row.
+namespace {
+plant::GroundTruth truth_row(int i) {
+  plant::GroundTruth g;
+  g.t_us = i * 4000;
+  g.p_WB_W_m = plant::Vec3(0.001 * i, -1.0 / (i + 3), std::sin(0.01 * i));
+  g.esc_command = {i, -i, 8191, 0};
+  g.walls[0].in_contact = i % 2 == 1;
+  g.walls[0].normal_force_N = 0.5 * i;
+  g.battery_voltage_V = 12.6 - 1e-4 * i;
+  return g;
+}
+}  // namespace
+
+TEST(Telemetry, RowsFileGivesTheSameCsvAndRecoversAfterACrash) {
+  plant::World w;  // one wall with an F/T sensor by default
+  const std::string direct = tmp_path("direct.csv"), spilled = tmp_path("spilled.csv");
+  constexpr int kFew = 20, kMany = 3000;  // 3000 rows of 57 doubles: several 64 KiB spills
+  {
+    TelemetryWriter a(direct, w), b(spilled, w);
+    for (int i = 0; i < kMany; ++i) {
+      ASSERT_TRUE(a.add(truth_row(i)));
+      if (i == kFew) {
+        ASSERT_TRUE(a.finish());  // finish, then more rows: appended at the next one
+      }
+    }
+    for (int i = 0; i < kMany; ++i) ASSERT_TRUE(b.add(truth_row(i)));
+    EXPECT_TRUE(std::filesystem::exists(spilled + ".rows")) << "rows beyond the buffer are on disk";
+    EXPECT_EQ(slurp(spilled), TelemetryWriter::make_header(w) + "\n") << "no text before finish()";
+    ASSERT_TRUE(b.finish());
+    EXPECT_FALSE(std::filesystem::exists(spilled + ".rows"));
+  }
+  const std::string text = slurp(spilled);
+  EXPECT_EQ(text, slurp(direct));
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), kMany + 1);
+
+  // A process that dies without finish(): only the header in the CSV, the rows in PATH.rows.
+  const std::string crashed = tmp_path("crashed.csv");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    TelemetryWriter c(crashed, w);
+    for (int i = 0; i < kMany; ++i) (void)c.add(truth_row(i));
+    _exit(0);  // no destructor: the rows still in memory are lost, those in the file are not
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(std::filesystem::exists(crashed + ".rows"));
+  std::string error;
+  const int64_t n = TelemetryWriter::recover(crashed, error);
+  ASSERT_GT(n, 0) << error;
+  EXPECT_LT(n, kMany);
+  EXPECT_FALSE(std::filesystem::exists(crashed + ".rows"));
+  // The recovered CSV is the first n rows of the complete one, byte for byte.
+  const std::string rec = slurp(crashed);
+  std::size_t cut = 0;
+  for (int64_t k = 0; k <= n; ++k) cut = text.find('\n', cut) + 1;
+  EXPECT_EQ(rec, text.substr(0, cut));
+  // Nothing to recover: -1 and no error.
+  EXPECT_EQ(TelemetryWriter::recover(crashed, error = ""), -1);
+  EXPECT_EQ(error, "");
+  for (const auto& p : {direct, spilled, crashed}) std::filesystem::remove(p);
 }
 
 // ---- latency histogram ------------------------------------------------------------------------

@@ -150,7 +150,8 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   f.merge = stopped > 0 ? num(res, {"outcome", "phases_s", "logs_merged"}) - stopped : 0;
   f.judge = f.total - f.execute;
   f.controller_start = num(pl, {"timing", "start_wait_s"});
-  f.loop = num(pl, {"timing", "wall_s"}) - f.controller_start;
+  f.truth = num(pl, {"timing", "telemetry_finish_s"});
+  f.loop = num(pl, {"timing", "wall_s"}) - f.controller_start - f.truth;
   f.physics = num(pl, {"timing", "physics_s"});
   f.nodes = num(pl, {"timing", "nodes_s"});
   f.telemetry = num(pl, {"timing", "telemetry_s"});

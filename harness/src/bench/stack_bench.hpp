@@ -42,6 +42,7 @@ struct RunFigures {
   double plant_ready = 0;       ///< setup: buses, recorder, hil-plant started and ready
   double controller_start = 0;  ///< hil-plant waiting for hil-controller's first NodeStatus
   double loop = 0;              ///< hil-plant's lockstep loop: first sample to the end
+  double truth = 0;             ///< hil-plant after its loop: truth.csv's text from the stored rows
   double stop = 0;              ///< stopping hil-controller and the recorder
   double merge = 0;             ///< merging the per-bus logs into bus.log
   double judge = 0;             ///< decoding, judging, result.json, junit.xml, plots (total - execute)

@@ -292,11 +292,15 @@ RunResult PlantLoop::run() {
   RunResult r;
   const int64_t t0 = mono_ns();
   if (wait_for_controller(r)) r = config_.realtime ? run_realtime() : run_lockstep();
-  if (telemetry_ != nullptr && !telemetry_->flush() && r.reason == ExitReason::kCompleted) {
+  // The CSV text of the truth rows, after the loop (TelemetryWriter: nothing is formatted in it).
+  const int64_t f0 = mono_ns();
+  if (telemetry_ != nullptr && !telemetry_->finish() && r.reason == ExitReason::kCompleted) {
     r.reason = ExitReason::kTelemetryError;
     r.message = "telemetry write failed";
   }
-  stats_.wall_ns = mono_ns() - t0;
+  const int64_t f1 = mono_ns();
+  stats_.telemetry_finish_ns = f1 - f0;
+  stats_.wall_ns = f1 - t0;
   if (r.stall.stalled) r.stall.t_us = plant_.time_us();
   return r;
 }

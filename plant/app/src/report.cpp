@@ -293,7 +293,8 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   const double wall = sec(st.wall_ns);
   j.kv("wall_s", wall);
   j.kv("start_wait_s", sec(st.start_wait_ns));
-  const double run_wall = sec(st.wall_ns - st.start_wait_ns);
+  j.kv("telemetry_finish_s", sec(st.telemetry_finish_ns));  // after the loop: truth.csv's text
+  const double run_wall = sec(st.wall_ns - st.start_wait_ns - st.telemetry_finish_ns);
   j.kv("real_time_factor", run_wall > 0 ? static_cast<double>(p.time_us()) * 1e-6 / run_wall : 0.0);
   j.kv("physics_s", sec(st.physics_ns));
   j.kv("nodes_s", sec(st.nodes_ns));

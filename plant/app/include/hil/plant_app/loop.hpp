@@ -76,6 +76,7 @@ struct LoopStats {
   uint64_t telemetry_rows = 0;
   // Wall-clock split [ns] (informative; never feeds the simulation).
   int64_t wall_ns = 0, physics_ns = 0, nodes_ns = 0, telemetry_ns = 0, wait_ns = 0, start_wait_ns = 0;
+  int64_t telemetry_finish_ns = 0;  ///< the CSV text of the truth rows, written after the loop
   // Real time.
   uint64_t deadline_misses = 0;
   LatencyStats command_latency_us;  ///< IMU sample sent → its RawCommand received

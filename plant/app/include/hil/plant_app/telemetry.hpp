@@ -21,8 +21,18 @@
 // Numbers are the shortest decimal text that reads back to the same double (std::to_chars), so the
 // file is exact and byte-reproducible.
 //
-// Cost: rows are formatted into a 64 KiB buffer that goes out with one write(2) when it cannot hold
-// another row, and at flush(). Formatting and writing never allocate.
+// Cost: no text is formatted while the simulation runs. add() stores a row as binary doubles in a
+// 64 KiB buffer (a copy of the values); a full buffer goes to the rows file with one write(2).
+// finish() (at the end of the run) writes the CSV from those rows, in 64 KiB writes. Nothing
+// allocates after construction, add() and finish() included.
+//
+// The rows file: PATH.rows beside the CSV, created when the first 64 KiB are full (a short run never
+// needs one) and removed by finish(); with a descriptor instead of a path, an anonymous memory file.
+// Until finish() the CSV holds its header line only. A process that dies before finish() leaves
+// PATH.rows behind, every row it wrote complete: recover() turns it into the CSV (hil run does, after
+// a plant that crashed). Its layout (native byte order): "HILROWS1", uint32 columns, uint32 header
+// length, one kind byte per column ('t' time in µs, 'i' integer, 'd' double), the header text,
+// zero padding to a multiple of 8 bytes, then the rows, each `columns` doubles.
 #pragma once
 
 #include <array>
@@ -47,14 +57,20 @@ class TelemetryWriter {
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
 
-  /// Formats one row from the ground truth. Returns false if a write failed (the row is lost and
-  /// counted; later rows are still attempted).
+  /// Stores one row of the ground truth. Returns false if a write of the rows file failed (those
+  /// rows are lost and counted; later rows are still attempted).
   bool add(const plant::GroundTruth& g) noexcept;
-  /// Writes what is buffered. False on a write error.
-  bool flush() noexcept;
+  /// Writes the CSV rows of everything added so far (and removes the rows file). False on a write
+  /// error. Rows added later go out at the next finish().
+  bool finish() noexcept;
+
+  /// Turns the rows file PATH.rows that a process left behind into the CSV PATH (replaced), and
+  /// removes it. Returns the number of rows written, or -1 with `error` set (no such file: error
+  /// empty). A row cut off at the end is dropped.
+  static int64_t recover(const std::string& csv_path, std::string& error);
 
   uint64_t rows() const noexcept { return rows_; }
-  uint64_t bytes_written() const noexcept { return bytes_written_; }
+  uint64_t bytes_written() const noexcept { return bytes_written_; }  ///< CSV bytes
   uint64_t write_errors() const noexcept { return write_errors_; }
   int last_errno() const noexcept { return last_errno_; }
   std::size_t columns() const noexcept { return columns_; }
@@ -64,17 +80,30 @@ class TelemetryWriter {
   static std::string make_header(const plant::World& world);
 
  private:
+  static constexpr std::size_t kMaxColumns = kMaxRowBytes / 26;
   void init(const plant::World& world);
-  bool write_all(const char* p, std::size_t n) noexcept;
+  bool write_all(int fd, const char* p, std::size_t n) noexcept;
+  bool spill() noexcept;  // the row buffer to the rows file
+  bool format_rows(const double* v, std::size_t rows) noexcept;
+  template <class F>
+  void visit(const plant::GroundTruth& g, F&& f) const noexcept;
 
   int fd_ = -1;
   bool owns_fd_ = false;
+  std::string path_;       // the CSV ("" with a descriptor)
+  std::string rows_path_;  // PATH.rows ("" with a descriptor: a memory file)
+  int rows_fd_ = -1;
+  uint64_t rows_data_offset_ = 0;  // where the rows start in the rows file
+  uint64_t spilled_rows_ = 0;      // rows in the rows file
   int num_walls_ = 0;
   std::array<bool, plant::kMaxWalls> wall_has_ft_{};
   bool has_hand_ = false;
   std::string header_;
   std::size_t columns_ = 0;
-  std::array<char, kBufferBytes> buf_{};
+  std::array<char, kMaxColumns> kinds_{};
+  std::array<double, kBufferBytes / sizeof(double)> rowbuf_{};
+  std::size_t row_values_ = 0;            // doubles used in rowbuf_
+  std::array<char, kBufferBytes> buf_{};  // CSV text
   std::size_t used_ = 0;
   uint64_t rows_ = 0, bytes_written_ = 0, write_errors_ = 0;
   int last_errno_ = 0;
