@@ -7,6 +7,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 
@@ -265,6 +266,13 @@ uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_
   }
   const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create " + out_path + ": " + std::strerror(errno));
+  if (keep != nullptr) {
+    // Most records are 24 bytes (8 data bytes): room for all of them at once, no regrowth.
+    std::uintmax_t bytes = 0;
+    std::error_code ec;
+    for (const auto& l : lanes) bytes += std::filesystem::file_size(l.path, ec);
+    if (!ec) keep->reserve(keep->size() + static_cast<std::size_t>(bytes / 24) + 16);
+  }
   std::vector<char> buf(kBatchBytes + bus::kCandumpLineBuf);
   std::size_t used = 0;
   uint64_t lines = 0;

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "bench/stack_bench.hpp"
 #include "hil/dronecan/bus_load.hpp"
@@ -35,6 +37,19 @@ std::string loadavg() {
   std::string a, b, c;
   in >> a >> b >> c;
   return a + " " + b + " " + c;
+}
+
+// The machine's CPU time so far from /proc/stat (all CPUs, in ticks): {steal, total}. On a VM,
+// steal is the time the host ran something else while this guest wanted the CPU.
+std::pair<double, double> steal_and_total() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  in >> cpu;
+  double v[8] = {};
+  for (double& x : v) in >> x;
+  double total = 0;
+  for (double x : v) total += x;
+  return {v[7], total};
 }
 
 double median(std::vector<double> v) {
@@ -294,7 +309,11 @@ int verb_bench(int argc, char** argv) {
   const std::string load0 = loadavg();
   std::printf("machine: %ld CPUs, %s, %s %s; load average at start %s\n", ncpu, cpu_model().c_str(),
               u.sysname, u.release, load0.c_str());
+  const auto cpu0 = steal_and_total();
   const bench::StackBenchResult res = bench::run_stack_bench(o);
+  const auto cpu1 = steal_and_total();
+  const double steal =
+      cpu1.second > cpu0.second ? (cpu1.first - cpu0.first) / (cpu1.second - cpu0.second) : 0.0;
   const std::string load1 = loadavg();
 
   std::vector<Summary> sums;
@@ -342,11 +361,13 @@ int verb_bench(int argc, char** argv) {
       "\nbus budget of the default schedule (worst-case stuffing; `hil bus-load`): classic 1 Mbit/s %.1f%%, "
       "CAN FD 1/4 Mbit/s %.1f%% (budget %.0f%%)\n",
       100 * classic.utilisation, 100 * fd.utilisation, 100 * kVehicleBusBudget);
-  std::printf("load average at the end %s\n", load1.c_str());
+  std::printf("load average at the end %s; host steal during the bench %.1f%% of CPU time%s\n", load1.c_str(),
+              100 * steal, steal > 0.02 ? " (the host took CPU time from this VM: figures vary more)" : "");
 
   JsonWriter w;
   w.begin_object();
   w.key("machine").begin_object().field("cpus", static_cast<int64_t>(ncpu)).field("cpu_model", cpu_model());
+  w.field("steal_fraction", steal);
   w.field("kernel", std::string(u.sysname) + " " + u.release)
       .field("load_start", load0)
       .field("load_end", load1);
