@@ -39,19 +39,6 @@ std::string loadavg() {
   return a + " " + b + " " + c;
 }
 
-// The machine's CPU time so far from /proc/stat (all CPUs, in ticks): {steal, total}. On a VM,
-// steal is the time the host ran something else while this guest wanted the CPU.
-std::pair<double, double> steal_and_total() {
-  std::ifstream in("/proc/stat");
-  std::string cpu;
-  in >> cpu;
-  double v[8] = {};
-  for (double& x : v) in >> x;
-  double total = 0;
-  for (double x : v) total += x;
-  return {v[7], total};
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -99,10 +86,16 @@ bench::Variant parse_variant(const std::string& spec) {
 }
 
 // Medians over the completed runs of one scenario and variant.
+// A run during which the host took more than this share of the CPU time from this VM (steal) is
+// not "quiet": its ratio says more about the host than about the stack.
+constexpr double kQuietSteal = 0.01;
+
 struct Summary {
   std::string scenario, variant;
   int runs = 0, passed = 0, identical = 0, replay_matches = 0;
   std::map<std::string, double> m;  // figure name -> median
+  int quiet_runs = 0;               // runs with steal < kQuietSteal
+  double quiet_ratio = 0;           // their median ratio (0: none)
 };
 
 Summary summarise(const std::vector<const RunFigures*>& rs) {
@@ -110,6 +103,7 @@ Summary summarise(const std::vector<const RunFigures*>& rs) {
   s.scenario = rs.front()->scenario;
   s.variant = rs.front()->variant;
   std::map<std::string, std::vector<double>> v;
+  std::vector<double> quiet;
   for (const RunFigures* r : rs) {
     ++s.runs;
     if (!r->ok) continue;
@@ -123,6 +117,8 @@ Summary summarise(const std::vector<const RunFigures*>& rs) {
     v["physics_only_rtf"].push_back(r->replay.rtf());
     v["physics_only_cpu_rtf"].push_back(r->replay.cpu_s > 0 ? r->replay.sim_s / r->replay.cpu_s : 0);
     v["ratio"].push_back(r->replay.rtf() > 0 ? r->loop_rtf() / r->replay.rtf() : 0);
+    v["steal_pct"].push_back(100 * r->steal);
+    if (r->steal < kQuietSteal && r->replay.rtf() > 0) quiet.push_back(r->loop_rtf() / r->replay.rtf());
     v["total_ratio"].push_back(r->replay.rtf() > 0 ? r->total_rtf() / r->replay.rtf() : 0);
     v["physics_only_ms"].push_back(r->replay.wall_s * per);
     v["physics_ms"].push_back(r->physics * per);
@@ -161,22 +157,31 @@ Summary summarise(const std::vector<const RunFigures*>& rs) {
     v["hil_rss_MiB"].push_back(static_cast<double>(r->hil_rss_kB) / 1024);
   }
   for (auto& [k, xs] : v) s.m[k] = median(xs);
+  s.quiet_runs = static_cast<int>(quiet.size());
+  s.quiet_ratio = median(quiet);
   return s;
 }
 
 void print_tables(const std::vector<Summary>& sums) {
   std::printf("\nlockstep real-time factor (simulated s per wall s; medians over runs)\n");
-  std::printf("%-20s %-10s %5s %7s %9s %9s %6s %9s %7s %10s %8s\n", "scenario", "variant", "runs", "loop",
-              "physics", "(by CPU)", "ratio", "hil run", "ratio", "identical", "replay");
-  for (const Summary& s : sums)
-    std::printf("%-20s %-10s %2d/%-2d %6.1fx %8.1fx %8.1fx %6.3f %8.1fx %7.3f %6d/%-3d %5d/%d\n",
-                s.scenario.c_str(), s.variant.c_str(), s.passed, s.runs, s.m.at("loop_rtf"),
-                s.m.at("physics_only_rtf"), s.m.at("physics_only_cpu_rtf"), s.m.at("ratio"),
-                s.m.at("total_rtf"), s.m.at("total_ratio"), s.identical, s.runs, s.replay_matches, s.runs);
+  std::printf("%-20s %-10s %5s %7s %9s %9s %6s %9s %7s %10s %8s %6s %13s\n", "scenario", "variant", "runs",
+              "loop", "physics", "(by CPU)", "ratio", "hil run", "ratio", "identical", "replay", "steal",
+              "quiet: ratio");
+  for (const Summary& s : sums) {
+    char quiet[32] = "none";
+    if (s.quiet_runs > 0) std::snprintf(quiet, sizeof quiet, "%.3f (%d)", s.quiet_ratio, s.quiet_runs);
+    std::printf(
+        "%-20s %-10s %2d/%-2d %6.1fx %8.1fx %8.1fx %6.3f %8.1fx %7.3f %6d/%-3d %5d/%-2d %5.1f%% %13s\n",
+        s.scenario.c_str(), s.variant.c_str(), s.passed, s.runs, s.m.at("loop_rtf"),
+        s.m.at("physics_only_rtf"), s.m.at("physics_only_cpu_rtf"), s.m.at("ratio"), s.m.at("total_rtf"),
+        s.m.at("total_ratio"), s.identical, s.runs, s.replay_matches, s.runs, s.m.at("steal_pct"), quiet);
+  }
   std::printf(
       "  loop: hil-plant's lockstep loop with hil-controller, bus and recorder running; physics: the same\n"
       "  trajectory replayed into a Plant in-process (no bus); hil run: the whole command, start to exit;\n"
-      "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's.\n");
+      "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's;\n"
+      "  steal: CPU time the host took from this VM during a run (median); quiet: the median ratio of\n"
+      "  the runs with steal under 1%% (how many).\n");
   std::printf("\nsplit of the wall time, ms per simulated second (medians)\n");
   std::printf("%-20s %-10s | %7s %6s %6s %6s %6s = %6s | %6s %6s %6s %6s %6s %6s %6s = %7s\n", "scenario",
               "variant", "physics", "nodes", "telem", "wait", "other", "loop", "setup", "ctlup", "truth",
@@ -233,6 +238,7 @@ void json_summary(JsonWriter& w, const Summary& s) {
 void json_run(JsonWriter& w, const RunFigures& r) {
   w.begin_object().field("scenario", r.scenario).field("variant", r.variant).field("index", r.index);
   w.field("dir", r.dir).field("ok", r.ok).field("pass", r.pass).field("problem", r.problem);
+  w.field("steal", r.steal);
   w.field("sim_s", r.sim_s).field("loop_rtf", r.loop_rtf()).field("total_rtf", r.total_rtf());
   w.field("total_s", r.total).field("execute_s", r.execute).field("setup_s", r.plant_ready);
   w.field("controller_start_s", r.controller_start).field("loop_s", r.loop).field("truth_s", r.truth);
@@ -309,9 +315,9 @@ int verb_bench(int argc, char** argv) {
   const std::string load0 = loadavg();
   std::printf("machine: %ld CPUs, %s, %s %s; load average at start %s\n", ncpu, cpu_model().c_str(),
               u.sysname, u.release, load0.c_str());
-  const auto cpu0 = steal_and_total();
+  const auto cpu0 = bench::steal_and_total();
   const bench::StackBenchResult res = bench::run_stack_bench(o);
-  const auto cpu1 = steal_and_total();
+  const auto cpu1 = bench::steal_and_total();
   const double steal =
       cpu1.second > cpu0.second ? (cpu1.first - cpu0.first) / (cpu1.second - cpu0.second) : 0.0;
   const std::string load1 = loadavg();

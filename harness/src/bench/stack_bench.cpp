@@ -14,6 +14,17 @@
 #include "process.hpp"
 
 namespace hil::harness::bench {
+
+std::pair<double, double> steal_and_total() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  in >> cpu;
+  double v[8] = {};
+  for (double& x : v) in >> x;
+  double total = 0;
+  for (double x : v) total += x;
+  return {v[7], total};
+}
 namespace {
 
 namespace fs = std::filesystem;
@@ -114,12 +125,15 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   fs::create_directories(f.dir);
   const std::string exe = v.hil_exe.empty() ? self_exe() : v.hil_exe;
   Spawned s;
+  const auto cpu0 = steal_and_total();
   try {
     s = run_hil(exe, run_args(v, o, scenario, f.dir), f.dir + "/hil.log", 600'000);
   } catch (const std::exception& e) {
     f.problem = e.what();
     return f;
   }
+  const auto cpu1 = steal_and_total();
+  f.steal = cpu1.second > cpu0.second ? (cpu1.first - cpu0.first) / (cpu1.second - cpu0.second) : 0.0;
   f.total = s.wall_s;
   if (s.exit) {
     f.hil_cpu = s.exit->user_s + s.exit->sys_s;

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench/replay.hpp"
@@ -43,6 +44,7 @@ struct RunFigures {
   double controller_start = 0;  ///< hil-plant waiting for hil-controller's first NodeStatus
   double loop = 0;              ///< hil-plant's lockstep loop: first sample to the end
   double truth = 0;             ///< hil-plant after its loop: truth.csv's text from the stored rows
+  double steal = 0;             ///< share of the machine's CPU time the host took during the run
   double stop = 0;              ///< stopping hil-controller and the recorder
   double merge = 0;             ///< merging the per-bus logs into bus.log
   double judge = 0;             ///< decoding, judging, result.json, junit.xml, plots (total - execute)
@@ -63,6 +65,10 @@ struct RunFigures {
   [[nodiscard]] double loop_rtf() const { return loop > 0 ? sim_s / loop : 0; }
   [[nodiscard]] double total_rtf() const { return total > 0 ? sim_s / total : 0; }
 };
+
+/// The machine's CPU time so far from /proc/stat (all CPUs, in ticks): {steal, total}. On a VM,
+/// steal is the time the host ran something else while this guest wanted the CPU.
+std::pair<double, double> steal_and_total();
 
 struct StackBenchOptions {
   std::vector<std::string> scenarios;
