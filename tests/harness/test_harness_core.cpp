@@ -280,23 +280,20 @@ TEST(Telemetry, RecordsAreTheCsvTable) {
   // And the same as what telemetry.csv says (it prints 9 significant digits; empty = no value).
   std::ifstream in(csv);
   std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::size_t a = 0;;) {
-    const std::size_t b = line.find(',', a);
-    header.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
-    if (b == std::string::npos) break;
-    a = b + 1;
-  }
-  for (int r = 0; r < 4; ++r) {
-    ASSERT_TRUE(std::getline(in, line));
-    std::vector<std::string> cells;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
     for (std::size_t a = 0;;) {
-      const std::size_t b = line.find(',', a);
-      cells.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
-      if (b == std::string::npos) break;
+      const std::size_t b = l.find(',', a);
+      out.push_back(l.substr(a, b == std::string::npos ? std::string::npos : b - a));
+      if (b == std::string::npos) return out;
       a = b + 1;
     }
+  };
+  std::getline(in, line);
+  const std::vector<std::string> header = split(line);
+  for (int r = 0; r < 4; ++r) {
+    ASSERT_TRUE(std::getline(in, line));
+    const std::vector<std::string> cells = split(line);
     ASSERT_EQ(cells.size(), header.size());
     for (int c = 0; c < 4; ++c) {
       const auto it = std::find(header.begin(), header.end(), cols[static_cast<std::size_t>(c)]);
