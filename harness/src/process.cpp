@@ -127,9 +127,12 @@ bool wait_for_any_exit(std::initializer_list<const Child*> children, int64_t tim
     }
     if (n < 8) fds[n++] = {c->pidfd_, POLLIN, 0};
   }
-  if (n == 0 || !all_have_fd) {
-    ::usleep(
-        static_cast<useconds_t>(std::min<int64_t>(timeout_us, n == 0 && all_have_fd ? timeout_us : 2000)));
+  if (!all_have_fd) {  // no pidfd: look again in 2 ms at the latest
+    ::usleep(static_cast<useconds_t>(std::min<int64_t>(timeout_us, 2000)));
+    return false;
+  }
+  if (n == 0) {  // nothing running: just the timeout
+    ::usleep(static_cast<useconds_t>(timeout_us));
     return false;
   }
   const timespec ts{static_cast<time_t>(timeout_us / 1'000'000),

@@ -320,7 +320,7 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
 void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(path + ": cannot write report: " + std::strerror(errno));
+  if (fd < 0) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   const char* p = text.data();
   std::size_t n = text.size();
   while (n > 0) {
@@ -330,7 +330,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
       const int e = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error(path + ": cannot write report: " + std::strerror(e));
+      throw std::runtime_error(path + ": cannot write: " + std::strerror(e));
     }
     p += w;
     n -= static_cast<std::size_t>(w);
@@ -339,12 +339,12 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   if (::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write report: " + std::strerror(err));
+    throw std::runtime_error(path + ": cannot write: " + std::strerror(err));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write report: " + std::strerror(e));
+    throw std::runtime_error(path + ": cannot write: " + std::strerror(e));
   }
 }
 

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hil/plant_app/report.hpp"
+
 namespace hil::plant_app {
 namespace {
 
@@ -26,11 +28,6 @@ struct Out {
   void integer(int64_t v) {
     *p++ = ',';
     p = std::to_chars(p, p + 24, v).ptr;
-  }
-  void vec(const plant::Vec3& v) {
-    num(v.x());
-    num(v.y());
-    num(v.z());
   }
   // Seconds with exactly 6 decimals from integer µs (no rounding).
   void time_s(int64_t t_us) {
@@ -146,7 +143,6 @@ TelemetryWriter::TelemetryWriter(const std::string& path, const plant::World& wo
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path + ": cannot create telemetry file: " + std::strerror(errno));
   owns_fd_ = true;
-  path_ = path;
   rows_path_ = path + ".rows";
   ::unlink(rows_path_.c_str());  // a leftover of an earlier run is not this run's
   init(world);
@@ -334,30 +330,10 @@ int64_t TelemetryWriter::recover(const std::string& csv_path, std::string& error
                           return true;
                         });
   text.append(buf.data(), used);
-  const std::string tmp = csv_path + ".recovered";
-  {
-    const int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (out < 0) {
-      error = tmp + ": " + std::strerror(errno);
-      return -1;
-    }
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t w = ::write(out, text.data() + done, text.size() - done);
-      if (w < 0 && errno == EINTR) continue;
-      if (w < 0) {
-        error = tmp + ": " + std::strerror(errno);
-        ::close(out);
-        ::unlink(tmp.c_str());
-        return -1;
-      }
-      done += static_cast<std::size_t>(w);
-    }
-    ::close(out);
-  }
-  if (::rename(tmp.c_str(), csv_path.c_str()) != 0) {
-    error = csv_path + ": " + std::strerror(errno);
-    ::unlink(tmp.c_str());
+  try {
+    write_file_atomically(csv_path, text);
+  } catch (const std::exception& e) {
+    error = e.what();
     return -1;
   }
   ::unlink(rows_path.c_str());

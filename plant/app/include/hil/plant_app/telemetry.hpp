@@ -90,7 +90,6 @@ class TelemetryWriter {
 
   int fd_ = -1;
   bool owns_fd_ = false;
-  std::string path_;       // the CSV ("" with a descriptor)
   std::string rows_path_;  // PATH.rows ("" with a descriptor: a memory file)
   int rows_fd_ = -1;
   uint64_t rows_data_offset_ = 0;  // where the rows start in the rows file
