@@ -37,7 +37,7 @@ namespace hil::bus {
 namespace {
 
 constexpr uint64_t kMagic = 0x5355424D49534C48ULL;  // "HLSIMBUS"
-constexpr uint32_t kLayoutVersion = 3;
+constexpr uint32_t kLayoutVersion = 4;
 constexpr int64_t kNoBusTime = INT64_MIN;
 constexpr uint64_t kSlots = kSimbusSlots;
 static_assert((kSlots & (kSlots - 1)) == 0, "slot count must be a power of two");
@@ -76,10 +76,13 @@ struct Header {
   uint32_t header_size;
   alignas(64) pthread_mutex_t lock;  // robust, process-shared; guards appends
   // Written under the lock, read without it.
-  alignas(64) std::atomic<uint64_t> write_seq;      // frames ever appended = number of the next frame
-  std::atomic<uint32_t> notify;                     // futex word: incremented after every append
-  std::atomic<uint32_t> waiters;                    // endpoints sleeping (or about to) on `notify`
-  std::atomic<int64_t> bus_time_us;                 // virtual time, kNoBusTime when unset
+  // write_seq is the line spinning readers poll: nothing else that changes on every step or frame
+  // shares it (a store to the line takes it from every spinning reader's cache).
+  alignas(64) std::atomic<uint64_t> write_seq;  // frames ever appended = number of the next frame
+  std::atomic<uint32_t> notify;   // futex word: incremented by a send that finds a sleeper (wake())
+  std::atomic<uint32_t> waiters;  // endpoints sleeping (or about to) on `notify`
+  // Virtual time, kNoBusTime when unset; set by the plant every step, read by every send.
+  alignas(64) std::atomic<int64_t> bus_time_us;
   alignas(64) std::atomic<uint32_t> next_endpoint;  // endpoint numbers, never reused in a segment
   std::atomic<uint64_t> lock_recoveries;
   // The bus model (issue 8), zero-initialised = off; applied in append(), the single place where a
@@ -131,6 +134,13 @@ int64_t clock_ns(clockid_t c) noexcept {
 int64_t clock_us(clockid_t c) noexcept {
   return clock_ns(c) / 1000;
 }
+
+// madvise(MADV_POPULATE_WRITE), Linux 5.14; older C libraries do not name it.
+#ifdef MADV_POPULATE_WRITE
+constexpr int kMadvPopulateWrite = MADV_POPULATE_WRITE;
+#else
+constexpr int kMadvPopulateWrite = 23;
+#endif
 
 inline void cpu_relax() noexcept {
 #if defined(__x86_64__) || defined(__i386__)
@@ -246,6 +256,13 @@ bool create_segment(const std::string& path, bool replace) {
   } cleanup{fd, tmp};
   if (ftruncate(fd, static_cast<off_t>(segment_size())) != 0)
     throw std::runtime_error("simbus: ftruncate " + tmp + ": " + errno_text(errno));
+  // Allocate the whole ring now: a /dev/shm too small for it is an error here, naming the bus,
+  // instead of a SIGBUS in the middle of a run when a send first touches a page with no memory.
+  if (const int rc = posix_fallocate(fd, 0, static_cast<off_t>(segment_size()));
+      rc != 0 && rc != EOPNOTSUPP && rc != EINVAL)
+    throw std::runtime_error("simbus: cannot allocate the " + std::to_string(segment_size() >> 20) +
+                             " MiB ring of " + path + ": " + errno_text(rc) +
+                             (rc == ENOSPC ? " (/dev/shm is full or too small)" : ""));
   void* p = mmap(nullptr, segment_size(), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
   if (p == MAP_FAILED) throw std::runtime_error("simbus: mmap " + tmp + ": " + errno_text(errno));
   try {
@@ -319,6 +336,12 @@ class Simbus final : public Transport {
     munmap(seg_.h, seg_.size);
   }
 
+  bool prefault() noexcept override {
+    // create_segment allocated every page; this maps them all into this process (EINVAL before
+    // Linux 5.14: they fault in as before).
+    return madvise(seg_.h, seg_.size, kMadvPopulateWrite) == 0;
+  }
+
   Status send(const CanFrame& f) noexcept override {
     if (f.error() || validate(f) != FrameError::kNone)
       return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
@@ -327,8 +350,10 @@ class Simbus final : public Transport {
     hold_for_reader(1);
     const Status st = lock();
     if (st != Status::kOk) return st;
+    const uint64_t first = seg_.h->write_seq.load(std::memory_order_relaxed);
     append(f);
     pthread_mutex_unlock(&seg_.h->lock);
+    skip_own(first, 1);
     wake();
     note_cpu();
     stats_.add(Counter::kTxFrames);
@@ -362,6 +387,7 @@ class Simbus final : public Transport {
     }
     if (sent % (kSlots / 2) != 0) publish_frames(first + sent);
     pthread_mutex_unlock(&seg_.h->lock);
+    skip_own(first, sent);
     if (sent > 0) wake();
     note_cpu();
     stats_.add(Counter::kTxFrames, sent);
@@ -403,8 +429,8 @@ class Simbus final : public Transport {
       }
       spin_end = 0;  // spun out: sleep from now on
       // Sleep. Read the futex word before announcing ourselves and re-checking write_seq: an
-      // append after that read changes the word, so FUTEX_WAIT returns at once (no lost wake-up);
-      // an append before it is seen by the re-check.
+      // append whose wake() sees us counted changes the word, so FUTEX_WAIT returns at once (no
+      // lost wake-up); one whose wake() does not see us published before our re-check, which sees it.
       const uint32_t word = h->notify.load(std::memory_order_acquire);
       h->waiters.fetch_add(1, std::memory_order_seq_cst);
       if (h->write_seq.load(std::memory_order_seq_cst) != w) {
@@ -666,6 +692,14 @@ class Simbus final : public Transport {
     return reject(Counter::kTxIoError, Status::kIoError);
   }
 
+  // After this endpoint appended frames [first, first + n): a reader that had read everything
+  // before them need not read its own frames back only to drop them (take() would).
+  void skip_own(uint64_t first, uint64_t n) noexcept {
+    if (options_.receive_own || cursor_ != first || n == 0) return;
+    cursor_ = first + n;
+    if (holding_) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
+  }
+
   // Called with the lock held: writes frame number write_seq and publishes it.
   void append(const CanFrame& f) noexcept {
     const uint64_t s = seg_.h->write_seq.load(std::memory_order_relaxed);
@@ -708,16 +742,16 @@ class Simbus final : public Transport {
   }
 
   // Called with the lock held: publishes every frame written below `end` (one store of write_seq
-  // and one futex-word increment for a whole burst: the line readers spin on moves once).
-  void publish_frames(uint64_t end) noexcept {
-    seg_.h->write_seq.store(end, std::memory_order_seq_cst);
-    seg_.h->notify.fetch_add(1, std::memory_order_seq_cst);
-  }
+  // for a whole burst: the line readers spin on moves once).
+  void publish_frames(uint64_t end) noexcept { seg_.h->write_seq.store(end, std::memory_order_seq_cst); }
 
   void wake() noexcept {
-    // Pairs with the waiter's fetch_add(waiters) + re-check of write_seq (both seq_cst): either the
-    // waiter sees the new frame, or we see the waiter. No sleeper: no syscall.
+    // Pairs with the waiter's read of `notify`, fetch_add(waiters) and re-check of write_seq (all
+    // seq_cst or acquire): either the waiter sees the new frames and does not sleep, or this sees
+    // the waiter and moves the futex word, so a FUTEX_WAIT still to come returns at once and one
+    // under way is woken. No sleeper: no write to the shared line beyond write_seq, no syscall.
     if (seg_.h->waiters.load(std::memory_order_seq_cst) != 0) {
+      seg_.h->notify.fetch_add(1, std::memory_order_seq_cst);
       futex(&seg_.h->notify, FUTEX_WAKE, INT_MAX, nullptr);
       stats_.add(Counter::kTxWakeups);
     }

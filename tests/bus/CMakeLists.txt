@@ -4,6 +4,7 @@ hil_add_gtest(test_bus_candump SOURCES test_candump.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_send_burst SOURCES test_send_burst.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_simbus_wait SOURCES test_simbus_wait.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_simbus_hold SOURCES test_simbus_hold.cpp LIBS hil_bus LABELS bus)
+hil_add_gtest(test_bus_simbus_ring SOURCES test_simbus_ring.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_cpu_affinity SOURCES test_cpu_affinity.cpp LIBS hil_bus LABELS bus)
 
 # bus_peer: the helper process of the multi-process transport tests.

@@ -109,6 +109,50 @@ TEST(SendBurst, WakesASleepingReaderAndStaysContiguous) {
     for (uint32_t j = 0; j < 8; ++j) ASSERT_EQ(got[i + j], (got[i] & ~0xFFFu) + j) << "at " << i + j;
 }
 
+// A sender that has read everything before its burst moves its cursor past it (it would only drop
+// its own frames); one with frames of others still unread must read them all, in bus order.
+TEST(SendBurst, ASenderSkipsOnlyItsOwnFrames) {
+  Scope scope;
+  SimbusOwner owner("b4");
+  auto tx = open_bus(owner.uri());
+  auto other = open_bus(owner.uri());
+  auto rx = open_bus(owner.uri());
+  BusOptions own;
+  own.receive_own = true;
+  auto echo = open_bus(owner.uri(), own);
+  const std::vector<CanFrame> b1{ext(0x11, 1), ext(0x12, 2)};
+  const std::vector<CanFrame> b2{ext(0x21, 3), ext(0x22, 4), ext(0x23, 5)};
+  std::size_t sent = 0;
+  ASSERT_EQ(other->send(ext(0x1, 8)), Status::kOk);  // tx has not read it yet
+  ASSERT_EQ(tx->send_burst(b1, sent), Status::kOk);
+  CanFrame f;
+  ASSERT_EQ(tx->receive(f, 0), Status::kOk);
+  EXPECT_EQ(f.id, 0x1u) << "a frame of another sender before the burst";
+  EXPECT_EQ(tx->receive(f, 0), Status::kTimeout);
+  ASSERT_EQ(tx->send_burst(b2, sent), Status::kOk);  // now caught up: skipped at once
+  ASSERT_EQ(tx->send(ext(0x31, 6)), Status::kOk);
+  ASSERT_EQ(other->send(ext(0x2, 8)), Status::kOk);
+  ASSERT_EQ(tx->receive(f, 0), Status::kOk);
+  EXPECT_EQ(f.id, 0x2u) << "a frame of another sender after the bursts";
+  EXPECT_EQ(tx->receive(f, 0), Status::kTimeout);
+  EXPECT_EQ(tx->stats()[Counter::kRxFrames], 2u);
+  // Every other endpoint reads all of it, in order; the echoing one also gets its own burst.
+  const std::vector<uint32_t> all{0x1, 0x11, 0x12, 0x21, 0x22, 0x23, 0x31, 0x2};
+  for (auto* ep : {rx.get(), echo.get()}) {
+    for (uint32_t id : all) {
+      ASSERT_EQ(ep->receive(f, 0), Status::kOk);
+      EXPECT_EQ(f.id, id);
+    }
+    EXPECT_EQ(ep->receive(f, 0), Status::kTimeout);
+  }
+  ASSERT_EQ(echo->send_burst(b1, sent), Status::kOk);
+  for (const CanFrame& want : b1) {
+    ASSERT_EQ(echo->receive(f, 0), Status::kOk) << "receive_own: the sender's own burst comes back";
+    EXPECT_TRUE(f == want);
+  }
+  EXPECT_EQ(echo->receive(f, 0), Status::kTimeout);
+}
+
 // The default implementation (every transport without its own): one send() per frame.
 class CountingTransport final : public Transport {
  public:

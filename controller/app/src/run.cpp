@@ -170,6 +170,7 @@ int run_controller(const CliOptions& o) {
     bo.spin_policy = o.spin_adaptive ? bus::SpinPolicy::kAdaptive : bus::SpinPolicy::kFixed;
     bo.filters = receive_filters(nopt.ids, nopt.node_id);
     bus = bus::open_bus(o.bus, bo);
+    (void)bus->prefault();  // no page faults of the ring in the control loop (simbus)
   } catch (const std::exception& e) {
     spdlog::error("cannot open bus '{}': {}", o.bus, e.what());
     return 2;

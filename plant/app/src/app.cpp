@@ -105,6 +105,11 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
     ::close(o.ready_fd);
   }
 
+  // The rings' pages mapped now, while hil-controller starts (Transport::prefault): none fault in
+  // during the loop.
+  for (bus::Transport* t : {vehicle.get(), instrument.get()})
+    if (t != nullptr) (void)t->prefault();
+
   RunResult r = loop->run();
   if (r.reason == ExitReason::kSignal)
     r.message = std::string("stopped by ") + signal_name(r.signal) +

@@ -242,6 +242,14 @@ class Transport {
   /// simbus: back to wall-clock stamping. SocketCAN: kUnsupported.
   [[nodiscard]] virtual Status clear_bus_time() noexcept = 0;
 
+  /// simbus: maps the bus's whole ring into this process now (6 MiB: 1 to 2 ms here), instead of
+  /// one page fault for every 42 frames the first time the ring passes over them. For the endpoints
+  /// of a lockstep or real-time loop, called before the loop where the time is hidden or does not
+  /// matter (hil-plant while hil-controller starts, hil-controller before its first NodeStatus),
+  /// so that the loop takes no page faults on the bus. Best effort: false when nothing was mapped
+  /// (kernels before 5.14 do not have it, and the pages fault in as before; SocketCAN has no ring).
+  virtual bool prefault() noexcept { return false; }
+
   /// This endpoint's counters.
   [[nodiscard]] const TransportStats& stats() const noexcept { return stats_; }
   /// errno of the last kIoError / kNetworkDown (0 if none).
