@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -30,12 +31,6 @@ bool write_all(int fd, const char* p, std::size_t n) {
     n -= static_cast<std::size_t>(w);
   }
   return true;
-}
-
-void sleep_us(int64_t us) {
-  timespec ts{static_cast<time_t>(us / 1000000), static_cast<long>((us % 1000000) * 1000)};
-  while (nanosleep(&ts, &ts) != 0 && errno == EINTR) {
-  }
 }
 
 }  // namespace
@@ -189,19 +184,31 @@ void Recorder::note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s) {
 }
 
 void Recorder::run(Lane& lane) {
+  // The ring's pages mapped now, while the processes start, not as page faults in the middle of
+  // the loop (Transport::prefault; nothing on SocketCAN).
+  (void)lane.endpoint->prefault();
   bus::CanFrame f;
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
     bool got_any = false;
+    // Counters and the newest stamp are published once per drain, not per frame.
+    uint64_t frames = 0, error_frames = 0;
+    int64_t last_ts = -1;
     for (;;) {
       const bus::Status s = lane.endpoint->receive(f, 0);
       if (s != bus::Status::kOk && s != bus::Status::kErrorFrame) break;
       got_any = true;
       lane.used += append_lane_record(lane.buf.data() + lane.used, f);
-      (s == bus::Status::kOk ? lane.frames : lane.error_frames).fetch_add(1, std::memory_order_relaxed);
-      lane.last_ts.store(f.timestamp_us, std::memory_order_relaxed);
-      note_clock(lane, f, s);
+      ++(s == bus::Status::kOk ? frames : error_frames);
+      last_ts = f.timestamp_us;
+      if (lane.clock_rx) note_clock(lane, f, s);  // sim-time stamps: last_ts below
       if (lane.used >= kBatchBytes) lane.flush();
+    }
+    if (got_any) {
+      lane.frames.fetch_add(frames, std::memory_order_relaxed);
+      lane.error_frames.fetch_add(error_frames, std::memory_order_relaxed);
+      lane.last_ts.store(last_ts, std::memory_order_relaxed);
+      if (!lane.clock_rx) lane.sim_ts.store(last_ts, std::memory_order_relaxed);
     }
     lane.flush();
     if (stopping && !got_any) {
@@ -212,7 +219,10 @@ void Recorder::run(Lane& lane) {
     }
     if (got_any) continue;
     if (lane.bus.stamps_are_sim_time) {
-      sleep_us(poll_us_);  // simbus: poll, so senders never pay a wake-up for the recorder
+      // simbus: poll, so senders never pay a wake-up for the recorder; stop() ends the sleep.
+      std::unique_lock<std::mutex> lock(stop_mutex_);
+      stop_cv_.wait_for(lock, std::chrono::microseconds(poll_us_),
+                        [this] { return stop_.load(std::memory_order_acquire); });
     } else {
       // SocketCAN: the kernel queues every frame for every socket anyway; block (bounded, to notice
       // stop) so the socket's receive queue never overflows while the recorder sleeps.
@@ -228,7 +238,11 @@ void Recorder::run(Lane& lane) {
 }
 
 void Recorder::stop() {
-  stop_.store(true, std::memory_order_release);
+  {
+    const std::lock_guard<std::mutex> lock(stop_mutex_);
+    stop_.store(true, std::memory_order_release);
+  }
+  stop_cv_.notify_all();
   for (auto& l : lanes_) {
     if (l->thread.joinable()) l->thread.join();
   }

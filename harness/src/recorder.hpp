@@ -20,8 +20,10 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -73,6 +75,9 @@ class Recorder {
   static void note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s);
   std::vector<std::unique_ptr<Lane>> lanes_;
   std::atomic<bool> stop_{false};
+  // Wakes the lanes' polling sleeps at stop(), so stopping never waits out a poll.
+  std::mutex stop_mutex_;
+  std::condition_variable stop_cv_;
   int64_t poll_us_;
 };
 
