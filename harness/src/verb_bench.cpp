@@ -114,13 +114,14 @@ Summary summarise(const std::vector<const RunFigures*>& rs) {
     v["sim_s"].push_back(r->sim_s);
     v["loop_rtf"].push_back(r->loop_rtf());
     v["total_rtf"].push_back(r->total_rtf());
-    v["physics_only_rtf"].push_back(r->replay.rtf());
-    v["physics_only_cpu_rtf"].push_back(r->replay.cpu_s > 0 ? r->replay.sim_s / r->replay.cpu_s : 0);
-    v["ratio"].push_back(r->replay.rtf() > 0 ? r->loop_rtf() / r->replay.rtf() : 0);
+    const double phys = r->physics_only_rtf();  // mean of the replays before and after the run
+    v["physics_only_rtf"].push_back(phys);
+    v["physics_only_cpu_rtf"].push_back(r->physics_only_rtf(true));
+    v["ratio"].push_back(phys > 0 ? r->loop_rtf() / phys : 0);
     v["steal_pct"].push_back(100 * r->steal);
-    if (r->steal < kQuietSteal && r->replay.rtf() > 0) quiet.push_back(r->loop_rtf() / r->replay.rtf());
-    v["total_ratio"].push_back(r->replay.rtf() > 0 ? r->total_rtf() / r->replay.rtf() : 0);
-    v["physics_only_ms"].push_back(r->replay.wall_s * per);
+    if (r->steal < kQuietSteal && phys > 0) quiet.push_back(r->loop_rtf() / phys);
+    v["total_ratio"].push_back(phys > 0 ? r->total_rtf() / phys : 0);
+    v["physics_only_ms"].push_back(r->physics_only_s() * per);
     v["physics_ms"].push_back(r->physics * per);
     v["nodes_ms"].push_back(r->nodes * per);
     v["telemetry_ms"].push_back(r->telemetry * per);
@@ -178,7 +179,8 @@ void print_tables(const std::vector<Summary>& sums) {
   }
   std::printf(
       "  loop: hil-plant's lockstep loop with hil-controller, bus and recorder running; physics: the same\n"
-      "  trajectory replayed into a Plant in-process (no bus); hil run: the whole command, start to exit;\n"
+      "  trajectory replayed into a Plant in-process (no bus), the mean of a replay just before and one\n"
+      "  right after the run (after only for the first run); hil run: the whole command, start to exit;\n"
       "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's;\n"
       "  steal: CPU time the host took from this VM during a run (median); quiet: the median ratio of\n"
       "  the runs with steal under 1%% (how many).\n");
@@ -256,9 +258,20 @@ void json_run(JsonWriter& w, const RunFigures& r) {
   w.field("controller_rss_kB", static_cast<int64_t>(r.controller_rss_kB));
   w.field("hil_rss_kB", static_cast<int64_t>(r.hil_rss_kB));
   w.field("same_bus_log", r.same_bus_log);
-  w.key("physics_only").begin_object().field("wall_s", r.replay.wall_s).field("cpu_s", r.replay.cpu_s);
+  w.key("physics_only")
+      .begin_object()
+      .field("wall_s", r.physics_only_s())
+      .field("cpu_s", r.physics_only_s(true));
+  w.field("rtf", r.physics_only_rtf());
+  w.key("after").begin_object().field("wall_s", r.replay.wall_s).field("cpu_s", r.replay.cpu_s);
   w.field("steps", r.replay.steps).field("rtf", r.replay.rtf()).field("matches_run", r.replay.matches);
   w.field("mismatch", r.replay.mismatch).end_object();
+  w.key("before")
+      .begin_object()
+      .field("wall_s", r.replay_before.wall_s)
+      .field("cpu_s", r.replay_before.cpu_s);
+  w.field("steps", r.replay_before.steps).field("rtf", r.replay_before.rtf()).end_object();
+  w.end_object();
   w.end_object();
 }
 

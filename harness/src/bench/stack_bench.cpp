@@ -273,21 +273,32 @@ StackBenchResult run_stack_bench(const StackBenchOptions& o) {
   fs::create_directories(o.out_dir);
   for (const std::string& sc : o.scenarios) {
     std::string first_log;
+    std::optional<ReplayInput> first_replay;  // the first completed run's trajectory
     for (int k = 0; k < o.runs; ++k) {
       // Variants alternate run by run (A B A B ...), so that a change of the machine's load hits both.
       for (const Variant& v : o.variants) {
+        ReplayResult before;
+        if (first_replay) before = replay_physics(*first_replay);
         RunFigures f = one_run(v, o, sc, k);
+        f.replay_before = before;
         if (f.ok) {
           if (first_log.empty())
             first_log = f.dir + "/bus.log";
           else
             f.same_bus_log = same_file(first_log, f.dir + "/bus.log");
+          if (!first_replay && f.replay.matches) {
+            try {
+              first_replay = load_replay(f.dir, vehicle_label(o));
+            } catch (const std::exception&) {
+              // replayed a moment ago, so it loads; if not, runs go on with the replay after only
+            }
+          }
         }
         if (o.progress)
           std::fprintf(stderr, "  %-20s %-10s run %d: %s loop %.1fx, physics only %.1fx, hil run %.2f s%s\n",
                        f.scenario.c_str(), f.variant.c_str(), k + 1,
-                       f.ok ? (f.pass ? "pass" : "FAIL") : "ERROR", f.loop_rtf(), f.replay.rtf(), f.total,
-                       f.ok ? "" : (" (" + f.problem + ")").c_str());
+                       f.ok ? (f.pass ? "pass" : "FAIL") : "ERROR", f.loop_rtf(), f.physics_only_rtf(),
+                       f.total, f.ok ? "" : (" (" + f.problem + ")").c_str());
         res.runs.push_back(std::move(f));
       }
     }

@@ -4,9 +4,12 @@
 // hil-controller as in CI), timed from spawn to exit; its run folder then gives the split of the
 // wall time (result.json: the harness's phases, every process's CPU time and peak RSS, the
 // recorder threads' CPU time; plant.json: physics, node and telemetry work and the waits for the
-// controller; controller.json: the controller's sampled busy time). Right after each run the
-// physics-only figure is measured in this process by replaying the run's recorded ESC commands into
-// a fresh Plant (bench/replay.hpp), so every ratio pairs two measurements taken seconds apart.
+// controller; controller.json: the controller's sampled busy time). The physics-only figure is
+// measured in this process by replaying recorded ESC commands into a fresh Plant
+// (bench/replay.hpp) twice around each run: just before it (the first run of the scenario's
+// trajectory, which every run repeats) and right after it (the run's own, checked against its
+// truth.csv). A run's physics-only time is the mean of the two, so a change of the machine's speed
+// during the run weighs on both sides of its ratio alike.
 #pragma once
 
 #include <cstdint>
@@ -60,8 +63,20 @@ struct RunFigures {
   // How the handoffs were paid (transport counters of the two vehicle-bus endpoints).
   uint64_t plant_waits = 0, plant_spin_hits = 0, plant_sleeps = 0, plant_wakeups = 0;
   uint64_t ctl_waits = 0, ctl_spin_hits = 0, ctl_sleeps = 0, ctl_wakeups = 0;
-  ReplayResult replay;       ///< physics only, right after the run
-  bool same_bus_log = true;  ///< bus.log byte-identical to the first run of this scenario
+  ReplayResult replay;         ///< physics only, right after the run (its own commands, checked)
+  ReplayResult replay_before;  ///< physics only, just before the run (steps == 0: none, first run)
+  bool same_bus_log = true;    ///< bus.log byte-identical to the first run of this scenario
+  /// Physics-only wall (or CPU) time of the run's trajectory: the mean of the replays before and
+  /// after the run, or the one after when there was none before.
+  [[nodiscard]] double physics_only_s(bool cpu = false) const {
+    const double after = cpu ? replay.cpu_s : replay.wall_s;
+    if (replay_before.steps != replay.steps || replay_before.steps == 0) return after;
+    return 0.5 * (after + (cpu ? replay_before.cpu_s : replay_before.wall_s));
+  }
+  [[nodiscard]] double physics_only_rtf(bool cpu = false) const {
+    const double t = physics_only_s(cpu);
+    return t > 0 ? replay.sim_s / t : 0;
+  }
   [[nodiscard]] double loop_rtf() const { return loop > 0 ? sim_s / loop : 0; }
   [[nodiscard]] double total_rtf() const { return total > 0 ? sim_s / total : 0; }
 };
