@@ -458,6 +458,24 @@ class Simbus final : public Transport {
     }
   }
 
+  Status receive_burst(std::span<CanFrame> out, std::size_t& got) noexcept override {
+    got = 0;
+    const Header* h = seg_.h;
+    uint64_t w = h->write_seq.load(std::memory_order_acquire);
+    while (got < out.size()) {
+      if (cursor_ >= w) {
+        w = h->write_seq.load(std::memory_order_acquire);
+        if (cursor_ >= w) break;
+      }
+      const Status st = take(w, out[got], /*publish_cursor=*/false);
+      if (st == Status::kOk || st == Status::kErrorFrame) ++got;
+    }
+    // A holding reader publishes how far it has read once per burst, not per frame: senders read
+    // that word on every send.
+    if (holding_) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
+    return got > 0 ? Status::kOk : Status::kTimeout;
+  }
+
   void set_filters(std::span<const CanFilter> filters) override {
     if (filters.size() > kMaxFilters)
       throw std::invalid_argument("simbus: " + std::to_string(filters.size()) + " filters, at most " +
@@ -759,7 +777,7 @@ class Simbus final : public Transport {
 
   // Consumes frame number cursor_ (< w). Returns kOk/kErrorFrame with `out` filled, or kTimeout if
   // the frame is not for this endpoint (or was lost to an overrun): the caller goes on.
-  Status take(uint64_t w, CanFrame& out) noexcept {
+  Status take(uint64_t w, CanFrame& out, bool publish_cursor = true) noexcept {
     if (w - cursor_ > kSlots) {
       overrun(w);
       return Status::kTimeout;
@@ -787,7 +805,7 @@ class Simbus final : public Transport {
       return Status::kTimeout;
     }
     ++cursor_;
-    if (holding_) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
+    if (holding_ && publish_cursor) seg_.h->held_cursor.store(cursor_, std::memory_order_release);
     if (sender == me_ && !options_.receive_own) return Status::kTimeout;
     if (is_bus_off()) return Status::kTimeout;  // a bus-off controller takes no part in the bus
     if (out.error()) {

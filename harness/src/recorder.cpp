@@ -125,6 +125,7 @@ struct Recorder::Lane {
   int fd = -1;
   std::thread thread;
   std::vector<char> buf = std::vector<char>(kBatchBytes + kLaneRecordMax);
+  std::vector<bus::CanFrame> frames_in = std::vector<bus::CanFrame>(256);  // one receive_burst
   std::size_t used = 0;
   std::atomic<uint64_t> frames{0}, error_frames{0}, write_errors{0};
   std::atomic<int64_t> last_ts{-1};
@@ -195,14 +196,19 @@ void Recorder::run(Lane& lane) {
     uint64_t frames = 0, error_frames = 0;
     int64_t last_ts = -1;
     for (;;) {
-      const bus::Status s = lane.endpoint->receive(f, 0);
-      if (s != bus::Status::kOk && s != bus::Status::kErrorFrame) break;
+      std::size_t got = 0;
+      (void)lane.endpoint->receive_burst(lane.frames_in, got);
+      if (got == 0) break;
       got_any = true;
-      lane.used += append_lane_record(lane.buf.data() + lane.used, f);
-      ++(s == bus::Status::kOk ? frames : error_frames);
-      last_ts = f.timestamp_us;
-      if (lane.clock_rx) note_clock(lane, f, s);  // sim-time stamps: last_ts below
-      if (lane.used >= kBatchBytes) lane.flush();
+      for (std::size_t i = 0; i < got; ++i) {
+        const bus::CanFrame& g = lane.frames_in[i];
+        const bus::Status s = g.error() ? bus::Status::kErrorFrame : bus::Status::kOk;
+        lane.used += append_lane_record(lane.buf.data() + lane.used, g);
+        ++(s == bus::Status::kOk ? frames : error_frames);
+        last_ts = g.timestamp_us;
+        if (lane.clock_rx) note_clock(lane, g, s);  // sim-time stamps: last_ts below
+        if (lane.used >= kBatchBytes) lane.flush();
+      }
     }
     if (got_any) {
       lane.frames.fetch_add(frames, std::memory_order_relaxed);

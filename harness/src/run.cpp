@@ -527,8 +527,10 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     // Closer polling while a process fault is pending: the signal goes out when the recorded bus
     // time has reached its at_s, and lockstep runs tens of times faster than the wall clock.
     const bool fault_pending = std::find(fault_done.begin(), fault_done.end(), false) != fault_done.end();
-    // Sleep until the next look, or until a process exits (then at once).
-    (void)wait_for_any_exit({&plant, &controller}, fault_pending ? 500 : 5000);
+    // Sleep until the next look, or until a process exits (then at once). Without a pending fault
+    // the look only serves the progress line and the wall-clock bounds: every 20 ms is enough, and
+    // each look takes a CPU from hil-plant or hil-controller for a moment.
+    (void)wait_for_any_exit({&plant, &controller}, fault_pending ? 500 : 20000);
   }
 }
 

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <map>
+#include <thread>
 
 #include "hil/bus/candump.hpp"
 #include "hil/bus/simbus.hpp"
@@ -197,6 +198,42 @@ TEST_P(TransportSuite, OneGlobalOrderAcrossSendingProcesses) {
   }
   for (uint32_t i = 0; i < 3; ++i) EXPECT_EQ(next[0x100 + i], kPerSender);
   EXPECT_EQ(r1->stats()[Counter::kRxOverrun], 0U);
+}
+
+// receive_burst takes what is there, in order, as receive(f, 0) would one by one: filtered and own
+// frames are not taken, a short buffer leaves the rest for the next call, nothing there is kTimeout.
+TEST_P(TransportSuite, ReceiveBurstTakesWhatIsThereInOrder) {
+  BusOptions only_1xx;
+  only_1xx.filters = {CanFilter::standard(0x100, 0x700)};
+  auto rx = open(0, only_1xx);
+  auto tx = open();
+  constexpr uint32_t kFrames = 10;
+  for (uint32_t i = 0; i < kFrames; ++i) {
+    ASSERT_EQ(tx->send(numbered(0x200, i)), Status::kOk);  // filtered out
+    ASSERT_EQ(tx->send(numbered(0x100 + i, i)), Status::kOk);
+  }
+  // The first frame by a blocking receive: SocketCAN may deliver a moment after the sends.
+  std::vector<CanFrame> got(1);
+  ASSERT_EQ(rx->receive(got[0], 5'000'000), Status::kOk);
+  std::vector<CanFrame> buf(4);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got.size() < kFrames && std::chrono::steady_clock::now() < deadline) {
+    std::size_t n = 99;
+    const Status s = rx->receive_burst(buf, n);
+    ASSERT_TRUE(s == Status::kOk || s == Status::kTimeout) << to_string(s);
+    ASSERT_LE(n, buf.size());
+    EXPECT_EQ(s == Status::kOk, n > 0);
+    got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
+    if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // not yet delivered
+  }
+  ASSERT_EQ(got.size(), kFrames);
+  for (uint32_t i = 0; i < kFrames; ++i) EXPECT_EQ(got[i], numbered(0x100 + i, i)) << "frame " << i;
+  std::size_t n = 99;
+  EXPECT_EQ(rx->receive_burst(buf, n), Status::kTimeout);
+  EXPECT_EQ(n, 0U);
+  EXPECT_EQ(tx->receive_burst(buf, n), Status::kTimeout) << "own frames are not taken";
+  EXPECT_EQ(n, 0U);
+  EXPECT_EQ(rx->stats()[Counter::kRxFrames], kFrames);
 }
 
 TEST_P(TransportSuite, FiltersStandardExtendedMasksRtrAndInverted) {

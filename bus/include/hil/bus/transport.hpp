@@ -229,6 +229,26 @@ class Transport {
   /// kErrorFrame, `out` is unspecified.
   [[nodiscard]] virtual Status receive(CanFrame& out, int64_t timeout_us) noexcept = 0;
 
+  /// Takes the frames for this endpoint that are already there, at most out.size(), in order, as
+  /// receive(f, 0) would one by one (data frames, and error frames with `error_frames`: tell them
+  /// apart by CanFrame::error()); never waits. `got` = frames taken. Returns kOk when it took at
+  /// least one, kTimeout when there was none, else what receive() would have (kNetworkDown,
+  /// kIoError; `got` frames were taken before it). simbus takes them in one pass over its ring,
+  /// for readers that take everything (the harness's recorder).
+  [[nodiscard]] virtual Status receive_burst(std::span<CanFrame> out, std::size_t& got) noexcept {
+    got = 0;
+    while (got < out.size()) {
+      const Status s = receive(out[got], 0);
+      if (s == Status::kOk || s == Status::kErrorFrame) {
+        ++got;
+        continue;
+      }
+      if (s == Status::kTimeout || s == Status::kInterrupted) break;
+      return s;
+    }
+    return got > 0 ? Status::kOk : Status::kTimeout;
+  }
+
   /// Replaces the receive filters (see CanFilter; an empty set receives no data frames). Frames
   /// already queued for this endpoint before the call may still be filtered by the old set on
   /// SocketCAN. Throws std::invalid_argument (bad filter, too many) or std::runtime_error (OS).
