@@ -185,9 +185,6 @@ void Recorder::note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s) {
 }
 
 void Recorder::run(Lane& lane) {
-  // The ring's pages mapped now, while the processes start, not as page faults in the middle of
-  // the loop (Transport::prefault; nothing on SocketCAN).
-  (void)lane.endpoint->prefault();
   bus::CanFrame f;
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
