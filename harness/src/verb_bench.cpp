@@ -179,8 +179,9 @@ void print_tables(const std::vector<Summary>& sums) {
   }
   std::printf(
       "  loop: hil-plant's lockstep loop with hil-controller, bus and recorder running; physics: the same\n"
-      "  trajectory replayed into a Plant in-process (no bus), the mean of a replay just before and one\n"
-      "  right after the run (after only for the first run); hil run: the whole command, start to exit;\n"
+      "  trajectory replayed into a Plant in-process (no bus) on hil-plant's CPU, the mean of a replay\n"
+      "  just before and one right after the run (after only for the first run); hil run: the whole\n"
+      "  command, start to exit;\n"
       "  identical: bus.log byte-identical to the first run; replay: replayed final state == the run's;\n"
       "  steal: CPU time the host took from this VM during a run (median); quiet: the median ratio of\n"
       "  the runs with steal under 1%% (how many).\n");
@@ -262,7 +263,7 @@ void json_run(JsonWriter& w, const RunFigures& r) {
       .begin_object()
       .field("wall_s", r.physics_only_s())
       .field("cpu_s", r.physics_only_s(true));
-  w.field("rtf", r.physics_only_rtf());
+  w.field("rtf", r.physics_only_rtf()).field("cpu", static_cast<int64_t>(r.replay_cpu));
   w.key("after").begin_object().field("wall_s", r.replay.wall_s).field("cpu_s", r.replay.cpu_s);
   w.field("steps", r.replay.steps).field("rtf", r.replay.rtf()).field("matches_run", r.replay.matches);
   w.field("mismatch", r.replay.mismatch).end_object();

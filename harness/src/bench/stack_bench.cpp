@@ -1,5 +1,6 @@
 #include "bench/stack_bench.hpp"
 
+#include <sched.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -28,6 +29,30 @@ std::pair<double, double> steal_and_total() {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Runs the calling thread on `cpu` alone while it lives (cpu < 0: leaves it as it is), then gives
+// it back its CPUs. The physics-only replays run on the CPU hil-plant ran on: on a VM the two vCPUs
+// need not be equally fast at a given moment (the host places them).
+class OnCpu {
+ public:
+  explicit OnCpu(int cpu) {
+    if (cpu < 0 || sched_getaffinity(0, sizeof saved_, &saved_) != 0) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    pinned_ = sched_setaffinity(0, sizeof one, &one) == 0;
+  }
+  ~OnCpu() {
+    if (pinned_) (void)sched_setaffinity(0, sizeof saved_, &saved_);
+  }
+  OnCpu(const OnCpu&) = delete;
+  OnCpu& operator=(const OnCpu&) = delete;
+  [[nodiscard]] bool pinned() const { return pinned_; }
+
+ private:
+  cpu_set_t saved_{};
+  bool pinned_ = false;
+};
 
 std::string self_exe() {
   char buf[4096];
@@ -196,8 +221,12 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   }
   if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
     for (const auto& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
+  if (const YAML::Node pc = out["placement"]["plant_cpu"]; pc && pc.IsScalar())
+    f.plant_cpu_index = pc.as<int>();
   if (f.ok) {
     try {
+      const OnCpu on(f.plant_cpu_index);
+      f.replay_cpu = on.pinned() ? f.plant_cpu_index : -1;
       f.replay = replay_physics(load_replay(f.dir, vehicle_label(o)));
     } catch (const std::exception& e) {
       f.replay.mismatch = e.what();
@@ -274,13 +303,18 @@ StackBenchResult run_stack_bench(const StackBenchOptions& o) {
   for (const std::string& sc : o.scenarios) {
     std::string first_log;
     std::optional<ReplayInput> first_replay;  // the first completed run's trajectory
+    int last_plant_cpu = -1;                  // where the last run's hil-plant ran (when pinned)
     for (int k = 0; k < o.runs; ++k) {
       // Variants alternate run by run (A B A B ...), so that a change of the machine's load hits both.
       for (const Variant& v : o.variants) {
         ReplayResult before;
-        if (first_replay) before = replay_physics(*first_replay);
+        if (first_replay) {
+          const OnCpu on(last_plant_cpu);  // runs are placed alike while the machine is free
+          before = replay_physics(*first_replay);
+        }
         RunFigures f = one_run(v, o, sc, k);
         f.replay_before = before;
+        if (f.plant_cpu_index >= 0) last_plant_cpu = f.plant_cpu_index;
         if (f.ok) {
           if (first_log.empty())
             first_log = f.dir + "/bus.log";

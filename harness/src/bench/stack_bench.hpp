@@ -8,8 +8,8 @@
 // measured in this process by replaying recorded ESC commands into a fresh Plant
 // (bench/replay.hpp) twice around each run: just before it (the first run of the scenario's
 // trajectory, which every run repeats) and right after it (the run's own, checked against its
-// truth.csv). A run's physics-only time is the mean of the two, so a change of the machine's speed
-// during the run weighs on both sides of its ratio alike.
+// truth.csv), both on the CPU hil-plant ran on. A run's physics-only time is the mean of the two, so
+// a change of the machine's speed during the run weighs on both sides of its ratio alike.
 #pragma once
 
 #include <cstdint>
@@ -65,6 +65,8 @@ struct RunFigures {
   uint64_t ctl_waits = 0, ctl_spin_hits = 0, ctl_sleeps = 0, ctl_wakeups = 0;
   ReplayResult replay;         ///< physics only, right after the run (its own commands, checked)
   ReplayResult replay_before;  ///< physics only, just before the run (steps == 0: none, first run)
+  int plant_cpu_index = -1;    ///< the CPU hil-plant was pinned to (result.json placement), -1: none
+  int replay_cpu = -1;         ///< the CPU the replays ran on (the plant's), -1: not pinned
   bool same_bus_log = true;    ///< bus.log byte-identical to the first run of this scenario
   /// Physics-only wall (or CPU) time of the run's trajectory: the mean of the replays before and
   /// after the run, or the one after when there was none before.
