@@ -1,5 +1,6 @@
 #include "hil/plant_app/app.hpp"
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -8,6 +9,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <system_error>
+#include <thread>
 
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/transport.hpp"
@@ -52,6 +55,16 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
               const volatile std::sig_atomic_t* controller_gone) {
   std::unique_ptr<bus::Transport> vehicle, instrument;
   bool shared = false;
+  // The CPUs this process may use before --cpu pins it: the rings are mapped on them (below).
+  cpu_set_t all_cpus{};
+  const bool have_all_cpus = sched_getaffinity(0, sizeof all_cpus, &all_cpus) == 0;
+  std::thread prefault;  // maps the rings (Transport::prefault) while the plant sets up
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join_prefault{prefault};
   std::optional<PlantLoop> loop;
   try {
     check_output(o.report_path, "--report", true);
@@ -72,6 +85,18 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
         instrument.reset();  // one bus for both: one endpoint
         shared = true;
       }
+    }
+    // The rings' pages mapped on a helper thread, on a CPU other than the pinned one where there
+    // is one (hil-controller is not started before this process is ready): hidden behind the set-up
+    // below and hil-controller's start, and no page faults on the bus in the loop.
+    try {
+      prefault = std::thread([&, v = vehicle.get(), i = instrument.get()] {
+        if (have_all_cpus) (void)sched_setaffinity(0, sizeof all_cpus, &all_cpus);
+        for (bus::Transport* t : {v, i})
+          if (t != nullptr) (void)t->prefault();
+      });
+    } catch (const std::system_error&) {
+      // no thread: the pages fault in during the loop, as without prefault
     }
     loop.emplace(c, *vehicle, shared ? vehicle.get() : instrument.get(), nullptr, stop);
     loop->set_controller_gone_flag(controller_gone);
@@ -105,11 +130,7 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
     ::close(o.ready_fd);
   }
 
-  // The rings' pages mapped now, while hil-controller starts (Transport::prefault): none fault in
-  // during the loop.
-  for (bus::Transport* t : {vehicle.get(), instrument.get()})
-    if (t != nullptr) (void)t->prefault();
-
+  if (prefault.joinable()) prefault.join();
   RunResult r = loop->run();
   if (r.reason == ExitReason::kSignal)
     r.message = std::string("stopped by ") + signal_name(r.signal) +

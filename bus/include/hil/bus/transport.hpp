@@ -265,8 +265,10 @@ class Transport {
   /// simbus: maps the bus's whole ring into this process now (6 MiB: 1 to 2 ms here), instead of
   /// one page fault for every 42 frames the first time the ring passes over them. For the endpoints
   /// of a lockstep or real-time loop, called before the loop where the time is hidden or does not
-  /// matter (hil-plant while hil-controller starts, hil-controller before its first NodeStatus),
-  /// so that the loop takes no page faults on the bus. Best effort: false when nothing was mapped
+  /// matter (hil-plant during its set-up, hil-controller before its first NodeStatus),
+  /// so that the loop takes no page faults on the bus. It only maps pages, so unlike the rest of
+  /// this interface it may run on another thread while the endpoint is used (hil-plant maps its
+  /// rings on a helper thread during its set-up). Best effort: false when nothing was mapped
   /// (kernels before 5.14 do not have it, and the pages fault in as before; SocketCAN has no ring).
   virtual bool prefault() noexcept { return false; }
 
