@@ -174,10 +174,10 @@ void Recorder::start() {
   for (auto& l : lanes_) l->thread = std::thread([this, &l] { run(*l); });
 }
 
+// Lanes whose stamps are wall time (lane.clock_rx): the simulated clock from the IMU samples. (Lanes
+// stamped with simulated time publish their newest stamp per burst, in run().)
 void Recorder::note_clock(Lane& lane, const bus::CanFrame& f, bus::Status s) {
-  if (!lane.clock_rx) {
-    lane.sim_ts.store(f.timestamp_us, std::memory_order_relaxed);
-  } else if (s == bus::Status::kOk) {
+  if (s == bus::Status::kOk) {
     const auto& ev = lane.clock_rx->on_frame(f, f.timestamp_us);
     if (const auto* imu = std::get_if<dronecan::ImuSample>(&ev.message))
       lane.sim_ts.store(imu->timestamp_us, std::memory_order_relaxed);
@@ -189,25 +189,21 @@ void Recorder::run(Lane& lane) {
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
     bool got_any = false;
-    // Counters and the newest stamp are published once per drain, not per frame.
-    uint64_t frames = 0, error_frames = 0;
-    int64_t last_ts = -1;
     for (;;) {
       std::size_t got = 0;
       (void)lane.endpoint->receive_burst(lane.frames_in, got);
       if (got == 0) break;
       got_any = true;
+      uint64_t frames = 0, error_frames = 0;  // published once per burst, not per frame
       for (std::size_t i = 0; i < got; ++i) {
         const bus::CanFrame& g = lane.frames_in[i];
         const bus::Status s = g.error() ? bus::Status::kErrorFrame : bus::Status::kOk;
         lane.used += append_lane_record(lane.buf.data() + lane.used, g);
         ++(s == bus::Status::kOk ? frames : error_frames);
-        last_ts = g.timestamp_us;
-        if (lane.clock_rx) note_clock(lane, g, s);  // sim-time stamps: last_ts below
+        if (lane.clock_rx) note_clock(lane, g, s);  // sim-time stamps: sim_ts below
         if (lane.used >= kBatchBytes) lane.flush();
       }
-    }
-    if (got_any) {
+      const int64_t last_ts = lane.frames_in[got - 1].timestamp_us;
       lane.frames.fetch_add(frames, std::memory_order_relaxed);
       lane.error_frames.fetch_add(error_frames, std::memory_order_relaxed);
       lane.last_ts.store(last_ts, std::memory_order_relaxed);
