@@ -58,13 +58,7 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
   // The CPUs this process may use before --cpu pins it: the rings are mapped on them (below).
   cpu_set_t all_cpus{};
   const bool have_all_cpus = sched_getaffinity(0, sizeof all_cpus, &all_cpus) == 0;
-  std::thread prefault;  // maps the rings (Transport::prefault) while the plant sets up
-  struct Join {
-    std::thread& t;
-    ~Join() {
-      if (t.joinable()) t.join();
-    }
-  } join_prefault{prefault};
+  std::jthread prefault;  // maps the rings (Transport::prefault) while the plant sets up
   std::optional<PlantLoop> loop;
   try {
     check_output(o.report_path, "--report", true);
@@ -90,7 +84,7 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
     // is one (hil-controller is not started before this process is ready): hidden behind the set-up
     // below and hil-controller's start, and no page faults on the bus in the loop.
     try {
-      prefault = std::thread([&, v = vehicle.get(), i = instrument.get()] {
+      prefault = std::jthread([&, v = vehicle.get(), i = instrument.get()] {
         if (have_all_cpus) (void)sched_setaffinity(0, sizeof all_cpus, &all_cpus);
         for (bus::Transport* t : {v, i})
           if (t != nullptr) (void)t->prefault();
