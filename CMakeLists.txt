@@ -15,6 +15,17 @@ option(HIL_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
 option(HIL_CONTROLLER_ONLY "Build only what hil-controller needs (bus, controller), e.g. for a cross build" OFF)
 option(HIL_BUILD_TESTS "Build the tests and benchmarks" ON)
 
+# Compile through ccache when it is installed (./hil installs it): a rebuild of unchanged sources,
+# in this tree or in another clone of the project on the same machine, is a cache hit.
+option(HIL_CCACHE "Compile through ccache when it is installed" ON)
+if(HIL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(HIL_CCACHE_PROGRAM ccache)
+  if(HIL_CCACHE_PROGRAM)
+    set(CMAKE_C_COMPILER_LAUNCHER ${HIL_CCACHE_PROGRAM})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${HIL_CCACHE_PROGRAM})
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HilCompile)
 include(GNUInstallDirs)
