@@ -8,6 +8,7 @@ add_library(hil_dronecan STATIC
   src/dsdl.cpp
   src/standard_types.cpp
   src/hil_types.cpp
+  src/param_types.cpp
   src/catalog.cpp
   src/node.cpp
   src/bus_load.cpp
@@ -16,12 +17,21 @@ add_library(hil_dronecan STATIC
 target_include_directories(hil_dronecan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_dronecan PUBLIC hil_bus)
+target_link_libraries(hil_dronecan PUBLIC hil_bus hil_build_info)
 hil_project_target(hil_dronecan)
+
+# hil_build_info: this build's version and VCS commit (cmake/HilBuildInfo.cmake generates the source).
+include(HilBuildInfo)
+add_library(hil_build_info STATIC ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+target_include_directories(hil_build_info PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(hil_build_info PUBLIC hil_bus)
+hil_project_target(hil_build_info)
 
 # The project's own DSDL definitions (namespace `hil`), for tests and tools.
 set(HIL_DSDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl CACHE INTERNAL "The project's DSDL folder")
+# Copies of the standard DroneCAN definitions the project uses (MIT, see dsdl/LICENSE), for tests.
+set(HIL_STANDARD_DSDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/dsdl CACHE INTERNAL "The standard DSDL the project uses")
 
-install(TARGETS hil_dronecan ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS hil_dronecan hil_build_info ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/dsdl)

@@ -115,6 +115,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     decode_as<Wrench>(whole, tr);
     decode_as<InteractionCommand>(whole, tr);
     decode_as<InteractionState>(whole, tr);
+    decode_as<GetSetRequest>(whole, tr);
+    decode_as<GetSetResponse>(whole, tr);
+    decode_as<ExecuteOpcodeRequest>(whole, tr);
+    decode_as<ExecuteOpcodeResponse>(whole, tr);
+    decode_as<RestartNodeRequest>(whole, tr);
+    decode_as<RestartNodeResponse>(whole, tr);
+    decode_as<SessionRequest>(whole, tr);
+    decode_as<SessionResponse>(whole, tr);
   }
   return 0;
 }

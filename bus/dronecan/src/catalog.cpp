@@ -20,6 +20,9 @@ void DataTypeIds::validate() const {
       if (fields[i].second == fields[j].second)
         throw std::invalid_argument(std::string("DataTypeIds.") + fields[i].first + " and " +
                                     fields[j].first + " are both " + std::to_string(fields[i].second));
+  if (session < 200 || session > 255)
+    throw std::invalid_argument("DataTypeIds.session = " + std::to_string(session) +
+                                " is outside the vendor service range [200, 256)");
 }
 
 namespace {
@@ -42,6 +45,14 @@ std::array<CatalogEntry, kCatalogSize> catalog(const DataTypeIds& ids) noexcept 
       entry<Wrench>(K::kMessage, ids.wrench),
       entry<InteractionCommand>(K::kMessage, ids.interaction_command),
       entry<InteractionState>(K::kMessage, ids.interaction_state),
+      entry<GetSetRequest>(K::kRequest, GetSetRequest::kDefaultDtid),
+      entry<GetSetResponse>(K::kResponse, GetSetResponse::kDefaultDtid),
+      entry<ExecuteOpcodeRequest>(K::kRequest, ExecuteOpcodeRequest::kDefaultDtid),
+      entry<ExecuteOpcodeResponse>(K::kResponse, ExecuteOpcodeResponse::kDefaultDtid),
+      entry<RestartNodeRequest>(K::kRequest, RestartNodeRequest::kDefaultDtid),
+      entry<RestartNodeResponse>(K::kResponse, RestartNodeResponse::kDefaultDtid),
+      entry<SessionRequest>(K::kRequest, ids.session),
+      entry<SessionResponse>(K::kResponse, ids.session),
   };
 }
 
@@ -73,9 +84,17 @@ DecodeStatus decode_message(const RxTransfer& t, const DataTypeIds& ids, Message
   switch (t.can_id.kind) {
     case TransferKind::kRequest:
       if (d == GetNodeInfoRequest::kDefaultDtid) return decode_as<GetNodeInfoRequest>(t, out);
+      if (d == GetSetRequest::kDefaultDtid) return decode_as<GetSetRequest>(t, out);
+      if (d == ExecuteOpcodeRequest::kDefaultDtid) return decode_as<ExecuteOpcodeRequest>(t, out);
+      if (d == RestartNodeRequest::kDefaultDtid) return decode_as<RestartNodeRequest>(t, out);
+      if (d == ids.session) return decode_as<SessionRequest>(t, out);
       break;
     case TransferKind::kResponse:
       if (d == GetNodeInfoResponse::kDefaultDtid) return decode_as<GetNodeInfoResponse>(t, out);
+      if (d == GetSetResponse::kDefaultDtid) return decode_as<GetSetResponse>(t, out);
+      if (d == ExecuteOpcodeResponse::kDefaultDtid) return decode_as<ExecuteOpcodeResponse>(t, out);
+      if (d == RestartNodeResponse::kDefaultDtid) return decode_as<RestartNodeResponse>(t, out);
+      if (d == ids.session) return decode_as<SessionResponse>(t, out);
       break;
     case TransferKind::kMessage:
       if (d == NodeStatus::kDefaultDtid) return decode_as<NodeStatus>(t, out);

@@ -81,6 +81,72 @@ void visit(const InteractionState& m, FieldVisitor& v) {
   v.floats("f_ext_W", m.f_ext_W);
 }
 
+std::string value_text(const ParamValue& p) {
+  char buf[48];
+  switch (p.tag) {
+    case ParamValue::Tag::kEmpty: return "empty";
+    case ParamValue::Tag::kInteger: return "integer:" + std::to_string(p.integer_value);
+    case ParamValue::Tag::kReal: std::snprintf(buf, sizeof buf, "real:%.9g", p.real_value); return buf;
+    case ParamValue::Tag::kBoolean: return p.boolean_value ? "boolean:true" : "boolean:false";
+    case ParamValue::Tag::kString: return "string:" + std::string(p.string_view());
+  }
+  return "?";
+}
+std::string numeric_text(const ParamNumericValue& p) {
+  char buf[48];
+  switch (p.tag) {
+    case ParamNumericValue::Tag::kEmpty: return "empty";
+    case ParamNumericValue::Tag::kInteger: return "integer:" + std::to_string(p.integer_value);
+    case ParamNumericValue::Tag::kReal: std::snprintf(buf, sizeof buf, "real:%.9g", p.real_value); return buf;
+  }
+  return "?";
+}
+void visit(const GetSetRequest& m, FieldVisitor& v) {
+  v.u("index", m.index);
+  v.text("value", value_text(m.value));
+  v.text("name", m.name_view());
+}
+void visit(const GetSetResponse& m, FieldVisitor& v) {
+  v.text("value", value_text(m.value));
+  v.text("default_value", value_text(m.default_value));
+  v.text("max_value", numeric_text(m.max_value));
+  v.text("min_value", numeric_text(m.min_value));
+  v.text("name", m.name_view());
+}
+void visit(const ExecuteOpcodeRequest& m, FieldVisitor& v) {
+  v.text("opcode", m.opcode == ExecuteOpcodeRequest::kOpcodeSave    ? "save"
+                   : m.opcode == ExecuteOpcodeRequest::kOpcodeErase ? "erase"
+                                                                    : "unknown");
+  v.u("opcode_code", m.opcode);
+  v.i("argument", m.argument);
+}
+void visit(const ExecuteOpcodeResponse& m, FieldVisitor& v) {
+  v.i("argument", m.argument);
+  v.b("ok", m.ok);
+}
+void visit(const RestartNodeRequest& m, FieldVisitor& v) {
+  v.u("magic_number", m.magic_number);
+}
+void visit(const RestartNodeResponse& m, FieldVisitor& v) {
+  v.b("ok", m.ok);
+}
+void visit(const SessionRequest& m, FieldVisitor& v) {
+  v.text("opcode", m.opcode == SessionRequest::kOpcodeQuery   ? "query"
+                   : m.opcode == SessionRequest::kOpcodeStart ? "start"
+                                                              : "unknown");
+  v.u("opcode_code", m.opcode);
+}
+void visit(const SessionResponse& m, FieldVisitor& v) {
+  v.text("status", m.status == SessionResponse::kStatusOk          ? "ok"
+                   : m.status == SessionResponse::kStatusArmed     ? "armed"
+                   : m.status == SessionResponse::kStatusBadOpcode ? "bad_opcode"
+                                                                   : "unknown");
+  v.b("armed", m.armed);
+  v.u("session", m.session);
+  v.u("cycles", m.cycles);
+  v.u("params_fingerprint", m.params_fingerprint);
+}
+
 // Appends items as "[a,b,c]" (append-only: GCC 12 warns falsely on "," + std::string temporaries).
 template <class Seq, class Fn>
 std::string list(const Seq& v, Fn fn) {

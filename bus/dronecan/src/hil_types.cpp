@@ -224,4 +224,42 @@ DecodeStatus decode(std::span<const uint8_t> in, InteractionState& m, Transport 
   return DecodeStatus::kOk;
 }
 
+// --- Session (service) -----------------------------------------------------------------------
+
+std::size_t encode(const SessionRequest& m, std::span<uint8_t> out, Transport) noexcept {
+  if (out.size() < SessionRequest::kMaxBytesFd) return kEncodeFailed;
+  BitWriter w(out);
+  w.write_uint(m.opcode, 8);
+  return finish_encode(w);
+}
+
+DecodeStatus decode(std::span<const uint8_t> in, SessionRequest& m, Transport t) noexcept {
+  BitReader r(in);
+  m.opcode = static_cast<uint8_t>(r.read(8));
+  return finish_decode(r, t);
+}
+
+std::size_t encode(const SessionResponse& m, std::span<uint8_t> out, Transport) noexcept {
+  if (out.size() < SessionResponse::kMaxBytesFd) return kEncodeFailed;
+  BitWriter w(out);
+  w.write_uint(m.status, 8);
+  w.write_bool(m.armed);
+  w.write_void(7);
+  w.write_uint(m.session, 32);
+  w.write_uint(m.cycles, 32);
+  w.write_uint(m.params_fingerprint, 64);
+  return finish_encode(w);
+}
+
+DecodeStatus decode(std::span<const uint8_t> in, SessionResponse& m, Transport t) noexcept {
+  BitReader r(in);
+  m.status = static_cast<uint8_t>(r.read(8));
+  m.armed = r.read_bool();
+  r.skip(7);
+  m.session = static_cast<uint32_t>(r.read(32));
+  m.cycles = static_cast<uint32_t>(r.read(32));
+  m.params_fingerprint = r.read(64);
+  return finish_decode(r, t);
+}
+
 }  // namespace hil::dronecan

@@ -1,9 +1,22 @@
 #include "hil/dronecan/node.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
+#include "hil/dronecan/build_info.hpp"
+
 namespace hil::dronecan {
+
+std::string version_text(const SoftwareVersion& v) {
+  std::string s = std::to_string(v.major) + "." + std::to_string(v.minor);
+  if ((v.optional_field_flags & SoftwareVersion::kFlagVcsCommit) != 0) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(v.vcs_commit));
+    s += std::string(" (commit ") + buf + ")";
+  }
+  return s;
+}
 
 void check_publisher_args(uint8_t node_id, uint8_t priority) {
   if (node_id < 1 || node_id > kMaxNodeId)
@@ -80,6 +93,11 @@ EncodeResult GetNodeInfoServer::respond(const Receiver::Event& ev, const NodeSta
   h.transfer_id = ev.transfer.transfer_id;
   return encode_transfer(h, GetNodeInfoResponse::kSignature, std::span<const uint8_t>(payload.data(), n),
                          transport_, out);
+}
+
+ServiceClient::ServiceClient(uint8_t node_id, Transport transport, uint8_t priority)
+    : node_id_(node_id), transport_(transport), priority_(priority) {
+  check_publisher_args(node_id, priority);
 }
 
 GetNodeInfoClient::GetNodeInfoClient(uint8_t node_id, Transport transport, uint8_t priority)

@@ -71,6 +71,10 @@ void Reassembler::add_type(TransferKind kind, uint16_t data_type_id, uint64_t si
   types_[n_types_++] = TypeEntry{kind, data_type_id, signature, max_payload};
 }
 
+void Reassembler::reset() noexcept {
+  for (Slot& s : slots_) s = Slot{};
+}
+
 std::size_t Reassembler::slots_in_use() const noexcept {
   return static_cast<std::size_t>(
       std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.used; }));

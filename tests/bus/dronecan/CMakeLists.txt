@@ -1,11 +1,12 @@
 # Tests of the DroneCAN codec, catalog, node runtime and bus-load model.
 hil_add_gtest(test_dronecan
   SOURCES test_crc_bits.cpp test_frames.cpp test_reassembler.cpp test_messages.cpp test_signatures.cpp
-          test_node.cpp test_bus_load.cpp
+          test_node.cpp test_bus_load.cpp test_param_types.cpp
   LIBS hil_dronecan
   LABELS bus dronecan)
 # The tests read the project's own DSDL files from the source tree (never from outside the checkout).
-target_compile_definitions(test_dronecan PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
+target_compile_definitions(test_dronecan PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}"
+  HIL_STANDARD_DSDL_DIR="${HIL_STANDARD_DSDL_DIR}")
 
 # `hil decode` and `hil bus-load` through the CLI (the built `hil`).
 if(TARGET hil)

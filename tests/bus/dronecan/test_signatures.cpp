@@ -184,7 +184,7 @@ TEST(Signatures, ProjectTypesMatchTheirFiles) {
   expect_type_matches_file<Wrench>(r);
   expect_type_matches_file<InteractionCommand>(r);
   expect_type_matches_file<InteractionState>(r);
-  EXPECT_EQ(r.names().size(), 5U);
+  EXPECT_EQ(r.names().size(), 6U);  // and hil.control.Session (a service: test_param_types.cpp)
 }
 
 // A generic encoder driven by a parsed definition: `raw` holds one raw value per primitive (array

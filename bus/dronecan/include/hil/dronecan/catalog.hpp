@@ -10,6 +10,7 @@
 
 #include "hil/dronecan/codec_status.hpp"
 #include "hil/dronecan/hil_types.hpp"
+#include "hil/dronecan/param_types.hpp"
 #include "hil/dronecan/reassembler.hpp"
 #include "hil/dronecan/standard_types.hpp"
 
@@ -23,9 +24,10 @@ struct DataTypeIds {
   uint16_t wrench = Wrench::kDefaultDtid;
   uint16_t interaction_command = InteractionCommand::kDefaultDtid;
   uint16_t interaction_state = InteractionState::kDefaultDtid;
+  uint16_t session = SessionRequest::kDefaultDtid;  ///< a service: vendor range [200, 256)
 
-  /// Throws std::invalid_argument naming the field if a DTID is outside the vendor range
-  /// [20000, 21000) or two of them are equal.
+  /// Throws std::invalid_argument naming the field if a message DTID is outside the vendor range
+  /// [20000, 21000), two of them are equal, or the session service's is outside [200, 256).
   void validate() const;
   friend bool operator==(const DataTypeIds&, const DataTypeIds&) = default;
 };
@@ -33,7 +35,9 @@ struct DataTypeIds {
 /// A decoded transfer of any catalog type (monostate = nothing decoded).
 using Message =
     std::variant<std::monostate, NodeStatus, RawCommand, EscStatus, GetNodeInfoRequest, GetNodeInfoResponse,
-                 ImuSample, MocapPose, Wrench, InteractionCommand, InteractionState>;
+                 ImuSample, MocapPose, Wrench, InteractionCommand, InteractionState, GetSetRequest,
+                 GetSetResponse, ExecuteOpcodeRequest, ExecuteOpcodeResponse, RestartNodeRequest,
+                 RestartNodeResponse, SessionRequest, SessionResponse>;
 
 /// One entry of the catalog as the wire sees it.
 struct CatalogEntry {
@@ -45,7 +49,7 @@ struct CatalogEntry {
   std::size_t max_bytes_fd;
 };
 
-inline constexpr std::size_t kCatalogSize = 10;
+inline constexpr std::size_t kCatalogSize = 18;
 
 /// The catalog with the given DTIDs (standard types at their standard DTIDs).
 [[nodiscard]] std::array<CatalogEntry, kCatalogSize> catalog(const DataTypeIds& ids) noexcept;
@@ -54,7 +58,7 @@ inline constexpr std::size_t kCatalogSize = 10;
 [[nodiscard]] const CatalogEntry* find_entry(const std::array<CatalogEntry, kCatalogSize>& cat,
                                              TransferKind kind, uint16_t dtid) noexcept;
 
-/// The DTID of a message type T under `ids`.
+/// The DTID of a message or service type T under `ids`.
 template <class T>
 [[nodiscard]] constexpr uint16_t dtid_of(const DataTypeIds& ids) noexcept {
   if constexpr (std::is_same_v<T, ImuSample>)
@@ -67,6 +71,8 @@ template <class T>
     return ids.interaction_command;
   else if constexpr (std::is_same_v<T, InteractionState>)
     return ids.interaction_state;
+  else if constexpr (std::is_same_v<T, SessionRequest> || std::is_same_v<T, SessionResponse>)
+    return ids.session;
   else
     return T::kDefaultDtid;
 }

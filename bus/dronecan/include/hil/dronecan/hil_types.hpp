@@ -142,6 +142,40 @@ struct InteractionState {
   friend bool operator==(const InteractionState&, const InteractionState&) = default;
 };
 
+/// hil.control.Session (service 230, vendor; bus/dsdl/hil/control/230.Session.uavcan): start a
+/// session of a running hil-controller (reset everything but the parameters) or query it. Every
+/// request is answered, and the answer is followed by the controller's NodeStatus.
+struct SessionRequest {
+  static constexpr std::string_view kFullName = "hil.control.Session";
+  static constexpr uint16_t kDefaultDtid = 230;
+  static constexpr uint64_t kSignature = 0x502DAC37E8AF1B5BULL;
+  static constexpr std::size_t kMaxBytesClassic = 1;
+  static constexpr std::size_t kMaxBytesFd = 1;
+  static constexpr uint8_t kOpcodeQuery = 0;
+  static constexpr uint8_t kOpcodeStart = 1;
+
+  uint8_t opcode = kOpcodeQuery;
+  friend bool operator==(const SessionRequest&, const SessionRequest&) = default;
+};
+
+struct SessionResponse {
+  static constexpr std::string_view kFullName = "hil.control.Session";
+  static constexpr uint16_t kDefaultDtid = 230;
+  static constexpr uint64_t kSignature = SessionRequest::kSignature;
+  static constexpr std::size_t kMaxBytesClassic = 18;
+  static constexpr std::size_t kMaxBytesFd = 18;
+  static constexpr uint8_t kStatusOk = 0;
+  static constexpr uint8_t kStatusArmed = 1;
+  static constexpr uint8_t kStatusBadOpcode = 2;
+
+  uint8_t status = kStatusOk;
+  bool armed = false;               ///< after the request was executed
+  uint32_t session = 0;             ///< sessions started since the process started
+  uint32_t cycles = 0;              ///< control cycles of the current session
+  uint64_t params_fingerprint = 0;  ///< control::params_fingerprint() of the controller's build
+  friend bool operator==(const SessionResponse&, const SessionResponse&) = default;
+};
+
 [[nodiscard]] const char* to_string(InteractionCommand::Action a) noexcept;
 [[nodiscard]] const char* to_string(InteractionState::FailsafeAction a) noexcept;
 [[nodiscard]] const char* to_string(InteractionState::FailsafeReason r) noexcept;
@@ -156,6 +190,10 @@ struct InteractionState {
                                  Transport t = Transport::kClassic) noexcept;
 [[nodiscard]] std::size_t encode(const InteractionState& m, std::span<uint8_t> out,
                                  Transport t = Transport::kClassic) noexcept;
+[[nodiscard]] std::size_t encode(const SessionRequest& m, std::span<uint8_t> out,
+                                 Transport t = Transport::kClassic) noexcept;
+[[nodiscard]] std::size_t encode(const SessionResponse& m, std::span<uint8_t> out,
+                                 Transport t = Transport::kClassic) noexcept;
 
 [[nodiscard]] DecodeStatus decode(std::span<const uint8_t> in, ImuSample& m,
                                   Transport t = Transport::kClassic) noexcept;
@@ -166,6 +204,10 @@ struct InteractionState {
 [[nodiscard]] DecodeStatus decode(std::span<const uint8_t> in, InteractionCommand& m,
                                   Transport t = Transport::kClassic) noexcept;
 [[nodiscard]] DecodeStatus decode(std::span<const uint8_t> in, InteractionState& m,
+                                  Transport t = Transport::kClassic) noexcept;
+[[nodiscard]] DecodeStatus decode(std::span<const uint8_t> in, SessionRequest& m,
+                                  Transport t = Transport::kClassic) noexcept;
+[[nodiscard]] DecodeStatus decode(std::span<const uint8_t> in, SessionResponse& m,
                                   Transport t = Transport::kClassic) noexcept;
 
 }  // namespace hil::dronecan

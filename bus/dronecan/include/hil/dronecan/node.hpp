@@ -88,6 +88,8 @@ class Receiver {
   /// Feeds one frame received at rx_time_us. The returned event lives until the next call.
   const Event& on_frame(const bus::CanFrame& frame, int64_t rx_time_us) noexcept;
 
+  /// Reassembler::reset(): every sender's transfers start afresh (counters stay).
+  void reset() noexcept { reassembler_.reset(); }
   [[nodiscard]] const RxCounters& rx_counters() const noexcept { return reassembler_.counters(); }
   /// Completed transfers per DecodeStatus (kOk = delivered messages).
   [[nodiscard]] const std::array<uint64_t, kDecodeStatusCount>& decode_counters() const noexcept {
@@ -156,6 +158,64 @@ class GetNodeInfoClient {
   Transport transport_;
   uint8_t priority_;
   std::array<TransferIdCounter, 128> tids_{};
+};
+
+/// Frames a service transfer of type T takes at most (classic CAN is the worst case).
+template <class T>
+inline constexpr std::size_t kServiceMaxFrames = frames_for_payload(T::kMaxBytesClassic, Transport::kClassic);
+
+/// Encodes one service transfer (a request or a response) of type T into out[0..frames).
+template <class T>
+EncodeResult encode_service(const T& msg, TransferKind kind, uint16_t dtid, uint8_t source,
+                            uint8_t destination, uint8_t transfer_id, uint8_t priority, Transport t,
+                            std::span<bus::CanFrame> out) noexcept {
+  std::array<uint8_t, T::kMaxBytesFd> payload{};
+  const std::size_t n = encode(msg, payload, t);
+  if (n == kEncodeFailed) return {EncodeStatus::kBufferTooSmall, 0};
+  TransferHeader h;
+  h.can_id.priority = priority;
+  h.can_id.kind = kind;
+  h.can_id.data_type_id = dtid;
+  h.can_id.source_node_id = source;
+  h.can_id.destination_node_id = destination;
+  h.transfer_id = transfer_id;
+  return encode_transfer(h, T::kSignature, std::span<const uint8_t>(payload.data(), n), t, out);
+}
+
+/// The response `resp` to the complete request `rq` received by node `self`: same data type ID,
+/// transfer ID and priority, sent back to the requester (the spec's rule).
+template <class T>
+EncodeResult respond_to(const RxTransfer& rq, uint8_t self, const T& resp, Transport t,
+                        std::span<bus::CanFrame> out) noexcept {
+  return encode_service(resp, TransferKind::kResponse, rq.can_id.data_type_id, self, rq.can_id.source_node_id,
+                        rq.transfer_id, rq.can_id.priority, t, out);
+}
+
+/// Sends service requests of any type: one transfer-ID counter per (service DTID, server node).
+class ServiceClient {
+ public:
+  ServiceClient(uint8_t node_id, Transport transport, uint8_t priority = kPriorityLowest);
+  /// The request `rq` of service `dtid` to `server` (1..127); its transfer ID is last_transfer_id().
+  template <class T>
+  EncodeResult request(uint8_t server, uint16_t dtid, const T& rq, std::span<bus::CanFrame> out) noexcept {
+    if (server < 1 || server > kMaxNodeId) return {EncodeStatus::kBadNodeId, 0};
+    if (dtid > kMaxServiceDtid) return {EncodeStatus::kBadDataTypeId, 0};
+    TransferIdCounter& c = tids_[dtid][server];
+    const EncodeResult r = encode_service(rq, TransferKind::kRequest, dtid, node_id_, server, c.peek(),
+                                          priority_, transport_, out);
+    if (r.ok()) last_tid_ = c.next();
+    return r;
+  }
+  /// The transfer ID of the last request sent (its response carries the same).
+  [[nodiscard]] uint8_t last_transfer_id() const noexcept { return last_tid_; }
+  [[nodiscard]] uint8_t node_id() const noexcept { return node_id_; }
+
+ private:
+  uint8_t node_id_;
+  Transport transport_;
+  uint8_t priority_;
+  uint8_t last_tid_ = 0;
+  std::array<std::array<TransferIdCounter, 128>, 256> tids_{};
 };
 
 // ---- implementation of the template ------------------------------------------------------------

@@ -110,6 +110,10 @@ class Reassembler {
 
   [[nodiscard]] const RxCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const Config& config() const noexcept { return config_; }
+  /// Forgets every transfer in progress and every descriptor's transfer-ID state (registered types
+  /// and counters stay), e.g. when every sender starts again; the next first frame of any descriptor
+  /// is new. Never allocates.
+  void reset() noexcept;
   /// Transfers in progress, e.g. to report incomplete transfers at the end of a log. Allocates.
   [[nodiscard]] std::vector<RxPending> pending() const;
   /// Slots in use (descriptors seen and not evicted).
