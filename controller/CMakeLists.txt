@@ -43,12 +43,11 @@ add_library(hil_controller_node STATIC
   app/src/realtime.cpp
   app/src/report.cpp
   app/src/run.cpp
+  app/src/services.cpp
 )
 target_include_directories(hil_controller_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
-target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan
-  PRIVATE hil_control_params spdlog::spdlog CLI11::CLI11)
-target_compile_definitions(hil_controller_node PRIVATE HIL_VERSION="${PROJECT_VERSION}"
-  HIL_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} HIL_VERSION_MINOR=${PROJECT_VERSION_MINOR})
+target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan hil_control_params
+  PRIVATE spdlog::spdlog CLI11::CLI11)
 hil_project_target(hil_controller_node)
 
 add_executable(hil-controller app/main.cpp)

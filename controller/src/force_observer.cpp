@@ -39,6 +39,18 @@ ForceLimit::ForceLimit(const ForceLimitParams& p) : p_(p) {
   }
 }
 
+bool ForceLimit::retune(const ForceLimitParams& params) {
+  try {
+    const ForceLimit next(params);
+    if (operator_bound_N_ > 0 && !next.gains_allow_limit_) return false;
+    p_ = next.p_;
+    gains_allow_limit_ = next.gains_allow_limit_;
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
 Vec3 ForceLimit::predicted_f_ext(const Vec3& f_v_W) const {
   return -p_.kp_r_N_m.cwiseQuotient(p_.kp_v_N_m).cwiseProduct(f_v_W);
 }

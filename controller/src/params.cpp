@@ -10,7 +10,7 @@ namespace {
 
 constexpr std::array<ParamSpec, kParamCount> kTable{{
 #define HIL_X(id, key, unit, def, lo, hi, kind, meaning) \
-  ParamSpec{ParamId::id, key, unit, def, lo, hi, ParamKind::kind, meaning},
+  ParamSpec{ParamId::id, key, unit, def, lo, hi, ParamKind::kind, meaning, safe_in_flight(ParamId::id)},
     HIL_CONTROL_PARAMS(HIL_X)
 #undef HIL_X
 }};
@@ -68,14 +68,33 @@ std::string format_value(const ParamSpec& s, double v) {
 
 std::string check_value(const ParamSpec& s, double v) {
   if (!std::isfinite(v)) return "is not a finite number";
-  if ((s.kind == ParamKind::kInt || s.kind == ParamKind::kChoice) && v != std::round(v))
-    return "must be an integer";
+  if (s.kind != ParamKind::kReal && v != std::round(v)) return "must be an integer";
   if (v < s.min || v > s.max) {
     if (s.kind == ParamKind::kChoice) return "must be one of " + std::string(s.unit);
     return "= " + number(v) + " is out of range [" + number(s.min) + ", " + number(s.max) + "] " +
            std::string(s.unit);
   }
   return {};
+}
+
+uint64_t params_fingerprint() {
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64
+  auto add = [&h](std::string_view bytes) {
+    for (const char c : bytes) {
+      h ^= static_cast<uint8_t>(c);
+      h *= 0x100000001b3ULL;
+    }
+  };
+  char buf[128];
+  for (const auto& s : kTable) {
+    std::snprintf(buf, sizeof buf, "|%d|%.17g|%.17g|%.17g|%d\n", static_cast<int>(s.kind), s.default_value,
+                  s.min, s.max, s.safe_in_flight ? 1 : 0);
+    add(s.key);
+    add("|");
+    add(s.unit);
+    add(buf);
+  }
+  return h;
 }
 
 ParamValues::ParamValues() {

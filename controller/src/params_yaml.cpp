@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 namespace hil::control {
 
@@ -57,6 +58,8 @@ struct Loader {
       } else {
         fail(value, key, "'" + value.Scalar() + "' is not one of " + std::string(s.unit));
       }
+    } else if (s.kind == ParamKind::kBool && (value.Scalar() == "true" || value.Scalar() == "false")) {
+      v = value.Scalar() == "true" ? 1.0 : 0.0;
     } else {
       v = parse_number(value, key);
     }
@@ -120,6 +123,37 @@ ParamValues load_params_text(std::string_view text, const std::string& name) {
     throw ParamsError(name, 1, 1, "", msg);
   }
   return l.values;
+}
+
+std::string params_yaml_text(const ParamValues& values, std::string_view comment) {
+  // Nest "a.b.c" keys into maps, in table order.
+  YAML::Node root(YAML::NodeType::Map);
+  for (const ParamSpec& s : param_table()) {
+    std::string_view key = s.key;
+    std::vector<std::string> parts;
+    for (std::size_t p; (p = key.find('.')) != std::string_view::npos; key.remove_prefix(p + 1))
+      parts.emplace_back(key.substr(0, p));
+    parts.emplace_back(key);
+    std::vector<YAML::Node> chain{root};
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = chain.back()[parts[i]];
+      if (!next.IsMap()) next = YAML::Node(YAML::NodeType::Map);
+      chain.back()[parts[i]] = next;
+      chain.push_back(chain.back()[parts[i]]);
+    }
+    const double v = values.get(s.id);
+    if (s.kind == ParamKind::kReal) {
+      std::ostringstream o;
+      o.precision(17);
+      o << v;
+      chain.back()[parts.back()] = o.str();
+    } else {
+      chain.back()[parts.back()] = format_value(s, v);
+    }
+  }
+  YAML::Emitter out;
+  out << root;
+  return "# " + std::string(comment) + "\n" + out.c_str() + "\n";
 }
 
 ParamValues load_params_file(const std::string& path) {

@@ -72,6 +72,17 @@ VehicleController::VehicleController(const ControllerConfig& c)
   fill_state();
 }
 
+bool VehicleController::retune(const ControllerConfig& c) {
+  if (!fl_.retune(c.fl)) return false;
+  const Vec3 p = vm_.p_W();
+  const Vec3 v = vm_.v_W();
+  vm_ = VirtualMass(c.vm, c.coupling);
+  vm_.reset(p, v);
+  imp_ = PositionImpedance(c.imp, ImpedanceDamping::kAbsolute);
+  cfg_ = c;
+  return true;
+}
+
 double VehicleController::current_yaw() const {
   const Mat3 R = est_.state().q_WB.toRotationMatrix();
   return std::atan2(R(1, 0), R(0, 0));

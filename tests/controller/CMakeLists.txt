@@ -5,7 +5,7 @@ hil_add_gtest(test_control_stages
           test_attitude_integral.cpp
   LIBS hil_control LABELS controller)
 hil_add_gtest(test_control_loop
-  SOURCES test_closed_loop.cpp test_failsafe.cpp
+  SOURCES test_closed_loop.cpp test_failsafe.cpp test_retune.cpp
   LIBS hil_control LABELS controller)
 # The required-node rule shared with `hil preflight`, and the controller's arming on it.
 hil_add_gtest(test_control_node_check SOURCES test_node_check.cpp LIBS hil_control LABELS controller)
@@ -31,6 +31,9 @@ hil_add_gtest(test_control_force_limit_command SOURCES test_force_limit_command.
 
 # hil_controller_node in process: conversions and the node's rules.
 hil_add_gtest(test_controller_node SOURCES test_controller_node.cpp LIBS hil_controller_node LABELS controller)
+# The configuration services (GetSet, ExecuteOpcode, RestartNode, Session) in process.
+hil_add_gtest(test_controller_services SOURCES test_controller_services.cpp LIBS hil_controller_node
+  LABELS "controller;board")
 # Replaces operator new for its whole binary: the node's per-frame path allocates nothing.
 hil_add_gtest(test_controller_node_no_alloc SOURCES test_controller_node_no_alloc.cpp
   LIBS hil_controller_node LABELS controller)

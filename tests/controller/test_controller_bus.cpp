@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -398,6 +399,23 @@ TEST(ControllerBus, AnswersGetNodeInfo) {
   EXPECT_EQ(info->name_view(), "org.hil.controller");
   EXPECT_EQ(info->software_version.major, 0);
   EXPECT_EQ(info->software_version.minor, 1);
+  // The VCS commit the build embedded: the checkout's HEAD (git, asked here independently), or no
+  // commit flag when the sources are not a git work tree.
+  std::string head;
+  if (FILE* p = ::popen(
+          ("git -C '" + std::string(HIL_SOURCE_DIR) + "' rev-parse --verify -q HEAD 2>/dev/null").c_str(),
+          "r")) {
+    char buf[64] = {};
+    if (std::fgets(buf, sizeof buf, p) != nullptr) head = buf;
+    ::pclose(p);
+  }
+  if (head.size() >= 8) {
+    EXPECT_EQ(info->software_version.optional_field_flags & dc::SoftwareVersion::kFlagVcsCommit,
+              dc::SoftwareVersion::kFlagVcsCommit);
+    EXPECT_EQ(info->software_version.vcs_commit, std::stoul(head.substr(0, 8), nullptr, 16));
+  } else {
+    EXPECT_EQ(info->software_version.optional_field_flags & dc::SoftwareVersion::kFlagVcsCommit, 0);
+  }
   const YAML::Node rep = stop_and_read_report(rig, SIGINT);
   EXPECT_EQ(rep["exit_reason"].as<std::string>(), "SIGINT");
   EXPECT_EQ(rep["node"]["node_info_answered"].as<uint64_t>(), 1u);

@@ -105,3 +105,25 @@ TEST(Params, ProgrammaticSetIsCheckedToo) {
     EXPECT_NE(std::string(e.what()).find("fs.mocap_timeout"), std::string::npos);
   }
 }
+
+TEST(Params, BooleansReadAsNumbersOrWordsAndFilesRoundTrip) {
+  EXPECT_EQ(
+      load_params_text("nodes: {require_node_status: false}\n", "t.yaml").get(ParamId::nodes_require_status),
+      0.0);
+  EXPECT_EQ(
+      load_params_text("nodes: {require_node_status: 1}\n", "t.yaml").get(ParamId::nodes_require_status),
+      1.0);
+  EXPECT_NE(
+      error_of("nodes: {require_node_status: 2}\n").find("test.yaml:1:30: key 'nodes.require_node_status'"),
+      std::string::npos);
+  // params_yaml_text writes every parameter so that the file reads back to the same values.
+  ParamValues v;
+  v.set(ParamId::vm_x_stiffness, 7.2);
+  v.set(ParamId::rotor_k_m, 1.3677728e-7 * 3);
+  v.set(ParamId::vm_coupling, 1);
+  v.set(ParamId::nodes_require_status, 0);
+  const std::string text = params_yaml_text(v, "a comment");
+  EXPECT_EQ(text.rfind("# a comment\n", 0), 0U);
+  EXPECT_TRUE(load_params_text(text, "back.yaml") == v);
+  EXPECT_NE(text.find("coupling: generic"), std::string::npos);
+}

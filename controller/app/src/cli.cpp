@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "hil/dronecan/build_info.hpp"
+
 namespace hil::controller_node {
 
 CliResult parse_cli(int argc, char** argv) {
@@ -11,7 +13,11 @@ CliResult parse_cli(int argc, char** argv) {
   CLI::App app{
       "hil-controller: the vehicle's DroneCAN controller node (the paper's modified impedance control)",
       "hil-controller"};
-  app.set_version_flag("--version", HIL_VERSION);
+  o.argv.assign(argv, argv + argc);
+  const auto& build = dronecan::this_build();
+  app.set_version_flag("--version",
+                       std::string(build.version) +
+                           (build.has_commit ? " (commit " + std::string(build.commit_text) + ")" : ""));
   app.add_option("--bus", o.bus, "bus URI: simbus:NAME, socketcan:IFNAME or an interface name (vcan0, can0)");
   app.add_option("--node-id", o.node_id, "this node's DroneCAN node ID")->check(CLI::Range(1, 127));
   app.add_option("--params", o.params, "controller parameter file (YAML; --print-params lists the keys)");

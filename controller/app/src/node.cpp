@@ -31,6 +31,9 @@ std::string_view counter_name(NodeCounter c) noexcept {
     case NodeCounter::kIgnoredMessage: return "ignored_message";
     case NodeCounter::kWatchdogDisarm: return "watchdog_disarm";
     case NodeCounter::kEncodeFailed: return "encode_failed";
+    case NodeCounter::kServiceRequests: return "service_requests";
+    case NodeCounter::kConfigApplied: return "config_applied";
+    case NodeCounter::kSessionsStarted: return "sessions_started";
     case NodeCounter::kCount: break;
   }
   return "unknown";
@@ -136,8 +139,7 @@ const NodeOptions& checked(const NodeOptions& o, const control::ControllerConfig
 dc::GetNodeInfoResponse node_info(const NodeOptions& o) {
   dc::GetNodeInfoResponse info;
   info.set_name("org.hil.controller");
-  info.software_version.major = o.software_major;
-  info.software_version.minor = o.software_minor;
+  info.software_version = o.software;
   return info;
 }
 
@@ -209,6 +211,7 @@ std::span<const CanFrame> ControllerNode::final_command() noexcept {
 std::span<const CanFrame> ControllerNode::on_frame(const CanFrame& frame) noexcept {
   n_out_ = 0;
   cycle_ran_ = false;
+  if (pending_.request.index() != 0) pending_.request.emplace<std::monostate>();
   const dc::Receiver::Event& ev = rx_.on_frame(frame, frame.timestamp_us);
   transfer_completed_ = ev.rx == dc::RxStatus::kComplete;
   if (!transfer_completed_ || ev.decode != dc::DecodeStatus::kOk) return {};
@@ -244,10 +247,79 @@ std::span<const CanFrame> ControllerNode::on_frame(const CanFrame& frame) noexce
     const dc::EncodeResult r = info_server_.respond(ev, status_, room());
     if (r.frames > 0) bump(NodeCounter::kNodeInfoAnswered);
     append(r);
+  } else if (ev.transfer.can_id.kind == dc::TransferKind::kRequest) {
+    pending_.can_id = ev.transfer.can_id;
+    pending_.transfer_id = ev.transfer.transfer_id;
+    if (const auto* gs = std::get_if<dc::GetSetRequest>(&ev.message))
+      pending_.request = *gs;
+    else if (const auto* op = std::get_if<dc::ExecuteOpcodeRequest>(&ev.message))
+      pending_.request = *op;
+    else if (const auto* rs = std::get_if<dc::RestartNodeRequest>(&ev.message))
+      pending_.request = *rs;
+    else if (const auto* se = std::get_if<dc::SessionRequest>(&ev.message))
+      pending_.request = *se;
+    else
+      bump(NodeCounter::kIgnoredMessage);
   } else {
     bump(NodeCounter::kIgnoredMessage);
   }
   return output();
+}
+
+template <class T>
+std::span<const CanFrame> ControllerNode::respond_pending(const T& r, std::size_t request_index) noexcept {
+  n_out_ = 0;
+  cycle_ran_ = false;
+  if (pending_.request.index() != request_index) {
+    bump(NodeCounter::kEncodeFailed);
+    return {};
+  }
+  append(dc::encode_service(r, dc::TransferKind::kResponse, pending_.can_id.data_type_id, opt_.node_id,
+                            pending_.can_id.source_node_id, pending_.transfer_id, pending_.can_id.priority,
+                            opt_.transport, room()));
+  bump(NodeCounter::kServiceRequests);
+  pending_.request.emplace<std::monostate>();
+  return output();
+}
+
+std::span<const CanFrame> ControllerNode::respond(const dc::GetSetResponse& r) noexcept {
+  return respond_pending(r, 1);
+}
+std::span<const CanFrame> ControllerNode::respond(const dc::ExecuteOpcodeResponse& r) noexcept {
+  return respond_pending(r, 2);
+}
+std::span<const CanFrame> ControllerNode::respond(const dc::RestartNodeResponse& r) noexcept {
+  return respond_pending(r, 3);
+}
+std::span<const CanFrame> ControllerNode::respond(const dc::SessionResponse& r) noexcept {
+  const bool was_session = pending_.request.index() == 4;
+  (void)respond_pending(r, 4);
+  if (was_session) emit_node_status(last_uptime_s_, false);  // a waiting plant starts now
+  return output();
+}
+
+bool ControllerNode::apply_config(const control::ControllerConfig& config, bool state_kept) noexcept {
+  if (state_kept) {
+    if (!ctl_.retune(config)) return false;
+  } else {
+    ctl_ = control::VehicleController(config);
+  }
+  bump(NodeCounter::kConfigApplied);
+  return true;
+}
+
+void ControllerNode::start_session() noexcept {
+  ctl_ = control::VehicleController(control::ControllerConfig(ctl_.config()));
+  rx_.reset();
+  have_cycle_ = false;
+  have_sent_state_ = false;
+  last_sent_ = control::InteractionStateOut{};
+  have_last_seq_ = false;
+  session_cycles_ = 0;
+  ++sessions_;
+  status_.mode = dc::NodeStatus::kModeInitialization;
+  status_.health = to_node_health(ctl_.last_output().health);
+  bump(NodeCounter::kSessionsStarted);
 }
 
 void ControllerNode::on_command(const dc::InteractionCommand& m, uint8_t source) noexcept {
@@ -318,6 +390,7 @@ void ControllerNode::emit_raw_command(const std::array<int16_t, 4>& cmd) noexcep
 void ControllerNode::run_cycle(const dc::ImuSample& sample) noexcept {
   const control::ControlOutput& out = ctl_.step(to_control(sample));
   bump(NodeCounter::kImuCycles);
+  ++session_cycles_;
   // The schedule runs on the library's clock (the newest accepted sample time), which never goes
   // back even when a sample is rejected.
   const int64_t t = out.state.t_us;

@@ -4,8 +4,10 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <exception>
@@ -20,6 +22,8 @@
 #include "hil/controller_node/cycle_timing.hpp"
 #include "hil/controller_node/node.hpp"
 #include "hil/controller_node/report.hpp"
+#include "hil/controller_node/services.hpp"
+#include "hil/dronecan/build_info.hpp"
 #include "hil/dronecan/catalog.hpp"
 
 namespace hil::controller_node {
@@ -71,9 +75,13 @@ std::vector<bus::CanFilter> receive_filters(const dc::DataTypeIds& ids, uint8_t 
        {dc::dtid_of<dc::ImuSample>(ids), dc::dtid_of<dc::MocapPose>(ids), dc::EscStatus::kDefaultDtid,
         dc::dtid_of<dc::InteractionCommand>(ids), dc::NodeStatus::kDefaultDtid})
     f.push_back(bus::CanFilter::extended(static_cast<uint32_t>(dtid) << 8, kMessageMask));
-  const uint32_t req = (static_cast<uint32_t>(dc::GetNodeInfoRequest::kDefaultDtid) << 16) | (1U << 15) |
-                       (static_cast<uint32_t>(node_id) << 8) | 0x80U;
-  f.push_back(bus::CanFilter::extended(req, (0xFFU << 16) | (1U << 15) | (0x7FU << 8) | 0x80U));
+  for (const uint16_t dtid : {dc::GetNodeInfoRequest::kDefaultDtid, dc::GetSetRequest::kDefaultDtid,
+                              dc::ExecuteOpcodeRequest::kDefaultDtid, dc::RestartNodeRequest::kDefaultDtid,
+                              dc::dtid_of<dc::SessionRequest>(ids)}) {
+    const uint32_t req =
+        (static_cast<uint32_t>(dtid) << 16) | (1U << 15) | (static_cast<uint32_t>(node_id) << 8) | 0x80U;
+    f.push_back(bus::CanFilter::extended(req, (0xFFU << 16) | (1U << 15) | (0x7FU << 8) | 0x80U));
+  }
   return f;
 }
 
@@ -152,9 +160,8 @@ int run_controller(const CliOptions& o) {
   nopt.node_id = static_cast<uint8_t>(o.node_id);
   nopt.transport = o.fd ? dc::Transport::kFd : dc::Transport::kClassic;
   nopt.state_period_us = o.state_rate_hz > 0 ? std::llround(1e6 / o.state_rate_hz) : 0;
-  nopt.software_major = HIL_VERSION_MAJOR;
-  nopt.software_minor = HIL_VERSION_MINOR;
   std::unique_ptr<ControllerNode> node;
+  ParamServer params(values, o.params, nopt.node_id);
   try {
     node = std::make_unique<ControllerNode>(nopt, *config);
   } catch (const std::exception& e) {
@@ -203,6 +210,7 @@ int run_controller(const CliOptions& o) {
   CycleTiming timing;
   bus::CanFrame frame;
 
+  bool restart = false;
   while (g_signal == 0) {
     const int64_t wake = now - last_sample_us < kSilenceUs ? last_sample_us + kSilenceUs : next_heartbeat_us;
     const int64_t wait = std::clamp<int64_t>(wake - now, 0, kMaxWaitUs);
@@ -212,6 +220,19 @@ int run_controller(const CliOptions& o) {
       const int64_t rx_ns = timed ? monotonic_ns() : 0;
       send_all(*bus, node->on_frame(frame));
       if (timed) timing.record(monotonic_ns() - rx_ns, node->cycle_ran());
+      if (node->pending_request() != nullptr) {
+        // A configuration service: answered here, between two frames (so between two cycles).
+        now = monotonic_us();
+        const bool in_flight = node->controller().armed() && now - last_sample_us < kSilenceUs;
+        std::span<const bus::CanFrame> reply;
+        const ServiceAction act = answer_pending(*node, params, in_flight, reply);
+        send_all(*bus, reply);
+        if (!act.log.empty() && limiter.allow(now)) spdlog::info("{}", act.log);
+        if (act.restart) {
+          restart = true;
+          break;
+        }
+      }
       // A frame in the middle of a transfer changes nothing the clock is needed for: skip the
       // read (2 of an IMU sample's 3 frames), but read at least every 32 frames.
       if (!node->transfer_completed() && ++frames_since_clock < 32) continue;
@@ -256,13 +277,13 @@ int run_controller(const CliOptions& o) {
 
   send_all(*bus, node->final_command());  // disarm
   RunInfo info;
-  info.version = HIL_VERSION;
+  info.version = std::string(dc::this_build().version);
   info.bus_uri = bus->uri();
   info.params_file = o.params;
   info.fd = o.fd;
   info.spin_us = o.spin_us;
   info.spin_adaptive = o.spin_adaptive;
-  info.exit_reason = signal_name(static_cast<int>(g_signal));
+  info.exit_reason = restart ? "RestartNode" : signal_name(static_cast<int>(g_signal));
   info.wall_time_s = static_cast<double>(monotonic_us() - t0) * 1e-6;
   info.timing = &timing;
   spdlog::info("{}", report_summary(*node, bus->stats(), info));
@@ -273,6 +294,22 @@ int run_controller(const CliOptions& o) {
       spdlog::error("{}", e.what());
       return 1;
     }
+  }
+  if (restart) {
+    // uavcan.protocol.RestartNode: the process image starts again with the same arguments (same PID,
+    // so a supervisor such as systemd sees the same service); its uptime starts at 0, which is how
+    // other nodes see the restart. The bus endpoint (close-on-exec) closes with the old image.
+    bus.reset();
+    node.reset();
+    std::vector<char*> argv;
+    std::vector<std::string> args = o.argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    spdlog::info("re-executing {}", args.empty() ? "" : args[0]);
+    spdlog::default_logger()->flush();
+    ::execv("/proc/self/exe", argv.data());
+    spdlog::error("RestartNode: execv failed (errno {}): exiting so that the supervisor restarts it", errno);
+    return 1;
   }
   return 0;
 }

@@ -70,6 +70,10 @@ class ForceLimit {
   /// The bound in force [N]; 0 = none.
   double bound_N() const;
   bool enabled() const { return bound_N() > 0.0; }
+  /// New gains, bound and time constant with the integrator state and the operator's bound kept
+  /// (a change of parameters in flight). Refused (false, nothing changed) if `params` are invalid
+  /// or could no longer honour the operator's bound (it needs K_p^r, K_p^v > 0 on every axis).
+  bool retune(const ForceLimitParams& params);
   double sigma() const { return sigma_; }
   bool active() const { return active_; }
   void reset() {

@@ -25,7 +25,8 @@
 
 namespace hil::control {
 
-enum class ParamKind : uint8_t { kReal, kInt, kChoice };
+/// kBool is an integer 0/1 in files (true/false also read) and a boolean on the bus (GetSet).
+enum class ParamKind : uint8_t { kReal, kInt, kChoice, kBool };
 
 // X(id, key, unit, default, min, max, kind, meaning). For kChoice the unit lists the names, index =
 // value ("quadrotor|generic": 0 = quadrotor).
@@ -110,7 +111,22 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(nodes_imu,           "nodes.imu",           "-",      30.0,     1.0,   127.0, kInt,  "node ID of the IMU") \
   X(nodes_mocap,         "nodes.mocap",         "-",      31.0,     1.0,   127.0, kInt,  "node ID of the mocap bridge") \
   X(nodes_esc_base,      "nodes.esc_base",      "-",      20.0,     1.0,   124.0, kInt,  "node ID of ESC 0 (ESC i = esc_base + i)") \
-  X(nodes_require_status,"nodes.require_node_status","-", 1.0,      0.0,   1.0,   kInt,  "1: NodeStatus of GS, IMU, mocap, ESCs required (3 s rule)")
+  X(nodes_require_status,"nodes.require_node_status","-", 1.0,      0.0,   1.0,   kBool, "1: NodeStatus of GS, IMU, mocap, ESCs required (3 s rule)")
+
+// The parameters that may change while the vehicle is armed (the other attribute of the table, kept
+// as its own list so the table's rows stay as they are). hil-controller applies a change of these
+// between two control cycles without resetting the controller's state (VehicleController::retune:
+// the virtual mass keeps its position and velocity, the force limit its integrator); every other
+// parameter can be set only while disarmed. Gains and limits of the interaction loops are here; the
+// vehicle model, the estimator, the attitude loop, the failsafe bounds and the node IDs are not.
+#define HIL_CONTROL_PARAMS_SAFE_IN_FLIGHT(X) \
+  X(vm_x_mass) X(vm_x_stiffness) X(vm_x_damping_abs) X(vm_x_damping_rel) X(vm_x_anchor) \
+  X(vm_y_mass) X(vm_y_stiffness) X(vm_y_damping_abs) X(vm_y_damping_rel) X(vm_y_anchor) \
+  X(vm_z_mass) X(vm_z_stiffness) X(vm_z_damping_abs) X(vm_z_damping_rel) X(vm_z_anchor) \
+  X(vm_f_v_max) \
+  X(imp_x_kp) X(imp_x_kd) X(imp_y_kp) X(imp_y_kd) X(imp_z_kp) X(imp_z_kd) \
+  X(fl_max_force) X(fl_tau) \
+  X(hold_max_speed) X(hold_max_yaw_rate) X(land_speed)
 // clang-format on
 
 enum class ParamId : uint16_t {
@@ -118,6 +134,13 @@ enum class ParamId : uint16_t {
   HIL_CONTROL_PARAMS(HIL_X)
 #undef HIL_X
 };
+
+/// True for the parameters of HIL_CONTROL_PARAMS_SAFE_IN_FLIGHT.
+[[nodiscard]] constexpr bool safe_in_flight(ParamId id) {
+#define HIL_X(x) id == ParamId::x ||
+  return HIL_CONTROL_PARAMS_SAFE_IN_FLIGHT(HIL_X) false;
+#undef HIL_X
+}
 
 struct ParamSpec {
   ParamId id;
@@ -128,6 +151,7 @@ struct ParamSpec {
   double max;
   ParamKind kind;
   std::string_view meaning;
+  bool safe_in_flight;  ///< may change while armed (HIL_CONTROL_PARAMS_SAFE_IN_FLIGHT)
 };
 
 std::span<const ParamSpec> param_table();
@@ -144,6 +168,11 @@ std::optional<int> choice_index(const ParamSpec& s, std::string_view name);
 /// "name" for a kChoice value, the number otherwise.
 std::string format_value(const ParamSpec& s, double v);
 
+/// Fingerprint of the table: FNV-1a 64 over every parameter's key, kind, unit, default, min, max and
+/// safe-in-flight flag, in table order (not the meanings). Two builds with equal fingerprints agree
+/// on what every parameter is; hil-controller reports it (hil.control.Session) and hil checks it.
+[[nodiscard]] uint64_t params_fingerprint();
+
 /// Values of every parameter, indexed by ParamId.
 class ParamValues {
  public:
@@ -152,6 +181,7 @@ class ParamValues {
   /// Throws std::invalid_argument naming the key if v is outside [min, max], not finite, or not an
   /// integer for kInt/kChoice.
   void set(ParamId id, double v);
+  friend bool operator==(const ParamValues&, const ParamValues&) = default;
 
  private:
   std::array<double, kParamCount> v_;

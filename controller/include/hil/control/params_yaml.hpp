@@ -35,4 +35,8 @@ ParamValues load_params_file(const std::string& path);
 /// The same from text; `name` stands for the file name in messages.
 ParamValues load_params_text(std::string_view text, const std::string& name);
 
+/// A parameter file holding every parameter (nested maps in table order; reals with 17 significant
+/// digits, so the file reads back to the same doubles), after one comment line "# <comment>".
+[[nodiscard]] std::string params_yaml_text(const ParamValues& values, std::string_view comment);
+
 }  // namespace hil::control

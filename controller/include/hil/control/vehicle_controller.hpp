@@ -200,6 +200,13 @@ class VehicleController {
   void on_esc_status(const EscStatus& status);
   CommandResult on_command(const InteractionCommand& cmd);
   void on_node_status(const NodeStatusSeen& status);
+  /// Applies a configuration that differs from config() only in parameters that are safe in flight
+  /// (params.hpp, HIL_CONTROL_PARAMS_SAFE_IN_FLIGHT), keeping the state: the virtual mass keeps its
+  /// position and velocity, the force limit its integrator and the operator's bound; estimator,
+  /// failsafes, mode and setpoints are untouched. The next step() uses the new gains. The shell
+  /// calls it between two control cycles. Returns false and changes nothing if the force limit
+  /// refuses the new gains (ForceLimit::retune). Does not throw for a config make_config() built.
+  bool retune(const ControllerConfig& config);
   /// IMU-silence watchdog for the shell: now_us in sensor time (e.g. the capture time of the newest
   /// mocap pose). Returns the output to publish (disarmed, zeros) if the IMU is silent for longer
   /// than fs.imu_timeout, nullptr otherwise.

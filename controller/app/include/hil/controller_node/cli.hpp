@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hil/controller_node/realtime.hpp"
 
@@ -33,7 +34,8 @@ struct CliOptions {
   bool spin_adaptive = false;   ///< BusOptions::spin_policy kAdaptive (true) or kFixed
   double state_rate_hz = 50.0;  ///< hil.interaction.State rate in sensor time; 0 = on changes only
   bool print_params = false;
-  RealtimeOptions realtime;  ///< --rt-priority, --cpu, --lock-memory (realtime.hpp)
+  RealtimeOptions realtime;       ///< --rt-priority, --cpu, --lock-memory (realtime.hpp)
+  std::vector<std::string> argv;  ///< the command line as given (RestartNode re-executes it)
 };
 
 struct CliResult {

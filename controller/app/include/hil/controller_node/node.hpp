@@ -10,6 +10,10 @@
 //   hil.interaction.Command        any source (the library rejects all but the ground station)
 //   uavcan.protocol.NodeStatus     any node                      -> on_node_status
 //   uavcan.protocol.GetNodeInfo    requests to this node         -> answered at once
+//   uavcan.protocol.param.GetSet, uavcan.protocol.param.ExecuteOpcode, uavcan.protocol.RestartNode,
+//   hil.control.Session            requests to this node         -> held as the pending request
+//                                                                   (pending_request()); the shell
+//                                                                   answers it before the next frame
 // Samples, poses and ESC Status from any other source are rejected and counted (a second IMU on the
 // bus would otherwise double the control rate). A NodeStatus carrying this node's own ID is counted
 // as a node-ID conflict.
@@ -28,6 +32,12 @@
 // A rejected command is evaluated again when it is repeated (e.g. "arm" sent before the ESCs were
 // heard arms once they are).
 //
+// Services the shell answers. A request of the four configuration services is decoded and held
+// (pending_request()); the shell, which owns the parameter table, the file and the process, works
+// out the answer and sends respond(...)'s frames before it feeds the next frame. Parameter changes
+// reach the library through apply_config() there, so they take effect between two control cycles,
+// never inside one. start_session() resets everything a new scenario needs reset (see below).
+//
 // IMU-silence watchdog: while armed, a mocap pose captured more than fs.imu_timeout after the last
 // IMU sample disarms (VehicleController::check_imu_silence) and sends the state and one zero
 // RawCommand at once: the only RawCommand that does not answer an IMU sample.
@@ -38,10 +48,12 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
+#include <variant>
 
 #include "hil/bus/can_frame.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/control/vehicle_controller.hpp"
+#include "hil/dronecan/build_info.hpp"
 #include "hil/dronecan/node.hpp"
 
 namespace hil::controller_node {
@@ -64,6 +76,9 @@ enum class NodeCounter : uint8_t {
   kIgnoredMessage,          ///< a decoded message of a type the controller does not consume
   kWatchdogDisarm,          ///< disarmed by the IMU-silence watchdog (mocap time)
   kEncodeFailed,            ///< an outgoing transfer could not be encoded (never expected)
+  kServiceRequests,         ///< GetSet, ExecuteOpcode, RestartNode and Session requests answered
+  kConfigApplied,           ///< parameter sets applied to the library (apply_config)
+  kSessionsStarted,         ///< start_session() calls
   kCount
 };
 inline constexpr std::size_t kNodeCounterCount = static_cast<std::size_t>(NodeCounter::kCount);
@@ -84,8 +99,17 @@ struct NodeOptions {
   dronecan::DataTypeIds ids{};
   int64_t state_period_us = 20'000;      ///< State every 20 ms of sensor time (50 Hz); 0 = on change only
   int64_t status_period_us = 1'000'000;  ///< NodeStatus every 1 s of sensor time
-  uint8_t software_major = 0;            ///< GetNodeInfo software version
-  uint8_t software_minor = 1;
+  /// GetNodeInfo software version (major, minor, VCS commit): this build's by default.
+  dronecan::SoftwareVersion software = dronecan::software_version_of(dronecan::this_build());
+};
+
+/// A request to this node that the shell answers (see "Services the shell answers").
+struct ServiceRequest {
+  dronecan::CanId can_id;  ///< the request's identifier (source = the client)
+  uint8_t transfer_id = 0;
+  std::variant<std::monostate, dronecan::GetSetRequest, dronecan::ExecuteOpcodeRequest,
+               dronecan::RestartNodeRequest, dronecan::SessionRequest>
+      request;
 };
 
 class ControllerNode {
@@ -107,6 +131,34 @@ class ControllerNode {
   std::span<const bus::CanFrame> heartbeat(uint32_t uptime_s) noexcept;
   /// One zero RawCommand (disarm), for the shell's shutdown.
   std::span<const bus::CanFrame> final_command() noexcept;
+
+  /// The service request the last on_frame() completed, if any (valid until the next on_frame()).
+  [[nodiscard]] const ServiceRequest* pending_request() const noexcept {
+    return pending_.request.index() != 0 ? &pending_ : nullptr;
+  }
+  /// The frames of the answer to the pending request (which must be of the matching service; else
+  /// nothing is sent and encode_failed is counted); the request is then no longer pending.
+  std::span<const bus::CanFrame> respond(const dronecan::GetSetResponse& r) noexcept;
+  std::span<const bus::CanFrame> respond(const dronecan::ExecuteOpcodeResponse& r) noexcept;
+  std::span<const bus::CanFrame> respond(const dronecan::RestartNodeResponse& r) noexcept;
+  /// The Session answer, followed by a NodeStatus (see hil.control.Session).
+  std::span<const bus::CanFrame> respond(const dronecan::SessionResponse& r) noexcept;
+
+  /// A new parameter set for the library, between two control cycles. state_kept: only parameters
+  /// that are safe in flight changed (VehicleController::retune keeps the state; false if it
+  /// refuses); otherwise the library is built anew from `config` (estimator, virtual mass, failsafe
+  /// latches start afresh; the node's schedule and the sensor clock go on). Returns true if applied.
+  /// `config` must come from control::make_config() and keep this node's ID clear of nodes.*.
+  bool apply_config(const control::ControllerConfig& config, bool state_kept) noexcept;
+  /// A new session (hil.control.Session START): the library anew with its current config, the
+  /// receive state of every sender forgotten (a new plant restarts its transfer IDs), the last
+  /// accepted command sequence forgotten, the State and NodeStatus schedules restarted at the next
+  /// sample, which is the session's first whatever its timestamp. NodeStatus uptime goes on (it
+  /// never goes back within a process). Counters are kept.
+  void start_session() noexcept;
+  [[nodiscard]] uint32_t sessions() const noexcept { return sessions_; }
+  /// Control cycles since the session started (since start-up before the first session).
+  [[nodiscard]] uint64_t session_cycles() const noexcept { return session_cycles_; }
 
   /// True if the last on_frame() ran a control cycle.
   [[nodiscard]] bool cycle_ran() const noexcept { return cycle_ran_; }
@@ -137,6 +189,8 @@ class ControllerNode {
   void emit_state(const control::InteractionStateOut& s) noexcept;
   void emit_node_status(uint32_t uptime_s, bool sensor_time) noexcept;
   void emit_raw_command(const std::array<int16_t, 4>& cmd) noexcept;
+  template <class T>
+  std::span<const bus::CanFrame> respond_pending(const T& r, std::size_t request_index) noexcept;
   void append(const dronecan::EncodeResult& r) noexcept;
   [[nodiscard]] std::span<bus::CanFrame> room() noexcept {
     return {out_.data() + n_out_, out_.size() - n_out_};
@@ -173,6 +227,10 @@ class ControllerNode {
 
   bool have_last_seq_ = false;
   uint8_t last_seq_ = 0;
+
+  ServiceRequest pending_{};
+  uint32_t sessions_ = 0;
+  uint64_t session_cycles_ = 0;
 
   std::array<uint64_t, kNodeCounterCount> counters_{};
 };
