@@ -25,9 +25,12 @@ add_library(hil_harness_core STATIC
   src/text_file.cpp
   src/vehicle/preflight.cpp
   src/vehicle/gcs.cpp
+  src/vehicle/controller_link.cpp
+  src/external.cpp
+  src/judge.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_plant_faults hil_control_params yaml-cpp)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node yaml-cpp)
 hil_project_target(hil_harness_core)
 
 # hil_sweep: sweep files, their expansion into runs, shards, parallel runs, merged reports.
@@ -64,6 +67,8 @@ add_executable(hil
   src/verb_bench.cpp
   src/verb_gcs.cpp
   src/verb_preflight.cpp
+  src/verb_params.cpp
+  src/verb_judge.cpp
 )
 target_include_directories(hil PRIVATE src)
 target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)

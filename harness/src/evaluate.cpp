@@ -587,4 +587,56 @@ Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* f
   return j;
 }
 
+void add_derived_series(const Scenario& sc, SeriesTable& decoded) {
+  const plant::WallParams* wall = nullptr;
+  for (const auto& w : sc.world.walls)
+    if (w.ft_sensor) {
+      wall = &w;
+      break;
+    }
+  if (wall == nullptr || !decoded.count("ctl_fext_x_N")) return;
+  const plant::Vec3 n = wall->normal_W.normalized();
+  const Series& x = decoded["ctl_fext_x_N"];
+  const Series& y = decoded["ctl_fext_y_N"];
+  const Series& z = decoded["ctl_fext_z_N"];
+  Series out;
+  for (std::size_t i = 0; i < x.v.size() && i < y.v.size() && i < z.v.size(); ++i)
+    out.push(x.t_us[i], n.x() * x.v[i] + n.y() * y.v[i] + n.z() * z.v[i]);
+  decoded["ctl_fext_normal_N"] = std::move(out);
+}
+
+bool is_bus_signal(std::string_view name) {
+  auto digits_then = [&](std::size_t from, std::string_view rest) {
+    std::size_t i = from;
+    while (i < name.size() && name[i] >= '0' && name[i] <= '9') ++i;
+    return i > from && name.substr(i).starts_with(rest);
+  };
+  return name.starts_with("ctl_") || name.starts_with("hand_") ||
+         (name.starts_with("ft") && digits_then(2, "_")) ||
+         (name.starts_with("esc_cmd") && digits_then(7, "_bus") && name.ends_with("_bus"));
+}
+
+std::optional<std::string> needs_beyond_bus(const Expectation& e) {
+  if (!e.counter.empty()) {
+    if (e.counter.starts_with("bus.") && (e.equals_counter.empty() || e.equals_counter.starts_with("bus.")))
+      return std::nullopt;
+    return "a counter of the processes' reports";
+  }
+  if (e.metric == "controller_died_at" || e.metric == "failsafe_delay" || e.metric == "disarm_delay" ||
+      e.metric == "motors_off_delay" || e.metric == "touchdown_delay" || e.metric == "touchdown_speed" ||
+      e.metric == "loss_of_control_delay" || e.metric == "fault_applied_at")
+    return "the run's fault record";
+  if (is_builtin_metric(e.metric)) {
+    // The wall F/T sensor, the controller's State and the scenario's commands are on the bus; the
+    // penetration, the contact state, the wall's true force and the vehicle's pose are the plant's.
+    static constexpr std::string_view kBus[] = {"contact_force", "peak_contact_force", "contact_force_error",
+                                                "force_estimate_error"};
+    for (std::string_view b : kBus)
+      if (e.metric == b) return std::nullopt;
+    return "the plant's ground truth";
+  }
+  if (is_bus_signal(e.metric)) return std::nullopt;
+  return "the plant's ground truth (signal " + e.metric + " is not decoded from the bus)";
+}
+
 }  // namespace hil::harness

@@ -70,6 +70,19 @@ struct RunFacts;  // fault_metrics.hpp
 Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* facts);
 Judgement judge(const Scenario& sc, const SeriesTable& series);
 
+/// Adds the series derived from the decoded ones: ctl_fext_normal_N, the controller's force estimate
+/// along the normal of the first wall with an F/T sensor (what that sensor measures).
+void add_derived_series(const Scenario& sc, SeriesTable& decoded);
+
+/// True for the names of series decode_bus_series (and add_derived_series) produce: ctl_*, ft<i>_*,
+/// hand_*, esc_cmd<i>_bus.
+[[nodiscard]] bool is_bus_signal(std::string_view name);
+
+/// What an expectation needs beyond a bus log (nullopt: the bus signals, the scenario and the bus
+/// summary are enough): "the plant's ground truth", "a counter of the processes' reports", "the
+/// run's fault record". hil judge lists those as not judgeable.
+[[nodiscard]] std::optional<std::string> needs_beyond_bus(const Expectation& e);
+
 /// The closed form of the steady contact force (K_p^r/K_p^v)|f_v| along the wall normal, for the
 /// virtual force commanded at t; nullopt without a wall or outside interaction mode.
 std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us);

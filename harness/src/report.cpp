@@ -61,6 +61,41 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
   w.end_object();
 }
 
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void external_json(JsonWriter& w, const ExternalReport& e) {
+  w.key("external_controller").begin_object();
+  w.field("node", static_cast<uint64_t>(e.node)).field("bus", e.bus).field("name", e.name);
+  w.field("version", e.version)
+      .field("this_version", e.this_version)
+      .field("commit_differs", e.commit_differs);
+  char fp[24];
+  std::snprintf(fp, sizeof fp, "%016llx", static_cast<unsigned long long>(e.fingerprint));
+  w.field("params_fingerprint", std::string(fp)).field("session", static_cast<uint64_t>(e.session));
+  w.field("params_read", static_cast<uint64_t>(e.params_read));
+  w.key("params_set").begin_array();
+  for (const auto& p : e.params_set) w.value(p);
+  w.end_array();
+  w.key("phases_s").begin_object();  // wall seconds since the run started
+  w.field("found", e.found_s).field("identified", e.identified_s).field("session_started", e.session_s);
+  w.field("params_pushed", e.params_s).field("announced", e.announced_s).field("first_step", e.clock_s);
+  w.end_object();
+  w.key("getset_round_trip_us").begin_object();
+  std::vector<double> rtt = e.getset_rtt_us;
+  std::sort(rtt.begin(), rtt.end());
+  w.field("count", static_cast<uint64_t>(rtt.size()));
+  w.field("median", median_of(rtt));
+  w.field("p90", rtt.empty() ? 0.0 : rtt[std::min(rtt.size() - 1, rtt.size() * 9 / 10)]);
+  w.field("max", rtt.empty() ? 0.0 : rtt.back());
+  w.end_object();
+  w.end_object();
+}
+
 }  // namespace
 
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
@@ -220,13 +255,15 @@ void write_result_json(const Report& r, const std::string& path) {
   w.end_array();
   w.key("processes").begin_array();
   process_json(w, run.plant);
-  process_json(w, run.controller);
+  if (!run.external) process_json(w, run.controller);
   w.end_array();
+  if (run.external) external_json(w, *run.external);
   w.end_object();
   // The processes' own reports (their counters by reason), embedded as they wrote them.
   std::string text = w.str();
   std::string reports;
   for (const auto* p : {&run.plant, &run.controller}) {
+    if (p == &run.controller && run.external) continue;  // an external controller writes no report here
     reports += std::string(reports.empty() ? "" : ",\n") + "    \"" + p->name +
                "\": " + json_report_or_null(p->report_path);
   }
@@ -493,10 +530,38 @@ std::string summary_text(const Report& r, const std::string& out_dir) {
                     ? static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6 / run.wall_s
                     : 0.0);
   s += b;
+  if (run.external) {
+    const ExternalReport& e = *run.external;
+    if (e.name.empty())
+      std::snprintf(b, sizeof b, "  controller: external, node %u on %s: not identified", e.node,
+                    e.bus.c_str());
+    else
+      std::snprintf(b, sizeof b,
+                    "  controller: external, node %u on %s: %s %s, session %u; %zu parameter%s set", e.node,
+                    e.bus.c_str(), e.name.c_str(), e.version.c_str(), e.session, e.params_set.size(),
+                    e.params_set.size() == 1 ? "" : "s");
+    s += b;
+    for (std::size_t i = 0; i < e.params_set.size() && i < 4; ++i) s += (i ? ", " : " (") + e.params_set[i];
+    if (!e.params_set.empty()) s += e.params_set.size() > 4 ? ", ...)" : ")";
+    if (e.clock_s >= 0) {
+      std::snprintf(b, sizeof b, "; first step %.3f s after start (%zu GetSet, median round trip %.0f us)",
+                    e.clock_s, e.getset_rtt_us.size(), median_of(e.getset_rtt_us));
+      s += b;
+    }
+    s += "\n";
+    if (e.commit_differs)
+      s += "  note: the controller was built from another commit than this hil (" + e.version + " vs " +
+           e.this_version + ")\n";
+  }
   for (const auto& c : r.checks)
     s += std::string("  ") + (c.pass ? "ok  " : "FAIL") + "  " + c.name + ": " + c.detail + "\n";
-  for (const auto& v : r.judgement->verdicts)
-    s += std::string("  ") + (v.pass ? "ok  " : "FAIL") + "  " + v.expectation->name + ": " + v.detail + "\n";
+  if (run.before_clock)
+    s += "  (" + std::to_string(r.judgement->verdicts.size()) +
+         " expectations not judged: the run ended before the plant's clock started)\n";
+  else
+    for (const auto& v : r.judgement->verdicts)
+      s += std::string("  ") + (v.pass ? "ok  " : "FAIL") + "  " + v.expectation->name + ": " + v.detail +
+           "\n";
   for (const RunEvent& e : r.events) {
     std::snprintf(b, sizeof b, "  event t=%.3f s: %s\n", static_cast<double>(e.t_us) / 1e6, e.what.c_str());
     s += b;

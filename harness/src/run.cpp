@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "external.hpp"
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/plant_app/telemetry.hpp"
@@ -162,6 +163,18 @@ bool wait_ready(int fd, int timeout_ms, const Child& child) {
 
 }  // namespace
 
+RunEnd external_end(ExternalEnd e) {
+  switch (e) {
+    case ExternalEnd::kOk: return RunEnd::kCompleted;
+    case ExternalEnd::kMissing: return RunEnd::kControllerMissing;
+    case ExternalEnd::kMismatch: return RunEnd::kControllerMismatch;
+    case ExternalEnd::kRefused: return RunEnd::kControllerRefused;
+    case ExternalEnd::kRestarted: return RunEnd::kControllerRestarted;
+    case ExternalEnd::kNotAnswering: return RunEnd::kControllerNotAnswering;
+  }
+  return RunEnd::kSetupFailed;
+}
+
 const char* to_string(RunEnd e) {
   switch (e) {
     case RunEnd::kCompleted: return "completed";
@@ -172,6 +185,11 @@ const char* to_string(RunEnd e) {
     case RunEnd::kWallTimeout: return "wall-clock timeout";
     case RunEnd::kInterrupted: return "interrupted";
     case RunEnd::kSetupFailed: return "setup failed";
+    case RunEnd::kControllerMissing: return "controller missing";
+    case RunEnd::kControllerMismatch: return "controller mismatch";
+    case RunEnd::kControllerRefused: return "controller refused";
+    case RunEnd::kControllerRestarted: return "controller restarted";
+    case RunEnd::kControllerNotAnswering: return "controller not answering";
   }
   return "?";
 }
@@ -194,8 +212,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
 
   // Programs.
   const std::string plant_exe = opt.plant_exe.empty() ? find_program("hil-plant", "plant") : opt.plant_exe;
-  const std::string ctl_exe =
-      opt.controller_exe.empty() ? find_program("hil-controller", "controller") : opt.controller_exe;
+  // An external controller runs already (external.hpp): nothing to start, a link to it instead.
+  const bool external = sc.harness.external_controller;
+  const std::string ctl_exe = external                     ? std::string("-")
+                              : opt.controller_exe.empty() ? find_program("hil-controller", "controller")
+                                                           : opt.controller_exe;
   if (plant_exe.empty() || ctl_exe.empty()) {
     out.message = std::string("cannot find ") + (plant_exe.empty() ? "hil-plant" : "hil-controller") +
                   " (next to hil, in the build tree, or on PATH); build it with ./hil build";
@@ -208,20 +229,23 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   write_file_atomically(dir + "/params.yaml", params_yaml(sc.params));
   if (!sc.faults_text.empty()) write_file_atomically(dir + "/faults.yaml", sc.faults_text);
 
-  // Buses.
+  // Buses. With an external controller the run keeps the caller's simbus scope (the controller is
+  // on a bus of that scope), and a private instrument bus gets a name of its own in it.
   const std::string scope = unique_scope();
-  setenv("HIL_SIMBUS_SCOPE", scope.c_str(), 1);
+  if (!external) setenv("HIL_SIMBUS_SCOPE", scope.c_str(), 1);
   std::vector<std::unique_ptr<bus::SimbusOwner>> owners;
   const std::string vehicle_uri = is_private_simbus(sc.buses.vehicle) ? "simbus:vehicle" : sc.buses.vehicle;
+  const std::string instrument_name = external ? "instrument-" + scope : "instrument";
   std::string instrument_uri;
   if (sc.buses.instrument == "vehicle")
     instrument_uri = vehicle_uri;
   else
-    instrument_uri = is_private_simbus(sc.buses.instrument) ? "simbus:instrument" : sc.buses.instrument;
+    instrument_uri =
+        is_private_simbus(sc.buses.instrument) ? "simbus:" + instrument_name : sc.buses.instrument;
   try {
     if (is_private_simbus(sc.buses.vehicle)) owners.push_back(std::make_unique<bus::SimbusOwner>("vehicle"));
     if (is_private_simbus(sc.buses.instrument))
-      owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
+      owners.push_back(std::make_unique<bus::SimbusOwner>(instrument_name));
     // The medium model (buses.bitrate) on the private buses; a real bus has its own bit rate.
     if (sc.buses.bitrate != 0)
       for (const auto& o : owners)
@@ -230,7 +254,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.message = std::string("cannot create the simbus buses: ") + e.what();
     return out;
   }
-  auto label_of = [](const std::string& uri) {
+  auto label_of = [&](const std::string& uri) {
+    if (uri == "simbus:" + instrument_name) return std::string("instrument");
     const auto c = uri.find(':');
     return c == std::string::npos ? uri : uri.substr(c + 1);
   };
@@ -244,6 +269,26 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   if (instrument_uri != vehicle_uri)
     out.buses.push_back({label_of(instrument_uri), instrument_uri,
                          dir + "/bus-" + label_of(instrument_uri) + ".rec", is_simbus(instrument_uri)});
+
+  // The link to an external controller, opened before the recorder starts. In lockstep on simbus
+  // the bus time is 0 from here on, so the set-up's frames come first in bus.log (the plant sets it
+  // from then on); it is cleared again at the end, for the controller's traffic between runs.
+  std::unique_ptr<ControllerLink> link;
+  const bool link_sets_time =
+      external && sc.mode == RunMode::kLockstep && vehicle_uri.rfind("simbus:", 0) == 0;
+  if (external) {
+    try {
+      LinkOptions lo;
+      lo.bus = vehicle_uri;
+      lo.server = sc.harness.controller_node;
+      link = std::make_unique<ControllerLink>(lo);
+    } catch (const std::exception& e) {
+      out.message = e.what();
+      return out;
+    }
+    if (link_sets_time) (void)link->transport().set_bus_time_us(0);
+    out.external.emplace();
+  }
 
   std::unique_ptr<Recorder> recorder;
   try {
@@ -268,7 +313,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                         out.controller.report_path, out.truth_csv, out.truth_csv + ".rows"})
     fs::remove(p);
 
-  const std::vector<std::pair<std::string, std::string>> env{{"HIL_SIMBUS_SCOPE", scope}};
+  std::vector<std::pair<std::string, std::string>> env{{"HIL_SIMBUS_SCOPE", scope}};
+  if (external) env.clear();  // the children inherit the caller's scope
   char seed[32];
   std::snprintf(seed, sizeof seed, "%llu", static_cast<unsigned long long>(sc.world.seed));
   char stall[32];
@@ -319,11 +365,23 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
       msg += std::string("; the bus logs could not be merged: ") + e.what();
     }
     out.phases.merged_s = since_start();
+    if (link) {
+      if (link_sets_time) (void)link->transport().clear_bus_time();
+      link.reset();
+    }
     out.end = end;
     out.message = std::move(msg);
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     return out;
   };
+
+  if (external) {
+    const ExternalStep st = prepare_external(sc, *link, *out.external, since_start);
+    if (!st.ok()) {
+      out.before_clock = true;
+      return finish(external_end(st.end), st.message);
+    }
+  }
 
   // The plant first; it signals on fd 3 once its endpoints are open.
   int ready[2];
@@ -411,6 +469,14 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
       return finish(RunEnd::kSetupFailed, "hil gcs did not start:\n" + tail_of(out.gcs.log_path, 12));
   }
 
+  if (external) {
+    const ExternalStep st = start_external(
+        *link, *out.external, static_cast<int64_t>(sc.harness.stall_timeout_s * 1e6), since_start);
+    if (!st.ok()) {
+      out.before_clock = true;
+      return finish(external_end(st.end), st.message);
+    }
+  }
   SpawnSpec cs;
   cs.exe = ctl_exe;
   cs.args = {"--bus",
@@ -431,7 +497,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   if (sc.mode == RunMode::kLockstep) cs.nice = opt.child_nice;
   cs.output_path = out.controller.log_path;
   try {
-    controller = Child::spawn(cs);
+    if (!external) controller = Child::spawn(cs);
   } catch (const std::exception& e) {
     return finish(RunEnd::kSetupFailed, e.what());
   }
@@ -486,6 +552,13 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
         return finish(RunEnd::kControllerDied, "hil-controller died (" + e->describe() +
                                                    ") at t=" + fmt_t(recorder->sim_time_us()) + ":\n" +
                                                    tail_of(out.controller.log_path, 12));
+      }
+    }
+    if (link) {
+      const ExternalStep st = watch_external(*link, sc.mode == RunMode::kRealtime);
+      if (!st.ok()) {
+        if (opt.progress) std::fprintf(stderr, "\n");
+        return finish(external_end(st.end), st.message + " at t=" + fmt_t(recorder->sim_time_us()));
       }
     }
     const int64_t t = recorder->sim_time_us();

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "external.hpp"
 #include "process.hpp"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -71,8 +72,15 @@ enum class RunEnd {
   kWallTimeout,        ///< the whole run exceeded its wall-clock bound
   kInterrupted,        ///< SIGINT/SIGTERM to hil
   kSetupFailed,        ///< buses, files or processes could not be set up
+  // An external controller (external.hpp):
+  kControllerMissing,       ///< no NodeStatus of its node on the vehicle bus
+  kControllerMismatch,      ///< another program, software version or parameter table
+  kControllerRefused,       ///< it refused a parameter (or the session start)
+  kControllerRestarted,     ///< its NodeStatus uptime went back
+  kControllerNotAnswering,  ///< a request unanswered, or (real time) no NodeStatus for 3 s
 };
 const char* to_string(RunEnd e);
+RunEnd external_end(ExternalEnd e);
 
 struct ProcessOutcome {
   std::string name;
@@ -110,6 +118,10 @@ struct RunOutcome {
   struct Phases {
     double plant_ready_s = 0, ended_s = 0, stopped_s = 0, merged_s = 0;
   } phases;
+  /// An external controller: what the set-up found and did (external.hpp).
+  std::optional<ExternalReport> external;
+  /// The run ended before the plant's clock started (hil run exits 2: nothing was simulated).
+  bool before_clock = false;
   [[nodiscard]] bool ran_to_end() const { return end == RunEnd::kCompleted; }
 };
 

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "hil/control/params_yaml.hpp"
 #include "hil/plant/world_file.hpp"
 
 namespace hil::harness {
@@ -166,7 +168,30 @@ void read_harness(MapReader& top, Scenario& sc) {
                       {"completed", "controller_stalled", "controller_died", "plant_failed", "hung"});
   std::replace(end.begin(), end.end(), '_', ' ');
   sc.harness.expect_end = end;
+  if (h.has("controller") && !parse_controller_choice(h.optional_string("controller", "spawn"), sc.harness))
+    h.fail("controller", "must be spawn, external or external=NODE_ID (NODE_ID 1..127)");
   h.finish();
+}
+
+// An external controller: the run cannot start, kill or signal it, and it lives on a bus the user
+// names.
+void check_external_controller(const YAML::Node& root, const std::string& file, const Scenario& sc) {
+  if (!sc.harness.external_controller) return;
+  const std::string at = root["harness"] && root["harness"]["controller"]
+                             ? where(file, root["harness"]["controller"]) + ": harness.controller"
+                             : file + ": --controller";
+  if (sc.buses.vehicle == "simbus")
+    throw InputError(at +
+                     ": an external controller needs a named vehicle bus (the run's private simbus has "
+                     "no controller on it): give the bus it runs on, e.g. --bus simbus:NAME, vcan0 or can0");
+  for (const ProcessFault& pf : sc.process_faults)
+    if (pf.process == "controller")
+      throw InputError(pf.where +
+                       ": faults: process: controller: the controller is external (hil run does not start "
+                       "it), so it cannot signal it; stop it yourself, or run with a spawned controller");
+  if (sc.harness.expect_end != "completed")
+    throw InputError(at + ": harness.expect_end '" + sc.harness.expect_end +
+                     "' needs a spawned controller (an external one is never stopped by the run)");
 }
 
 /// controller: nested keys of the parameter table. Each leaf is checked here, at its own line.
@@ -407,6 +432,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   if (overrides.vehicle_bus) sc.buses.vehicle = *overrides.vehicle_bus;
   if (overrides.instrument_bus) sc.buses.instrument = *overrides.instrument_bus;
   read_harness(top, sc);
+  if (overrides.controller && !parse_controller_choice(*overrides.controller, sc.harness))
+    throw InputError("--controller: '" + *overrides.controller +
+                     "' is not spawn, external or external=NODE_ID (NODE_ID 1..127)");
   if (top.has("controller")) read_controller_overrides(top.node("controller"), file, "", sc);
   try {
     (void)control::make_config(sc.params);
@@ -428,6 +456,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     }
   }
   top.finish();
+  check_external_controller(root, file, sc);
   return sc;
 }
 
@@ -439,35 +468,29 @@ Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrid
   return parse_scenario(ss.str(), path, overrides.base_dir ? *overrides.base_dir : dir_of(path), overrides);
 }
 
-std::string params_yaml(const control::ParamValues& values) {
-  // Nest "a.b.c" keys into maps, in table order.
-  YAML::Node root(YAML::NodeType::Map);
-  for (const control::ParamSpec& s : control::param_table()) {
-    std::string_view key = s.key;
-    std::vector<std::string> parts;
-    for (std::size_t p; (p = key.find('.')) != std::string_view::npos; key.remove_prefix(p + 1))
-      parts.emplace_back(key.substr(0, p));
-    parts.emplace_back(key);
-    std::vector<YAML::Node> chain{root};
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-      YAML::Node next = chain.back()[parts[i]];
-      if (!next.IsMap()) next = YAML::Node(YAML::NodeType::Map);
-      chain.back()[parts[i]] = next;
-      chain.push_back(chain.back()[parts[i]]);
-    }
-    const double v = values.get(s.id);
-    if (s.kind == control::ParamKind::kReal) {
-      std::ostringstream o;
-      o.precision(17);
-      o << v;
-      chain.back()[parts.back()] = o.str();
-    } else {
-      chain.back()[parts.back()] = control::format_value(s, v);
-    }
+bool parse_controller_choice(std::string_view text, HarnessOptions& h) {
+  if (text == "spawn") {
+    h.external_controller = false;
+    return true;
   }
-  YAML::Emitter out;
-  out << root;
-  return std::string("# Controller parameters of this run, written by hil run.\n") + out.c_str() + "\n";
+  if (text == "external") {
+    h.external_controller = true;
+    h.controller_node = 10;
+    return true;
+  }
+  constexpr std::string_view kPrefix = "external=";
+  if (!text.starts_with(kPrefix)) return false;
+  const std::string_view n = text.substr(kPrefix.size());
+  int id = 0;
+  const auto r = std::from_chars(n.data(), n.data() + n.size(), id);
+  if (n.empty() || r.ec != std::errc() || r.ptr != n.data() + n.size() || id < 1 || id > 127) return false;
+  h.external_controller = true;
+  h.controller_node = static_cast<uint8_t>(id);
+  return true;
+}
+
+std::string params_yaml(const control::ParamValues& values) {
+  return control::params_yaml_text(values, "Controller parameters of this run, written by hil run.");
 }
 
 }  // namespace hil::harness

@@ -81,14 +81,22 @@ struct ProcessFault {
 };
 
 struct HarnessOptions {
-  double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
-  double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
+  double stall_timeout_s = 5.0;     ///< wall clock: a lockstep reply that never comes
+  double wall_timeout_s = 0.0;      ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
   int64_t telemetry_period_us = 0;  ///< plant truth decimation (0: the plant's default)
   /// How the run is expected to end ("completed" by default; a fault scenario may expect e.g.
   /// "controller died"): the run check passes when the end matches. When it is "controller died",
   /// the plant runs on to the end without a controller once the controller has died.
   std::string expect_end = "completed";
+  /// The controller: started by hil run (false, "spawn"), or one that is already running on the
+  /// vehicle bus (true: "external" or "external=NODE_ID"; README docs/board-in-the-loop.md). Key
+  /// harness.controller, or hil run --controller.
+  bool external_controller = false;
+  uint8_t controller_node = 10;  ///< the external controller's node ID
 };
+
+/// Parses "spawn", "external" or "external=NODE_ID" (1..127) into `h`; false if it is none of them.
+[[nodiscard]] bool parse_controller_choice(std::string_view text, HarnessOptions& h);
 
 struct Scenario {
   std::string file;  ///< as given
@@ -126,6 +134,8 @@ struct ScenarioOverrides {
   std::optional<RunMode> mode;
   std::optional<std::string> vehicle_bus;
   std::optional<std::string> instrument_bus;
+  /// harness.controller as hil run --controller gives it ("spawn", "external", "external=N").
+  std::optional<std::string> controller;
   /// Folder that relative paths in the file resolve against (default: the file's own folder); a
   /// sweep's run scenarios live in the run folder but name files beside the base scenario.
   std::optional<std::string> base_dir;

@@ -16,29 +16,6 @@
 #include "verbs.hpp"
 
 namespace hil::harness {
-namespace {
-
-/// Adds series derived from the decoded ones: the controller's force estimate along the first
-/// sensed wall's normal (what the wall F/T measures).
-void add_derived(const Scenario& sc, SeriesTable& decoded) {
-  const plant::WallParams* wall = nullptr;
-  for (const auto& w : sc.world.walls)
-    if (w.ft_sensor) {
-      wall = &w;
-      break;
-    }
-  if (wall == nullptr || !decoded.count("ctl_fext_x_N")) return;
-  const plant::Vec3 n = wall->normal_W.normalized();
-  const Series& x = decoded["ctl_fext_x_N"];
-  const Series& y = decoded["ctl_fext_y_N"];
-  const Series& z = decoded["ctl_fext_z_N"];
-  Series out;
-  for (std::size_t i = 0; i < x.v.size() && i < y.v.size() && i < z.v.size(); ++i)
-    out.push(x.t_us[i], n.x() * x.v[i] + n.y() * y.v[i] + n.z() * z.v[i]);
-  decoded["ctl_fext_normal_N"] = std::move(out);
-}
-
-}  // namespace
 
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
@@ -56,6 +33,10 @@ int verb_run(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "print only the verdict line");
   app.add_option("--plant-exe", plant_exe, "the hil-plant to run (default: next to hil)");
   app.add_option("--controller-exe", ctl_exe, "the hil-controller to run (default: next to hil)");
+  std::string controller;
+  app.add_option("--controller", controller,
+                 "spawn (default: hil run starts hil-controller), or external[=NODE_ID]: use the controller "
+                 "already running on the vehicle bus (node 10 unless given; docs/board-in-the-loop.md)");
   app.add_flag("--gcs-script", gcs_script,
                "play the scenario's ground_station list with `hil gcs --script` as a separate process (bus "
                "clock in lockstep, wall clock in real time) instead of the plant's scripted node");
@@ -111,6 +92,7 @@ int verb_run(int argc, char** argv) {
   if (realtime) ov.mode = RunMode::kRealtime;
   if (lockstep) ov.mode = RunMode::kLockstep;
   if (!scenario_dir.empty()) ov.base_dir = scenario_dir;
+  if (!controller.empty()) ov.controller = controller;
   if (!bus_override.empty()) {
     const auto c = bus_override.find(',');
     ov.vehicle_bus = bus_override.substr(0, c);
@@ -167,7 +149,7 @@ int verb_run(int argc, char** argv) {
   } catch (const std::exception& e) {
     record_note += (record_note.empty() ? "" : "; ") + std::string(e.what());
   }
-  add_derived(sc, decoded);
+  add_derived_series(sc, decoded);
   SeriesTable all = series;
   for (const auto& [k, v] : decoded) all[k] = v;
   const RunFacts facts = load_run_facts(run, bus);
@@ -213,6 +195,7 @@ int verb_run(int argc, char** argv) {
     if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
   }
   if (run.end == RunEnd::kInterrupted) return 130;
+  if (run.before_clock) return 2;  // an external controller that was not there or not usable: nothing ran
   return rep.pass() ? 0 : 1;
 }
 

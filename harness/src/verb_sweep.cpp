@@ -83,6 +83,10 @@ int verb_sweep(int argc, char** argv) {
       "--shard", shard_text,
       "only shard K of N: K/N, 0-based, run i belongs to shard i mod N; or auto (from HIL_SHARD_INDEX/"
       "HIL_SHARD_COUNT, SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or CI_NODE_INDEX)");
+  std::string controller;
+  app.add_option("--controller", controller,
+                 "spawn (default), or external[=NODE_ID]: every run uses the controller already running on "
+                 "the vehicle bus (one run at a time; hil run --controller)");
   app.add_flag("--dry-run", dry, "list the expanded runs (of the shard) and exit; writes nothing");
   app.add_flag("--no-plots", no_plots, "no overlay plots in the summary");
   try {
@@ -125,7 +129,22 @@ int verb_sweep(int argc, char** argv) {
     return 0;
   }
 
+  HarnessOptions controller_choice;
+  if (!controller.empty() && !parse_controller_choice(controller, controller_choice)) {
+    std::fprintf(stderr, "hil sweep: --controller: '%s' is not spawn, external or external=NODE_ID\n",
+                 controller.c_str());
+    return 2;
+  }
   if (out.empty()) out = default_out_dir(spec.name);
+  if (controller_choice.external_controller) {
+    if (jobs > 1) {
+      std::fprintf(stderr,
+                   "hil sweep: --controller %s: one controller serves the runs one at a time: use --jobs 1\n",
+                   controller.c_str());
+      return 2;
+    }
+    jobs = 1;
+  }
   // Runs on a SocketCAN bus (vcan0, can0) would meet there: one at a time. simbus buses, named or
   // not, are private to each run (its HIL_SIMBUS_SCOPE).
   for (const std::size_t i : selected)
@@ -165,6 +184,8 @@ int verb_sweep(int argc, char** argv) {
                          {"run", dir + "/scenario.yaml", "--out", dir, "-q", "--scenario-dir", base_dir,
                           "--child-nice", std::to_string(kChildNice), "--spin-us", spin},
                          dir + "/hil-run.log"});
+      if (!controller.empty())
+        joblist.back().args.insert(joblist.back().args.end(), {"--controller", controller});
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "hil sweep: %s\n", e.what());

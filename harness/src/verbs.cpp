@@ -17,6 +17,9 @@ std::span<const Verb> verbs() {
       Verb{"bench", "performance measurements of the whole stack", verb_bench},
       Verb{"gcs", "the operator's ground station on a real or virtual bus", verb_gcs},
       Verb{"preflight", "list the nodes on a bus and check what the controller needs", verb_preflight},
+      Verb{"params", "a running controller's parameters over the bus (list, get, set, save, erase, restart)",
+           verb_params},
+      Verb{"judge", "judge a recorded candump log with a scenario's bus-signal expectations", verb_judge},
   };
   return kVerbs;
 }

@@ -26,6 +26,8 @@ int verb_bus_load(int argc, char** argv);
 int verb_bench(int argc, char** argv);
 int verb_gcs(int argc, char** argv);
 int verb_preflight(int argc, char** argv);
+int verb_params(int argc, char** argv);
+int verb_judge(int argc, char** argv);
 
 /// Every verb, in the order `hil --help` lists them.
 std::span<const Verb> verbs();

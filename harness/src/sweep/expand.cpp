@@ -256,6 +256,10 @@ Expansion expand_sweep(const SweepSpec& spec) {
         run.shared_bus = sc.buses.vehicle;
       else if (shared(sc.buses.instrument))
         run.shared_bus = sc.buses.instrument;
+      // One controller process serves the runs one after the other.
+      if (sc.harness.external_controller)
+        run.shared_bus = sc.buses.vehicle + " (an external controller, node " +
+                         std::to_string(sc.harness.controller_node) + ")";
     } catch (const InputError& e) {
       const std::string rest = strip_location(e.what(), spec.base_path);
       const auto key = message_key(rest);
