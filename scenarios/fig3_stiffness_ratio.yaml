@@ -14,7 +14,7 @@
 # [25, 32] s: the 3–7 cm/s impacts bounce once, two spikes 0.3 s apart, then the contact holds).
 #
 # Bounds, per run (fig8's, on every run): the steady force within 5% of its own closed form (the
-# issue's bound; measured 0.6%, 0.9%, 1.6% at seed 8, at most 1.3% over seeds 1-4), no loss of
+# required bound; measured 0.6%, 0.9%, 1.6% at seed 8, at most 1.3% over seeds 1-4), no loss of
 # contact, penetration below 1 mm, the force estimate within 0.15 N RMS of the F/T sensor (measured
 # 0.05-0.06 N). fig8's settling bound (the force within 5% of its final value within 6 s) cannot
 # hold here: the contact wobbles by about 0.02 N RMS at every force (plant truth), 4% of the 0.5 N

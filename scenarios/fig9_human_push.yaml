@@ -19,7 +19,7 @@
 # gains (metric rest_displacement_error). The relative damping of the generic coupling (eq. 10)
 # cancels in the same way, so the formula holds for both couplings.
 #
-# Bounds: the rest position within 10% of the closed form (the issue's bound; measured ≈ 1.4%: the
+# Bounds: the rest position within 10% of the closed form (the required bound; measured ≈ 1.4%: the
 # quadratic drag, the attitude loop and the estimator are not in the closed form), and a
 # displacement of at least 5 cm so a vehicle that ignores the push cannot pass.
 name: fig9_human_push

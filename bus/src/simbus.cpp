@@ -1,6 +1,6 @@
 // simbus: one shared-memory ring per bus, appended to under a process-shared robust mutex, read
 // lock-free by every endpoint through its own cursor; futex wake-ups. See simbus.hpp for names and
-// lifecycle and the README's Bus section for the design.
+// lifecycle and docs/bus.md for the design.
 //
 // Memory layout of /dev/shm/hil-simbus.<uid>.<scope>.<name>:
 //   Header (a few cache lines) | Slot[kSimbusSlots]
@@ -85,7 +85,7 @@ struct Header {
   alignas(64) std::atomic<int64_t> bus_time_us;
   alignas(64) std::atomic<uint32_t> next_endpoint;  // endpoint numbers, never reused in a segment
   std::atomic<uint64_t> lock_recoveries;
-  // The bus model (issue 8), zero-initialised = off; applied in append(), the single place where a
+  // The medium model and bus-off, zero-initialised = off; applied in append(), the single place where a
   // frame enters the bus. Written under the lock (bitrates also by simbus_set_bitrate, once, before
   // the run), read under it.
   alignas(64) std::atomic<uint64_t> bus_off_mask[2];  // endpoints 0..127 in bus-off (fault injection)
@@ -734,7 +734,7 @@ class Simbus final : public Transport {
     int64_t ts = bus_time != kNoBusTime ? bus_time : clock_us(CLOCK_REALTIME);
     // Medium model: a FIFO wire at the configured bit rate. A frame starts when it is sent or when
     // the frame before it has left the wire, whichever is later, and is stamped with the end of
-    // its transmission, so frames queued behind a flood arrive later (README "Faults").
+    // its transmission, so frames queued behind a flood arrive later (docs/faults.md).
     if (const uint32_t br = h->bitrate.load(std::memory_order_relaxed); br != 0 && !f.error()) {
       const int64_t sent_ns = ts * 1000;
       const int64_t busy = h->busy_until_ns.load(std::memory_order_relaxed);

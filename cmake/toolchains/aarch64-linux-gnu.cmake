@@ -12,7 +12,8 @@
 # Header-only, architecture-independent packages (Eigen, CLI11: Architecture all, Multi-Arch foreign)
 # are used from the native install. libyaml-cpp-dev is not Multi-Arch in Debian 12: its arm64 variant
 # would replace the native one, so `./hil build --target arm64` unpacks it (with `apt-get download` and
-# `dpkg -x`) into build/arm64-deps and passes -Dyaml-cpp_DIR; the README ("Cross build") says more.
+# `dpkg -x`) into build/arm64-deps and passes -Dyaml-cpp_DIR; docs/vehicle.md ("Cross build for
+# arm64") says more.
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)

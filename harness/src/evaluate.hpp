@@ -74,8 +74,8 @@ Judgement judge(const Scenario& sc, const SeriesTable& series);
 /// virtual force commanded at t; nullopt without a wall or outside interaction mode.
 std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us);
 
-/// The closed form of the rest displacement after the pushes (README: integrating eq. 20 over the
-/// push): Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) along the push direction.
+/// The closed form of the rest displacement after the pushes (docs/scenarios.md, "Metrics": integrating eq.
+/// 20 over the push): Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) along the push direction.
 std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& series);
 
 }  // namespace hil::harness

@@ -9,7 +9,7 @@
 namespace hil::harness {
 namespace {
 
-// Failsafe reasons and actions as the controller names them (README "Failsafes"), by wire code
+// Failsafe reasons and actions as the controller names them (docs/controller.md, "Failsafes"), by wire code
 // (hil.interaction.State: reason uint6, action uint2).
 constexpr const char* kReasons[] = {"none",       "imu_silence",         "mocap_silence",   "esc_offline",
                                     "non_finite", "node_status_missing", "command_timeout", "other"};

@@ -48,8 +48,8 @@ bool has_option(const std::vector<std::string>& args, const std::string& name) {
 // The busy-wait of both processes in lockstep (RunOptions::spin_us), or -1: leave them their own
 // default (real time, or a SocketCAN bus, where the simbus spin does not apply). Spinning is what
 // keeps the plant and the controller on two CPUs: when both sleep on the futex at every handoff,
-// the scheduler wakes each onto the other's CPU and every cycle pays two wake-ups (README
-// "Performance": about 3x the loop's wall time on 2 cores).
+// the scheduler wakes each onto the other's CPU and every cycle pays two wake-ups
+// (docs/performance.md, "The defaults and why": about 3x the loop's wall time on 2 cores).
 int lockstep_spin_us(const Scenario& sc, const RunOptions& opt) {
   if (sc.mode != RunMode::kLockstep || !is_private_simbus(sc.buses.vehicle)) return -1;
   if (opt.spin_us >= 0) return opt.spin_us;

@@ -1,7 +1,7 @@
 // Running one scenario: buses, the two processes, the recorder, supervision.
 //
-// execute_run() follows the README's start-up / lockstep / shutdown contract: it creates the buses
-// (private simbus buses in a fresh scope, or the SocketCAN interfaces the scenario names), opens the
+// execute_run() follows the start-up / lockstep / shutdown contract of docs/architecture.md: it creates the
+// buses (private simbus buses in a fresh scope, or the SocketCAN interfaces the scenario names), opens the
 // recorder on each, starts hil-plant and waits for its ready signal, starts hil-controller, and
 // supervises both until the plant ends the run. Every way a run can end has a named outcome; no
 // process outlives the run and no simbus segment is left behind.
@@ -18,7 +18,7 @@
 
 namespace hil::harness {
 
-/// Defaults of RunOptions (README "Performance" has the measurements behind them). The recorder's
+/// Defaults of RunOptions (docs/performance.md has the measurements behind them). The recorder's
 /// clock also times a scenario's process faults (a kill goes out once the recorded bus time passes
 /// its at_s), so runs with process faults poll 10 times as often.
 inline constexpr int64_t kDefaultRecorderPollUs = 5000;

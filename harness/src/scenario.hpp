@@ -3,9 +3,9 @@
 // One YAML file holds two kinds of keys at its top level:
 // - the harness's own keys: name, description, mode, buses, controller, expect, faults, harness;
 // - every key of a plant world file (seed, duration_s, physics, vehicle, initial, walls, pushes,
-//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands these to
-//   the plant's own world loader, with its own keys blanked out line for line, so an error in any
-//   of them names the scenario file, line and column.
+//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; docs/plant.md, "World file keys"). The harness
+//   hands these to the plant's own world loader, with its own keys blanked out line for line, so an error in
+//   any of them names the scenario file, line and column.
 // The `controller` section overrides controller parameters (keys of `hil-controller --print-params`,
 // nested as in controller/params/pelican.yaml); it is checked against the parameter table here.
 //
@@ -81,8 +81,8 @@ struct ProcessFault {
 };
 
 struct HarnessOptions {
-  double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
-  double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
+  double stall_timeout_s = 5.0;     ///< wall clock: a lockstep reply that never comes
+  double wall_timeout_s = 0.0;      ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
   int64_t telemetry_period_us = 0;  ///< plant truth decimation (0: the plant's default)
   /// How the run is expected to end ("completed" by default; a fault scenario may expect e.g.
   /// "controller died"): the run check passes when the end matches. When it is "controller died",

@@ -1,7 +1,7 @@
-// hil bench: the stack's speed (issue 10). Lockstep real-time factor of each scenario with the split
-// of its wall time, the physics-only figure of the same trajectory, real-time latency against the
-// bare bus round trip, the bus budget and peak memory. See bench/stack_bench.hpp for the method.
-// Writes bench.json (every run's figures) in --out; prints the tables the README quotes.
+// hil bench: the stack's speed, measured the way a user runs it. Lockstep real-time factor of each
+// scenario with the split of its wall time, the physics-only figure of the same trajectory, real-time latency
+// against the bare bus round trip, the bus budget and peak memory. See bench/stack_bench.hpp for the method.
+// Writes bench.json (every run's figures) in --out; prints the tables docs/performance.md quotes.
 #include <sys/utsname.h>
 #include <unistd.h>
 

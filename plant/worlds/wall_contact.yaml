@@ -3,7 +3,7 @@
 # F/T sensor measures the contact, and the scripted ground station arms, holds, then pushes the
 # virtual mass toward the wall with f_v. (The controller arms only once it has heard every sensor and
 # ESC, so a vehicle started in the air would fall until then: hence the floor.)
-# Run alone:  hil-plant --world plant/worlds/wall_contact.yaml ...   (every key: README, "Plant")
+# Run alone:  hil-plant --world plant/worlds/wall_contact.yaml ...   (every key: docs/plant.md)
 seed: 7
 duration_s: 20
 

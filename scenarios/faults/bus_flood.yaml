@@ -13,7 +13,7 @@
 # queue behind it (a FIFO wire: the model's worst case, a priority-0 flood), the latency grows to a
 # few ms (measured max 6.2 ms) but stays bounded because the load is under 100%, and the hover
 # holds within 2 cm. A flood beyond 100% of the wire would grow the queue without
-# bound: the controller has no failsafe for a late bus (README "Faults and bad input").
+# bound: the controller has no failsafe for a late bus (docs/faults.md).
 name: bus_flood
 description: a 400 kbit/s babbling node on a modelled 1 Mbit/s bus in hover; later commands, hover holds
 duration_s: 11

@@ -8,13 +8,13 @@
 # emulated ESCs do without a controller is recorded.
 #
 # Expected. The ESCs stop their motors when no valid command came for esc.timeout_s = 0.2 s
-# (plant README); the vehicle
+# (docs/plant.md); the vehicle
 # falls 0.9 m and hits the floor about 0.65 s after the kill. The outcome names the process and the
 # time ("hil-controller died (killed by SIGKILL) at t=6.xxx s"). The signal goes out when the
 # recorded bus time has reached 6 s; the harness polls every 0.5 ms of wall time while a process
 # fault is pending and lockstep runs tens of times real time, so it lands some tens of ms of
-# simulated time late, more when the recorder is descheduled on a loaded machine (measured: README
-# table). Only the lower bound is the harness's to promise: controller_died_at >= 6.0 s. Motors-off
+# simulated time late, more when the recorder is descheduled on a loaded machine (measured: docs/faults.md,
+# "What the system does"). Only the lower bound is the harness's to promise: controller_died_at >= 6.0 s. Motors-off
 # and touchdown are measured from that death (lockstep cannot pass an unanswered sample, so it is
 # within a sample of the controller's last reply): motors off 0.2 s later, within [0.19, 0.21] s.
 # Every RawCommand the plant received is in bus.log and every line of it parses.

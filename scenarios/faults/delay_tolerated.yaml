@@ -11,7 +11,7 @@
 # than the mocap_silence bound: the newest pose must be under fs.mocap_timeout = 100 ms old when
 # the next arrives one period (10 ms) later, so delays up to 100 - 10 - 10 = 80 ms are tolerated
 # (delay_beyond.yaml shows 150 ms: the failsafe). Within it the closed loop sees only the position
-# estimate's own delay-free propagation: same bounds as fig8 (measured: README table).
+# estimate's own delay-free propagation: same bounds as fig8 (measured: docs/faults.md).
 name: delay_tolerated
 description: fig8 with every mocap pose 40 ms late (within the 80 ms tolerance) still passes
 duration_s: 25

@@ -4,7 +4,7 @@
 # Set-up. hover.yaml's take-off to (0, 0, -1) m; at t = 6 s ESC 2 (node 22) sends nothing more: no
 # esc.Status, no NodeStatus. It still drives its motor (a dead transmitter, not a dead motor).
 #
-# Expected (controller README, "Failsafes": an ESC's Status silent > fs.esc_timeout = 250 ms =>
+# Expected (docs/controller.md, "Failsafes": an ESC's Status silent > fs.esc_timeout = 250 ms =>
 # land). Status comes at 20 Hz, so the last one before the fault is at most 50 ms old and the
 # failsafe engages at most 250 ms + one IMU period (2 ms) after the fault (measured: 200 ms: the
 # last Status went out at 5.95 s, ahead of that boundary's IMU sample, so it is stamped 5.948 s). The result names the reason, esc_offline. The landing is the

@@ -3,7 +3,7 @@
 # Set-up. hover.yaml's take-off to (0, 0, -1) m; at t = 6 s the IMU node stops sending (a sensor
 # dropout in the plant's IMU device: its ImuSample transfers never reach the bus) until the end.
 #
-# Expected (controller README, "Failsafes": IMU silence > fs.imu_timeout = 50 ms => disarm). With no
+# Expected (docs/controller.md, "Failsafes": IMU silence > fs.imu_timeout = 50 ms => disarm). With no
 # IMU sample there is no control cycle, so the silence is seen by the controller's watchdog on the
 # mocap poses: the first pose captured more than 50 ms after the last sample (5.998 s) disarms.
 # Poses are captured every 10 ms, so the bound from the fault is 50 ms + one mocap period = 60 ms

@@ -3,7 +3,7 @@
 # Set-up. hover.yaml's take-off to (0, 0, -1) m; at t = 6 s the mocap device stops delivering poses
 # (a sensor dropout) until the end.
 #
-# Expected (controller README, "Failsafes": newest mocap capture older than fs.mocap_timeout = 100 ms
+# Expected (docs/controller.md, "Failsafes": newest mocap capture older than fs.mocap_timeout = 100 ms
 # => land). The last pose delivered before the fault was captured 10 ms earlier (mocap latency), so
 # the failsafe engages at most 100 ms + one IMU period (2 ms) after the fault (measured: 82 ms). The
 # land mode then descends at land.speed (0.4 m/s) on the IMU alone (the estimator's dead
@@ -16,7 +16,7 @@
 # detection (|v| < 0.1 m/s for 1 s) never fires. What disarms it is the land mode's backstop,
 # land.timeout, set here to 4 s (default 60 s): disarmed 4 s after the failsafe engaged, 4.08 s
 # after the fault. With mocap, the same landing settles and disarms by detection in 1.3 s
-# (README, "Faults and bad input").
+# (docs/faults.md).
 name: mocap_loss
 description: the mocap poses stop at t = 6 s in hover; mocap_silence => land, then disarm
 duration_s: 14

@@ -4,7 +4,7 @@
 # Set-up. hover.yaml's take-off to (0, 0, -1) m; at t = 6 s motor 0 (the front rotor, ESC 20) stops
 # turning whatever it is commanded (thrust scale 0). Its ESC still answers and reports rpm 0.
 #
-# Expected. The controller has no failsafe for a lost rotor (README "Faults and bad input": none of
+# Expected. The controller has no failsafe for a lost rotor (docs/faults.md: none of
 # its reasons fires: the IMU, mocap and every ESC keep talking), so it fights on: the mixer
 # saturates (mixer_saturated counts it) and the vehicle rolls over and falls. The harness reports
 # the loss of control (tilt above 60 degrees, or a floor impact above 2 m/s) within 1 s of the

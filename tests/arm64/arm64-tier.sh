@@ -49,7 +49,7 @@ case "$what" in
   compare)
     # The same scenario and seed with the native and the arm64 controller: the bus logs are compared
     # byte for byte. -ffp-contract=off on both sides; libm (sin, cos, atan2, sqrt, exp) comes from each
-    # architecture's glibc. The README says what this found.
+    # architecture's glibc. docs/vehicle.md ("Byte identity") says what this found.
     scenario=$1
     base="$wrappers/runs/compare"
     rm -rf "$base"
@@ -99,7 +99,7 @@ case "$what" in
     #    held by a dead thread and the native sender blocks: this test records that, bounded by a timeout.
     (echo go | "$peer_wrap" simbus:robust crash-lock > /dev/null 2>&1) 2> /dev/null || true
     if echo go | timeout 5 "$bus_peer" simbus:robust send 0x200 1 > /dev/null 2>&1; then
-      echo "robust lock: recovered after the aarch64 peer died holding it (qemu emulates robust futex lists now: update the README)"
+      echo "robust lock: recovered after the aarch64 peer died holding it (qemu emulates robust futex lists now: update docs/vehicle.md)"
       robust=recovered
     else
       robust=blocked

@@ -33,7 +33,7 @@ gtest_discover_tests(test_bus_socketcan DISCOVERY_TIMEOUT 60
 
 add_subdirectory(dronecan)
 
-# simbus's medium model and injected bus-off (issue 8); the frame times come from the bus-load model.
+# simbus's medium model and injected bus-off; the frame times come from the bus-load model.
 hil_add_gtest(test_bus_simbus_model SOURCES test_simbus_model.cpp LIBS hil_bus hil_dronecan LABELS "bus;faults")
 
 # Benchmark (not in ctest; `./hil bench` runs it): simbus round trip and throughput between two

@@ -1,5 +1,5 @@
-// Transport semantics, the same cases for every transport: what design.md section 5 promises
-// ("behave like vcan to the letter"). Multi-process cases run bus_peer (peer_process.hpp) and
+// Transport semantics, the same cases for every transport: every transport behaves like vcan to the
+// letter (docs/bus.md, "The Transport API"). Multi-process cases run bus_peer (peer_process.hpp) and
 // synchronise through pipes and the bus itself, never by sleeping.
 #include "transport_suite.hpp"
 

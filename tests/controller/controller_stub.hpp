@@ -120,7 +120,7 @@ class ControllerProcess {
   bool reaped_ = false;
 };
 
-/// The default node IDs (README, "Default node IDs").
+/// The default node IDs (docs/architecture.md, "Node IDs").
 struct Ids {
   uint8_t controller = 10;
   uint8_t esc_base = 20;

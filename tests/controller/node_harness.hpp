@@ -47,8 +47,8 @@ class Encoder {
   std::map<std::pair<uint8_t, uint16_t>, dc::TransferIdCounter> tids_;
 };
 
-/// Hover sensor data and the default schedule of the vehicle bus (README, bus load): what the plant
-/// and the ground station send in one 2 ms IMU period, as frames.
+/// Hover sensor data and the default schedule of the vehicle bus (docs/dronecan.md, "Bus load"): what
+/// the plant and the ground station send in one 2 ms IMU period, as frames.
 struct Schedule {
   static dc::ImuSample hover_imu(int64_t t) {
     dc::ImuSample s;

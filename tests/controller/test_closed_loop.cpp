@@ -153,7 +153,7 @@ void add_wall(Rig& rig, double x_w) {
 }  // namespace
 
 TEST(ClosedLoop, WallContactForceIsKprOverKpvTimesFv) {
-  // K_p^r/K_p^v = 2 on x: a steady push of f_v = 0.4 N holds 0.8 N on the wall (design.md §7).
+  // K_p^r/K_p^v = 2 on x: a steady push of f_v = 0.4 N holds 0.8 N on the wall.
   const ControllerConfig cfg = config_with({{ParamId::vm_x_stiffness, 7.2}});
   Rig rig(cfg);
   arm_and_hover(rig);

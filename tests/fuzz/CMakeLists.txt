@@ -57,7 +57,7 @@ endfunction()
 
 # The fuzz tier's budget in `./hil test`: about a minute of wall time on 2 cores (ctest runs two
 # targets at a time): 30 s for the DroneCAN codec, 15 s for each loader and the log reader. Longer
-# runs: ./hil fuzz NAME --time S (README "Faults and bad input" has the figures).
+# runs: ./hil fuzz NAME --time S (docs/faults.md, "Fuzzing", has the figures).
 
 # DroneCAN: frame reassembly and decoding of every catalog type from arbitrary frame sequences.
 hil_add_fuzzer(dronecan SOURCES fuzz_dronecan.cpp LIBS hil_dronecan SECONDS 30)

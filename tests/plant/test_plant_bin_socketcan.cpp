@@ -64,8 +64,8 @@ TEST(PlantBinSocketCan, LockstepOverVcan) {
   // On the wire: every ImuSample is answered by one RawCommand before the next sample goes out.
   // The recorder's own socket may see a reply just before the sample's last frame: vcan on an SMP
   // guest delivers each frame from the sending CPU's softirq, so the controller (woken by the frame
-  // on another CPU) can get its reply to the recorder first (README, Bus). So the count of
-  // unanswered samples stays within [-1, 1], and there are exactly 500 pairs.
+  // on another CPU) can get its reply to the recorder first (docs/bus.md, "The Transport API"). So the count
+  // of unanswered samples stays within [-1, 1], and there are exactly 500 pairs.
   int outstanding = 0, pairs = 0;
   for (const bus::CanFrame& f : rec.frames()) {
     const dronecan::CanId id = dronecan::parse_can_id(f.id);

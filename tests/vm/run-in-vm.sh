@@ -59,7 +59,7 @@ mkdir -p "$CACHE" || unavailable "cannot create the cache folder $CACHE"
 CACHE=$(cd "$CACHE" && pwd)
 case "$CACHE" in *[[:space:]]*) unavailable "the cache path '$CACHE' contains white space" ;; esac
 
-# Modules, in the order they must be loaded (design.md section 5).
+# Modules, in the order they must be loaded (each after the ones it depends on).
 MODULES=(can can-raw can-dev vcan virtio virtio_ring virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci
   netfs fscache 9pnet 9pnet_virtio 9p)
 

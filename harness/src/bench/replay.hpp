@@ -1,6 +1,6 @@
 // Physics-only replay of a recorded lockstep run: the plant model stepping the same trajectory with
-// no bus, no controller and no harness, timed. This is the "physics-only" figure of issue 10 and the
-// denominator of the stack's ratio.
+// no bus, no controller and no harness, timed. This is the "physics-only" figure of hil bench and the
+// denominator of the stack's ratio (docs/performance.md).
 //
 // The trajectory of a lockstep run depends on the world, the seed and the ESC commands only (noise
 // never feeds the physics). The commands are in the run's bus.log: each hil.sensors.ImuSample the

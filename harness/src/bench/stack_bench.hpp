@@ -1,4 +1,4 @@
-// hil bench: the whole stack's speed, measured the way a user runs it (issue 10).
+// hil bench: the whole stack's speed, measured the way a user runs it (docs/performance.md).
 //
 // One lockstep run = one `hil run SCENARIO` child process (the harness, hil-plant and
 // hil-controller as in CI), timed from spawn to exit; its run folder then gives the split of the

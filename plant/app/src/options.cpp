@@ -94,7 +94,7 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
       "--node-health", o.node_health,
       "ID=LEVEL: NodeStatus health of an emulated node: ok, warning, error, critical (repeatable)");
   app.add_option("--faults", o.faults_path,
-                 "fault schedule (a YAML file with a 'faults' list; README \"Faults\")");
+                 "fault schedule (a YAML file with a 'faults' list; docs/faults.md)");
   app.add_flag(
       "--latency-from-stamps", o.latency_from_stamps,
       "a RawCommand acts from its bus stamp when that is later than t_k + latency (simbus bitrate model)");

@@ -1,5 +1,5 @@
 // CRC check values, float16 vectors, the spec's bit-packing example and libcanard's scalar vectors
-// (dronecan.md 2c, 3a, 3c, 3g).
+// (the rules are summarised in docs/dronecan.md, "The wire format").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,7 +25,8 @@ TEST(Crc16, CheckValues) {
 }
 
 TEST(Crc16, SignatureSeeds) {
-  // dronecan.md section 4 "CRC seed" column.
+  // The CRC seeds of the standard types' published signatures (NodeStatus, RawCommand, esc.Status,
+  // GetNodeInfo).
   EXPECT_EQ(signature_crc_seed(0x0F0868D0C1A7C6F1ULL), 0xBE5F);
   EXPECT_EQ(signature_crc_seed(0x217F5C87D7EC951DULL), 0xE4B8);
   EXPECT_EQ(signature_crc_seed(0xA9AF28AEA2FBB254ULL), 0x1591);

@@ -1,4 +1,4 @@
-// The worked examples E1-E7 of dronecan.md section 5, byte for byte, in both directions:
+// Seven hand-worked transfers E1-E7 (the frames written out in each test), byte for byte, in both directions:
 // typed message -> payload -> frames, and frames -> reassembler -> typed message.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Data type signatures computed from DSDL text by the spec's rule.
 // - Standard types: the DSDL of the types we use, transcribed here (with comments and constants, which
-//   the normalisation must drop), against the published signatures (dronecan.md section 4).
+//   the normalisation must drop), against the published signatures.
 // - The project's own types: the files in bus/dsdl (HIL_DSDL_DIR), against the C++ catalog's
 //   constants, sizes and DTIDs; and a field-by-field layout check of each C++ encoder against a
 //   generic encoder driven by the parsed file.

@@ -1,4 +1,4 @@
-// Helpers for the DroneCAN tests: frames written as in dronecan.md ("1801550A  39 30 00 C0").
+// Helpers for the DroneCAN tests: frames written as "CAN_ID  data bytes" in hex ("1801550A  39 30 00 C0").
 #pragma once
 
 #include <cstdint>

@@ -4,7 +4,7 @@
 // wants a CPU of its own for the whole run. Left to the scheduler, the controller is often woken
 // onto the plant's CPU, and until the load balancer moves one of them (tens of milliseconds) every
 // handoff costs a whole spin bound. hil run therefore pins the two to two CPUs it has reserved
-// (README "Performance").
+// (docs/performance.md, "The defaults and why").
 //
 // A reservation is machine-wide and needs no clean-up: CPU k is held by binding the abstract Unix
 // socket "hil-cpu-k" (Linux's abstract namespace: no file, released by the kernel when the holder

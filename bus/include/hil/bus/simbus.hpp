@@ -1,5 +1,5 @@
 // simbus: the embedded userspace CAN bus (no kernel module, no root). One shared-memory ring per
-// bus; the README's "Bus" section explains the design and why.
+// bus; docs/bus.md ("simbus: design and why") explains the design and why.
 //
 // Names: `simbus:NAME`, NAME of 1..48 characters from [A-Za-z0-9_.-], not starting with '.'.
 // The bus lives in the file /dev/shm/hil-simbus.<uid>.<scope>.<NAME>, so buses of different users

@@ -149,7 +149,7 @@ struct CanFilter {
 inline constexpr std::size_t kMaxFilters = 512;
 
 /// simbus: default bound on busy-waiting in receive() before sleeping on the futex [µs]: 0, by
-/// measurement (README, Bus section). Two processes that hand frames back and forth are kept on
+/// measurement (docs/bus.md, "Figures"). Two processes that hand frames back and forth are kept on
 /// one core by the scheduler (wake-affine); there a spinning receiver only delays the peer it waits
 /// for (a 10 µs spin made the round trip 23 µs instead of 2 µs). Spinning pays only when the two
 /// endpoints are pinned to different cores (round trip 0.6 µs instead of 2 µs).

@@ -1,4 +1,4 @@
-// Force observer (eq. 19) and the optional contact-force limit (design.md section 7).
+// Force observer (eq. 19) and the optional contact-force limit (docs/controller.md, "The cascade").
 //
 // Observer. Eq. 19 is the closed loop m v̇_r + K_d^r v_r + K_p^r (p_r − p_r*) = f_ext; since
 // eq. 18's u = −K_p^r (p_r − p_r*) − K_d^r v_r, it reads f̂_ext = m v̇_r − u. We evaluate it with the

@@ -1,6 +1,6 @@
 // Common types of the control library.
 //
-// Conventions (design.md section 4): world frame W is NED (x north, y east, z down), body frame B is
+// Conventions: world frame W is NED (x north, y east, z down), body frame B is
 // FRD (x forward, y right, z down). Quaternions are Hamilton, stored (w, x, y, z) as Eigen does;
 // q_WB rotates body vectors into the world: v_W = q_WB * v_B. SI units; time is int64 microseconds.
 // Every type here is fixed-size: nothing in a control step allocates.

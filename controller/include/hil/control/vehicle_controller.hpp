@@ -1,4 +1,4 @@
-// VehicleController: the whole cascade of design.md section 7 behind plain input and output structs.
+// VehicleController: the whole cascade (docs/controller.md) behind plain input and output structs.
 // The hil-controller binary converts DroneCAN messages into these structs and back; nothing here
 // knows about the bus, a clock or a file.
 //

@@ -1,4 +1,4 @@
-// The YAML world-file loader (library hil_plant_world). Every key is documented in the README's
+// The YAML world-file loader (library hil_plant_world). Every key is documented in docs/plant.md's
 // "Plant" section; plant/worlds/ holds an example.
 //
 // Errors name the file, line, column and key path, e.g.

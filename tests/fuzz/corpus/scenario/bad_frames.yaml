@@ -7,7 +7,7 @@
 # plant), and a node with ID 41 (not the ground station, 40) sends "disarm, land" at 10 Hz.
 #
 # Each corrupted transfer has its LAST frame damaged, so it makes exactly one rejection where it is
-# received (README "Faults and bad input"): a bit flip in the data of a multi-frame transfer is a
+# received (docs/faults.md): a bit flip in the data of a multi-frame transfer is a
 # CRC mismatch (CRC-16-CCITT detects every 1..3-bit error), a flipped toggle bit a wrong toggle, a
 # frame one byte short (DLC - 1) a CRC mismatch; a repeated n-frame transfer is one duplicate and
 # n - 1 missed starts; two swapped poses make the older one out of order. The injector counts

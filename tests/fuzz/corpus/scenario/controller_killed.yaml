@@ -8,12 +8,12 @@
 # emulated ESCs do without a controller is recorded.
 #
 # Expected. The ESCs stop their motors when no valid command came for esc.timeout_s = 0.2 s
-# (plant README); the vehicle
+# (docs/plant.md); the vehicle
 # falls 0.9 m and hits the floor about 0.65 s after the kill. The outcome names the process and the
 # time ("hil-controller died (killed by SIGKILL) at t=6.0xx s"). The signal goes out when the
 # recorded bus time has reached 6 s; the harness polls every 0.5 ms of wall time while a process
 # fault is pending and lockstep runs about 60x real time, so it lands up to some tens of ms of
-# simulated time late (measured: README table): controller_died_at within [6.0, 6.1] s. Motors-off
+# simulated time late (measured: docs/faults.md): controller_died_at within [6.0, 6.1] s. Motors-off
 # and touchdown are measured from that death (lockstep cannot pass an unanswered sample, so it is
 # within a sample of the controller's last reply): motors off 0.2 s later, within [0.19, 0.21] s.
 # Every RawCommand the plant received is in bus.log and every line of it parses.

@@ -19,7 +19,7 @@
 # ≈ 0.5 at 0.5 m/s) the vehicle bounces on the plate for seconds before it settles; the paper's
 # vehicle touched through a compliant structure.
 #
-# Bounds. Steady force within 5% of the closed form (the issue's bound; measured ≈ 0.9%): the
+# Bounds. Steady force within 5% of the closed form (the required bound; measured ≈ 0.9%): the
 # attitude loop's integral removes the steady attitude error the contact moment would cause (the
 # probe pushes 5 cm off the centre of mass when the vehicle tilts 8°; with PD alone that tilts the
 # thrust by ~1° and biases the force by 10%). No loss of contact once settled (t >= 18 s). The

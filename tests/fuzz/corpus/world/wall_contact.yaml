@@ -1,7 +1,7 @@
 # The paper's Figure 8 set-up as a plant world: the vehicle hovers 1 m up, 15 cm short of a wall at
 # x = 0.55 m (its probe tip at 0.40 m ahead of the CoM), the wall's F/T sensor measures the contact,
 # and the scripted ground station arms, holds, then pushes the virtual mass toward the wall with f_v.
-# Run alone:  hil-plant --world plant/worlds/wall_contact.yaml ...   (every key: README, "Plant")
+# Run alone:  hil-plant --world plant/worlds/wall_contact.yaml ...   (every key: docs/plant.md)
 seed: 7
 duration_s: 20
 

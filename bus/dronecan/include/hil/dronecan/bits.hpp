@@ -10,7 +10,7 @@
 //   the target's ±max; ±inf and NaN are kept (spec semantics). pydronecan deviates for float16: it also
 //   clamps ±inf to ±65504. We follow the spec (inf -> 0x7C00/0xFC00); a decoder sees inf either way as
 //   "out of range", so the two agree on everything finite.
-// - float16 uses the libcanard/pydronecan rounding (dronecan.md 3c): clear the low 12 mantissa bits, scale
+// - float16 uses the libcanard/pydronecan rounding: clear the low 12 mantissa bits, scale
 //   by 2^-112, add 0x1000 to the bit pattern, take bits >> 13 (round to nearest, ties away from zero);
 //   NaN encodes as 0x7FFF (sign kept). Every binary16 decodes exactly.
 //

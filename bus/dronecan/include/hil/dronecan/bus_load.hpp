@@ -95,13 +95,14 @@ struct LoadReport {
 [[nodiscard]] LoadReport compute_load(std::span<const ScheduleEntry> schedule, Transport t,
                                       const BusTiming& timing);
 
-/// The default vehicle-bus schedule (README node IDs): RawCommand (4 ESCs) and ImuSample at 500 Hz,
-/// MocapPose 100 Hz, InteractionState 50 Hz, InteractionCommand 10 Hz, esc.Status 20 Hz per ESC, and
+/// The default vehicle-bus schedule (node IDs: docs/architecture.md): RawCommand (4 ESCs) and ImuSample at
+/// 500 Hz, MocapPose 100 Hz, InteractionState 50 Hz, InteractionCommand 10 Hz, esc.Status 20 Hz per ESC, and
 /// NodeStatus 1 Hz from each of the 8 vehicle nodes. Payload sizes come from encoding representative
 /// messages on transport t. The instrument bus (F/T sensors) is not part of it.
 [[nodiscard]] std::vector<ScheduleEntry> default_vehicle_schedule(Transport t);
 
-/// The budget the default schedule must meet on classic CAN at 1 Mbit/s (design.md section 5).
+/// The project's budget for the default schedule on classic CAN at 1 Mbit/s: half the bit rate,
+/// counted with worst-case bit stuffing (a faster schedule needs CAN FD).
 inline constexpr double kVehicleBusBudget = 0.5;
 
 }  // namespace hil::dronecan

@@ -18,7 +18,7 @@
 
 namespace hil::controller_node {
 
-/// spin_us default: 0 (sleep at once), by measurement (README, hil-controller figures): the
+/// spin_us default: 0 (sleep at once), by measurement (docs/controller.md, hil-controller "Figures"): the
 /// scheduler keeps the plant and the controller on one core, where spinning delays the peer.
 inline constexpr int kDefaultControllerSpinUs = 0;
 

@@ -1,4 +1,4 @@
-// The fault schedule of a run: the `faults:` list of a scenario (README, "Faults and bad input").
+// The fault schedule of a run: the `faults:` list of a scenario (docs/faults.md).
 //
 // One schema for every fault; the harness and hil-plant read it with the same parser, so an error
 // names the scenario file's line and key either way:
@@ -63,7 +63,7 @@ enum class FrameAction : uint8_t { kDrop, kDelay, kDuplicate, kReorder, kCorrupt
 const char* to_string(FrameAction a) noexcept;
 
 /// How a corrupted transfer is damaged; always its LAST frame, so each corrupted transfer makes
-/// exactly one rejection at a receiver (README table):
+/// exactly one rejection at a receiver (docs/faults.md):
 ///   kBitFlip  1..3 bits flipped in the data bytes before the tail byte (multi-frame transfers
 ///             only: a single-frame transfer has no CRC, and on a real bus CAN's own CRC would
 ///             drop such a frame; model that with `drop`)            -> crc_mismatch

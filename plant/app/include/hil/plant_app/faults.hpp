@@ -1,4 +1,4 @@
-// FaultInjector: the plant's fault layer (fault_spec.hpp has the schedule; README "Faults and bad
+// FaultInjector: the plant's fault layer (fault_spec.hpp has the schedule; docs/faults.md, "Faults and bad
 // input" the table of what each fault does and what the system is expected to do).
 //
 // Where it acts (all in simulated time, from one generator seeded by the run's seed):

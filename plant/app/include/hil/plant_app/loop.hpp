@@ -1,5 +1,5 @@
 // The hil-plant loop: physics, the emulated nodes and the handoff with the controller, in lockstep
-// or in real time (design.md section 6; README, "How the processes meet").
+// or in real time (docs/architecture.md, "How the processes meet"; docs/plant.md).
 //
 // Start-up (both modes): the loop waits for the controller's first NodeStatus (node
 // RunConfig::controller_node) before simulated time starts, bounded by start_timeout_us (exit

@@ -1,5 +1,5 @@
 // The DroneCAN nodes hil-plant plays, each with its own node ID, NodeStatus (1 Hz of simulated
-// time, from t = 0) and GetNodeInfo responder (README, "Default node IDs"):
+// time, from t = 0) and GetNodeInfo responder (docs/architecture.md, "Node IDs"):
 //
 //   vehicle bus     ESC i (i = 0..3)  20 + i   esc.Status at the world's esc.status_rate_hz, esc_index i;
 //                                              consumes esc.RawCommand cmd[i] (through the loop)
@@ -17,7 +17,7 @@
 // (NodeStatus of ESC 0..3, IMU, mocap, ground station; esc.Status 0..3; interaction commands;
 // MocapPose; the ImuSample LAST, since it starts the controller's cycle). The frames of one bus and
 // boundary go out as one burst (Transport::send_burst): on simbus the controller is woken once per
-// boundary, not once per frame, which is most of the bus cost of a lockstep cycle (README).
+// boundary, not once per frame, which is most of the bus cost of a lockstep cycle (docs/plant.md, "Cost").
 //
 // Nothing here allocates, throws or logs after construction: every Publisher encodes into a fixed
 // frame buffer and BusPort sends from it.
@@ -39,7 +39,7 @@
 
 namespace hil::plant_app {
 
-/// Node IDs (README table).
+/// Node IDs (docs/architecture.md, "Node IDs").
 struct NodeIds {
   uint8_t controller = 10;
   uint8_t esc_first = 20;
@@ -160,7 +160,7 @@ class PlantNodes {
   PlantNodes(const plant::World& world, const NodesConfig& config, BusPort& vehicle, BusPort* instrument);
 
   struct EmitResult {
-    bool imu_sent = false;                 ///< an ImuSample went out (as the last transfer)
+    bool imu_sent = false;   ///< an ImuSample went out (as the last transfer)
     uint32_t imu_count = 0;  ///< ImuSample transfers that went out (a fault may add or hold some)
     bus::Status worst = bus::Status::kOk;  ///< first failure of a send, if any
   };

@@ -7,7 +7,7 @@
 //             [--disable-node ID]... [--node-health ID=LEVEL]...
 //             [--faults FILE] [--latency-from-stamps]
 //
-// Every flag is documented in the README ("hil-plant"). Everything is validated here, before any
+// Every flag is documented in docs/plant.md ("hil-plant"). Everything is validated here, before any
 // file is created or any bus is opened: a bad flag or world file is an exit-2 error that names the
 // flag, or the world file's line and key.
 #pragma once
@@ -64,7 +64,7 @@ struct Options {
   bool latency_from_stamps = false;        ///< a command acts from its frame's bus stamp (simbus model)
 };
 
-/// Default --spin-us in lockstep [µs]: 0, by measurement (README, "hil-plant"). Against the real
+/// Default --spin-us in lockstep [µs]: 0, by measurement (docs/plant.md, "Cost"). Against the real
 /// hil-controller (which sleeps between samples) a 50 µs spin made no run faster (median real-time
 /// factor 65× with 0 against 49× with 50, 10 alternating runs) and it burns CPU that parallel runs
 /// of a sweep need; against a minimal scripted peer it helped (49× against 31×). Real time: 0.

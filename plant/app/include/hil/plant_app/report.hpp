@@ -1,6 +1,6 @@
 // hil-plant's JSON report (--report FILE): what the run did and every counter, written atomically
 // (a temporary file in the same folder, then rename(2)), so a reader sees the whole file or none.
-// The fields are listed in the README ("hil-plant").
+// The fields are listed in docs/plant.md ("Report").
 #pragma once
 
 #include <string>
