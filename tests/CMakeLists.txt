@@ -26,6 +26,7 @@ function(hil_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS};unit")
 endfunction()
 
+add_subdirectory(docs)
 add_subdirectory(bus)
 add_subdirectory(vm)
 add_subdirectory(controller)
