@@ -40,6 +40,10 @@ add_library(hil_sweep STATIC
   src/sweep/metadata.cpp
   src/sweep/summary.cpp
   src/sweep/runner.cpp
+  src/sweep/command.cpp
+  src/sweep/bundle.cpp
+  src/sweep/slurm.cpp
+  src/sweep/submit.cpp
 )
 target_include_directories(hil_sweep PUBLIC src)
 target_link_libraries(hil_sweep PUBLIC hil_harness_core hil_plant_model)

@@ -3,6 +3,7 @@
 // with the merged summary of this invocation's runs (sweep/summary.hpp) in OUT/summary/.
 // Exit 0 every run passed (and the sweep checks, when this invocation holds every run), 1 a run or a
 // check failed, 2 bad input (nothing is written), 130 interrupted.
+// With --submit slurm it runs nothing here: the runs go to a Slurm job array (sweep/submit.hpp).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,7 @@
 #include "sweep/metadata.hpp"
 #include "sweep/runner.hpp"
 #include "sweep/shard.hpp"
+#include "sweep/submit.hpp"
 #include "sweep/summary.hpp"
 #include "sweep/sweep_file.hpp"
 #include "verbs.hpp"
@@ -85,6 +87,25 @@ int verb_sweep(int argc, char** argv) {
       "HIL_SHARD_COUNT, SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or CI_NODE_INDEX)");
   app.add_flag("--dry-run", dry, "list the expanded runs (of the shard) and exit; writes nothing");
   app.add_flag("--no-plots", no_plots, "no overlay plots in the summary");
+  std::string submit;
+  SubmitOptions so_submit;
+  app.add_option("--submit", submit,
+                 "slurm: run the sweep as a Slurm job array (one task per shard) and a report job after it; "
+                 "writes the job scripts into --out, submits them with sbatch, prints the job ids")
+      ->check(CLI::IsMember({"slurm"}));
+  app.add_option("--shards", so_submit.shards,
+                 "with --submit: shards (array tasks); default one per run, at most " +
+                     std::to_string(kDefaultMaxShards))
+      ->check(CLI::Range(1, 1000000));
+  app.add_option(
+      "--slurm-arg", so_submit.sbatch_args,
+      "with --submit slurm: one more sbatch option for both job scripts, written as an #SBATCH line "
+      "(repeatable; --slurm-arg=--partition=debug, --slurm-arg=--cpus-per-task=8)");
+  app.add_flag("--wait", so_submit.wait,
+               "with --submit: follow the jobs (squeue, else sacct) until the report job ends; print the "
+               "report; exit as it does");
+  app.add_flag("--scripts-only", so_submit.scripts_only,
+               "with --submit: write the job scripts and the sweep's files into --out, submit nothing");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -108,6 +129,34 @@ int verb_sweep(int argc, char** argv) {
     std::fprintf(stderr, "hil sweep: %s\n", e.what());
     return 2;
   }
+  if (!submit.empty() || so_submit.shards > 0 || !so_submit.sbatch_args.empty() || so_submit.wait ||
+      so_submit.scripts_only) {
+    const char* clash =
+        submit.empty()        ? "--shards, --slurm-arg, --wait and --scripts-only need --submit"
+        : !shard_text.empty() ? "--submit runs every shard: --shard is for one"
+        : dry                 ? "--submit and --dry-run exclude each other"
+        : jobs > 0 ? "--submit: runs at a time per shard = its CPUs (--slurm-arg=--cpus-per-task=N), "
+                     "not --jobs"
+                   : nullptr;
+    if (clash != nullptr) {
+      std::fprintf(stderr, "hil sweep: %s\n", clash);
+      return 2;
+    }
+    for (const auto& r : ex.runs)
+      if (!r.shared_bus.empty()) {
+        std::fprintf(stderr,
+                     "hil sweep: --submit: run %s uses the bus %s, a kernel interface of one machine: "
+                     "run it here with --jobs 1\n",
+                     r.id.c_str(), r.shared_bus.c_str());
+        return 2;
+      }
+    so_submit.out = out.empty() ? default_out_dir(spec.name) : out;
+    so_submit.plots = !no_plots;
+    const char* hil_env = std::getenv("HIL");
+    so_submit.hil_exe = hil_env != nullptr && *hil_env != '\0' ? std::string(hil_env) : self_exe();
+    return submit_to_slurm(spec, ex, so_submit);
+  }
+
   std::vector<std::size_t> selected;
   for (const auto& r : ex.runs)
     if (shard.contains(r.index)) selected.push_back(r.index);

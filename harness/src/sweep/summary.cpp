@@ -490,7 +490,9 @@ Collection collect(const std::vector<std::string>& dirs) {
          fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec))
       if (e.is_regular_file()) consider(e.path());
   }
-  if (folders.empty()) {
+  // A sweep.json without any run is a report too (every run missing): the folder of a sweep whose
+  // shards all failed before they ran (hil sweep --submit writes OUT/shards/sweep.json first).
+  if (folders.empty() && sweep_files.empty()) {
     std::string list;
     for (const auto& d : dirs) list += (list.empty() ? "" : ", ") + d;
     throw InputError(list + ": no run found (no result.json or sweep_run.json below)");

@@ -66,7 +66,8 @@ struct Collection {
 RunRecord read_run_folder(const std::string& folder, const std::string& plain_id);
 
 /// Every run folder and sweep.json under `dirs`. Throws InputError: a folder that does not exist, an
-/// unreadable file, the same run twice, one sweep in two versions (fingerprints), no run at all.
+/// unreadable file, the same run twice, one sweep in two versions (fingerprints), neither a run nor a
+/// sweep.json.
 Collection collect(const std::vector<std::string>& dirs);
 
 /// Sorts, and checks for the same run twice and sweeps in two versions. Throws InputError.

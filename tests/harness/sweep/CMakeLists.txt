@@ -2,6 +2,8 @@
 # order independence), and the CLI end to end (parallel isolation, sharded = unsharded report, the
 # paper's Figures 3 and 4 on the quadrotor).
 hil_add_gtest(test_sweep SOURCES test_sweep.cpp LIBS hil_sweep LABELS harness)
+# The pieces of hil sweep --submit slurm: the bundle, the job scripts (run by sh), Slurm's outputs.
+hil_add_gtest(test_slurm SOURCES test_slurm.cpp LIBS hil_sweep LABELS harness)
 
 set(_here ${CMAKE_CURRENT_SOURCE_DIR})
 set(_out ${CMAKE_CURRENT_BINARY_DIR})
@@ -9,6 +11,9 @@ set(_out ${CMAKE_CURRENT_BINARY_DIR})
 # The CLI: dry runs, shards (K/N and auto), bad input exits 2 and writes nothing.
 add_test(NAME harness.sweep.cli COMMAND ${_here}/cli.sh $<TARGET_FILE:hil> ${_here} ${_out}/cli)
 set_tests_properties(harness.sweep.cli PROPERTIES LABELS "harness;sweep" TIMEOUT 120)
+# hil sweep --submit slurm against stand-ins for sbatch, squeue and scancel (no cluster needed).
+add_test(NAME harness.sweep.submit_cli COMMAND ${_here}/submit_cli.sh $<TARGET_FILE:hil> ${_here} ${_out}/submit_cli)
+set_tests_properties(harness.sweep.submit_cli PROPERTIES LABELS "harness;sweep" TIMEOUT 180)
 
 # The tests below run several runs at once (--jobs 2 or more on a 2-core machine). RUN_SERIAL keeps
 # ctest from adding other tests beside them: a run's recorder must keep up with its lockstep plant.
