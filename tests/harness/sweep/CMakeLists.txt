@@ -26,11 +26,26 @@ add_test(NAME harness.sweep.sharded_report_equals_unsharded
 set_tests_properties(harness.sweep.sharded_report_equals_unsharded PROPERTIES LABELS "harness;sweep" TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The paper's Figures 3 and 4 on the quadrotor: every run and every sweep check passes.
+# Their folders are also the local sweeps the Slurm tier compares its merged reports with (fixtures).
 foreach(fig fig3_stiffness_ratio fig4_mass_ratio)
   add_test(NAME harness.sweep.${fig}
            COMMAND sh -c "rm -rf '${_out}/${fig}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/${fig}.yaml' --out '${_out}/${fig}' --jobs 2")
-  set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 RUN_SERIAL TRUE
+                       FIXTURES_SETUP sweep_${fig})
 endforeach()
+
+# The Slurm tier: a one-node cluster in a scratch folder, fig3 and fig4 as job arrays whose merged
+# reports equal the local sweeps above, failed and cancelled shards, sbatch refusing
+# (slurm_tier.sh). Not in the sanitizer build: it tests the meeting with Slurm, and the sanitized
+# suite runs the same sweeps locally (and the submission through stand-ins, submit_cli.sh).
+if(NOT HIL_SANITIZE)
+  add_test(NAME harness.sweep.slurm
+           COMMAND ${_here}/slurm_tier.sh $<TARGET_FILE:hil> ${_here} ${_out}/slurm
+                   ${_out}/fig3_stiffness_ratio ${_out}/fig4_mass_ratio)
+  set_tests_properties(harness.sweep.slurm PROPERTIES LABELS "slurm;harness;sweep" TIMEOUT 900 RUN_SERIAL TRUE
+                       SKIP_RETURN_CODE 77
+                       FIXTURES_REQUIRED "sweep_fig3_stiffness_ratio;sweep_fig4_mass_ratio")
+endif()
 
 # Sweep throughput against --jobs (./hil bench Sweep); not a ctest test.
 add_executable(bench_sweep bench_sweep.cpp)
