@@ -14,6 +14,10 @@ set_tests_properties(harness.sweep.cli PROPERTIES LABELS "harness;sweep" TIMEOUT
 # hil sweep --submit slurm against stand-ins for sbatch, squeue and scancel (no cluster needed).
 add_test(NAME harness.sweep.submit_cli COMMAND ${_here}/submit_cli.sh $<TARGET_FILE:hil> ${_here} ${_out}/submit_cli)
 set_tests_properties(harness.sweep.submit_cli PROPERTIES LABELS "harness;sweep" TIMEOUT 180)
+# The Kubernetes, GitHub Actions and GitLab snippets of docs/sweeps.md, run as written (dry runs).
+add_test(NAME harness.sweep.docs_snippets
+         COMMAND ${_here}/docs_snippets.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR} ${_out}/docs_snippets)
+set_tests_properties(harness.sweep.docs_snippets PROPERTIES LABELS "harness;sweep;docs" TIMEOUT 120)
 
 # The tests below run several runs at once (--jobs 2 or more on a 2-core machine). RUN_SERIAL keeps
 # ctest from adding other tests beside them: a run's recorder must keep up with its lockstep plant.
