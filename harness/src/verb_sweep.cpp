@@ -154,6 +154,9 @@ int verb_sweep(int argc, char** argv) {
     so_submit.plots = !no_plots;
     const char* hil_env = std::getenv("HIL");
     so_submit.hil_exe = hil_env != nullptr && *hil_env != '\0' ? std::string(hil_env) : self_exe();
+    // A relative path with a folder in it would depend on the jobs' working folder.
+    if (so_submit.hil_exe.find('/') != std::string::npos && fs::path(so_submit.hil_exe).is_relative())
+      so_submit.hil_exe = fs::absolute(so_submit.hil_exe).lexically_normal().string();
     return submit_to_slurm(spec, ex, so_submit);
   }
 

@@ -60,6 +60,14 @@ std::string read_all(const std::string& path) {
 }  // namespace
 
 Bundle plan_bundle(const SweepSpec& spec, const Expansion& ex) {
+  Bundle b;
+  if (fs::path(spec.base).is_absolute()) {
+    // An absolute base stays where it is (as do the files named relative to it): only the sweep file.
+    const fs::path f = resolved(spec.file);
+    b.files.push_back({f.string(), f.filename().string()});
+    b.sweep_rel = b.files.front().rel;
+    return b;
+  }
   std::vector<fs::path> files{resolved(spec.file), resolved(spec.base_path)};
   // Data files: string values naming a file relative to the base scenario's folder.
   const fs::path base_dir = fs::path(spec.base_path).parent_path();
@@ -84,7 +92,6 @@ Bundle plan_bundle(const SweepSpec& spec, const Expansion& ex) {
   }
   files.insert(files.end(), data.begin(), data.end());
   const fs::path root = common_folder(files);
-  Bundle b;
   for (const auto& f : files) b.files.push_back({f.string(), f.lexically_relative(root).generic_string()});
   b.sweep_rel = b.files.front().rel;
   return b;

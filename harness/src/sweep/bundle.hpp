@@ -5,7 +5,7 @@
 //   - every file that a run's scenario names by a path relative to the base scenario's folder (a
 //     push's `csv`, whatever a `set` entry or a parameter makes it), found by looking at every string
 //     value of every run's scenario. Absolute paths are left as they are (they must exist wherever
-//     the jobs run).
+//     the jobs run); so is an absolute `base:`, and with it the files named relative to it.
 // The files keep their places relative to each other (below their deepest common folder), so the
 // sweep file's `base:` and the scenarios' relative paths resolve in the copy as they do here. The
 // caller checks the copy by expanding it again: same fingerprint, same sweep.

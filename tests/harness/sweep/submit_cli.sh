@@ -3,7 +3,7 @@
 # scancel (no cluster; the Slurm tier, slurm_tier.sh, meets the real one): the commands and the
 # environment it gives sbatch, what it prints, --wait's exit status from the report job's end, and
 # every refusal (exit 2, a clear message, nothing left in the output folder, nothing left submitted).
-hil=$1 here=$(cd "$2" && pwd) out=$3
+hil=$(realpath "$1") here=$(cd "$2" && pwd) out=$3
 fail() { echo "FAIL: $*"; exit 1; }
 rm -rf "$out"; mkdir -p "$out/bin" "$out/empty"
 out=$(cd "$out" && pwd)
@@ -112,6 +112,11 @@ HIL=/opt/hil/bin/hil "$hil" sweep "$fig3" --submit slurm --shards 2 --out "$out/
 grep -q "HIL=/opt/hil/bin/hil$" "$FAKE_LOG/sbatch.args" || fail "HIL was not passed on: $(cat "$FAKE_LOG/sbatch.args")"
 grep -q '^#SBATCH --array=0-1$' "$out/o6/slurm/array.sbatch" || fail "--shards 2 is not --array=0-1"
 grep -q -- '--shard "$shard/2"' "$out/o6/slurm/array.sbatch" || fail "--shards 2: the script's shard count"
+
+# A relative HIL with a folder in it is made absolute (the jobs run in another folder).
+fresh
+(cd "$out" && HIL=bin/hil-1.2 "$hil" sweep "$fig3" --submit slurm --out "$out/o11" > "$out/o11.txt") || fail "submit with a relative HIL"
+grep -q "HIL=$out/bin/hil-1.2$" "$FAKE_LOG/sbatch.args" || fail "a relative HIL: $(cat "$FAKE_LOG/sbatch.args")"
 
 # --wait: the report job's end decides the exit status.
 fresh

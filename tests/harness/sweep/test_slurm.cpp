@@ -122,6 +122,15 @@ TEST_F(TempDir, BundleOfASweepBesideItsBaseAndAnAbsoluteDataPath) {
   EXPECT_EQ(spec.name, "fig");
 }
 
+TEST_F(TempDir, BundleOfASweepWithAnAbsoluteBaseIsTheSweepFileAlone) {
+  write(dir_ / "elsewhere/base.yaml", "name: b\nduration_s: 2\n");
+  write(dir_ / "sweeps/abs.yaml", "sweep:\n  base: " + (dir_ / "elsewhere/base.yaml").string() + "\n");
+  const SweepSpec spec = load_sweep_file((dir_ / "sweeps/abs.yaml").string());
+  const Bundle b = plan_bundle(spec, expand_sweep(spec));
+  ASSERT_EQ(b.files.size(), 1u);
+  EXPECT_EQ(b.sweep_rel, "abs.yaml");
+}
+
 // ---------------------------------------------------------------------------------------------------
 // The job scripts
 
