@@ -51,6 +51,25 @@ if(NOT HIL_CONTROLLER_ONLY)
   add_subdirectory(harness)
   install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/scenarios)
 endif()
+# The CMake package: `find_package(hil)` in a downstream project gives the libraries as hil::
+# imported targets (cmake/hilConfig.cmake.in lists them) and the installed data folders.
+include(CMakePackageConfigHelpers)
+set(HIL_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/hil)
+set(HIL_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/hil)
+if(HIL_CONTROLLER_ONLY)
+  set(HIL_PACKAGE_HAS_PLANT 0)
+else()
+  set(HIL_PACKAGE_HAS_PLANT 1)
+endif()
+install(EXPORT hilTargets NAMESPACE hil:: DESTINATION ${HIL_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/hilConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hilConfig.cmake
+  INSTALL_DESTINATION ${HIL_INSTALL_CMAKEDIR}
+  PATH_VARS HIL_INSTALL_DATADIR CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hilConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hilConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hilConfigVersion.cmake
+  DESTINATION ${HIL_INSTALL_CMAKEDIR})
+
 if(HIL_BUILD_TESTS OR HIL_FUZZ)
   add_subdirectory(tests)
   # The Google Benchmark suites measure the release build; the sanitizer tree (CI's second pass)

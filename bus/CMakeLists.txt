@@ -15,7 +15,8 @@ target_include_directories(hil_bus PUBLIC
 target_link_libraries(hil_bus PUBLIC Threads::Threads)
 hil_project_target(hil_bus)
 
-install(TARGETS hil_bus ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set_target_properties(hil_bus PROPERTIES EXPORT_NAME bus)
+install(TARGETS hil_bus EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(dronecan)

@@ -29,7 +29,9 @@ add_library(hil_control_params STATIC src/params_yaml.cpp)
 target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE yaml-cpp)
 hil_project_target(hil_control_params)
 
-install(TARGETS hil_control hil_control_params ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set_target_properties(hil_control PROPERTIES EXPORT_NAME control)
+set_target_properties(hil_control_params PROPERTIES EXPORT_NAME control_params)
+install(TARGETS hil_control hil_control_params EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES params/pelican.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/params)
 
@@ -57,6 +59,15 @@ hil_project_target(hil-controller)
 add_dependencies(hil_apps hil-controller)
 install(TARGETS hil-controller RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The systemd unit for the vehicle (controller/deploy/): installed with the binary's real path.
-configure_file(deploy/hil-controller.service.in ${CMAKE_CURRENT_BINARY_DIR}/hil-controller.service @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hil-controller.service DESTINATION lib/systemd/system)
+# The systemd unit for the vehicle (controller/deploy/): written at install time, so that its paths
+# are those of the prefix it is installed into (`cmake --install build --prefix DIR` included), not
+# of the prefix the tree was configured with. DESTDIR is honoured (a staged install keeps the final
+# paths inside the unit).
+install(CODE "
+  set(HIL_UNIT_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+  set(HIL_UNIT_DATADIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/deploy/hil-controller.service.in\"
+                 \"${CMAKE_CURRENT_BINARY_DIR}/unit/hil-controller.service\" @ONLY)
+  file(INSTALL \"${CMAKE_CURRENT_BINARY_DIR}/unit/hil-controller.service\"
+       DESTINATION \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\")
+")

@@ -36,7 +36,9 @@ add_library(hil_plant_world STATIC src/world_file.cpp)
 target_link_libraries(hil_plant_world PUBLIC hil_plant_model PRIVATE yaml-cpp)
 hil_project_target(hil_plant_world)
 
-install(TARGETS hil_plant_model hil_plant_world ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set_target_properties(hil_plant_model PROPERTIES EXPORT_NAME plant_model)
+set_target_properties(hil_plant_world PROPERTIES EXPORT_NAME plant_world)
+install(TARGETS hil_plant_model hil_plant_world EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/worlds)
 

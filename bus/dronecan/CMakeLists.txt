@@ -22,6 +22,7 @@ hil_project_target(hil_dronecan)
 # The project's own DSDL definitions (namespace `hil`), for tests and tools.
 set(HIL_DSDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl CACHE INTERNAL "The project's DSDL folder")
 
-install(TARGETS hil_dronecan ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set_target_properties(hil_dronecan PROPERTIES EXPORT_NAME dronecan)
+install(TARGETS hil_dronecan EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../dsdl/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/dsdl)
