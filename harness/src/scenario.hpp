@@ -3,9 +3,9 @@
 // One YAML file holds two kinds of keys at its top level:
 // - the harness's own keys: name, description, mode, buses, controller, expect, faults, harness;
 // - every key of a plant world file (seed, duration_s, physics, vehicle, initial, walls, pushes,
-//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands these to
-//   the plant's own world loader, with its own keys blanked out line for line, so an error in any
-//   of them names the scenario file, line and column.
+//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; docs/plant.md, "World file keys"). The harness
+//   hands these to the plant's own world loader, with its own keys blanked out line for line, so an error in
+//   any of them names the scenario file, line and column.
 // The `controller` section overrides controller parameters (keys of `hil-controller --print-params`,
 // nested as in controller/params/pelican.yaml); it is checked against the parameter table here.
 //
