@@ -179,7 +179,7 @@ int verb_run(int argc, char** argv) {
     std::printf("%s %s\n", rep.pass() ? "PASS" : "FAIL", sc.name.c_str());
   } else {
     std::fputs(summary_text(rep, opt.out_dir).c_str(), stdout);
-    if (sc.mode == RunMode::kRealtime) {
+    if (sc.mode == RunMode::kRealtime && !run.before_clock) {  // nothing ran: no real-time figures
       auto get = [&](const char* k) {
         std::string why;
         return lookup_counter(facts, k, why).value_or(-1.0);
