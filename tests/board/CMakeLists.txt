@@ -6,7 +6,8 @@
 #   sessions, the in-flight rule, round-trip times;
 # - board.tier_simbus: board-tier.sh on a named simbus (fig8, fig9, hover back to back against one
 #   process, a sweep that changes parameters, a restart and a stop mid-run, the refusals, hil params,
-#   hil judge). The same script takes --bus vcan0 (the VM tier runs it there).
+#   hil judge).
+# - board.tier_vcan: the same script on vcan0 in the VM tier (hover and the refusals).
 add_executable(fake_controller fake_controller.cpp)
 target_link_libraries(fake_controller PRIVATE hil_controller_node)
 hil_project_target(fake_controller)
@@ -20,3 +21,11 @@ set(board_args $<TARGET_FILE:hil> $<TARGET_FILE:hil-controller> $<TARGET_FILE:fa
 add_test(NAME board.tier_simbus
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/board-tier.sh ${board_args} ${CMAKE_CURRENT_BINARY_DIR}/tier-simbus)
 set_tests_properties(board.tier_simbus PROPERTIES LABELS "board;integration" TIMEOUT 600 PROCESSORS 2)
+
+# The same on SocketCAN vcan0 in the VM tier (emulated: hover and the refusals only; label vm).
+add_test(NAME board.tier_vcan
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh --command --
+                 ${CMAKE_CURRENT_SOURCE_DIR}/board-tier.sh --bus vcan0 --parts 1,4 --scenarios hover
+                 ${board_args} /tmp/board-tier-vcan)
+set_tests_properties(board.tier_vcan PROPERTIES
+  LABELS "vm;socketcan;board" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)

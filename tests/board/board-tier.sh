@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# board-tier.sh [--bus BUS] [--parts 1,2,3,4,5] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT
+# board-tier.sh [--bus BUS] [--parts 1,2,3,4,5] [--scenarios 'fig8_wall_contact ...'] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT
 #
 # The board in the loop as CI runs it (docs/board-in-the-loop.md): hil-controller is started first,
 # alone, as a standalone service on the vehicle bus (a named simbus by default, or --bus vcan0 /
 # can0, e.g. inside the VM tier), and every run is then `hil run ... --controller external`:
 #   1. fig8, fig9 and hover back to back against that one process (each its own session; fig8 needs
-#      vm.x.stiffness 7.2, fig9 and hover the default 14.4: set and read back each time);
+#      vm.x.stiffness 7.2, fig9 and hover the default 14.4: set and read back each time), with the
+#      same verdicts and plant ground truth as the same scenarios with a spawned controller;
 #   2. a sweep whose runs change vm.x.stiffness: each run's value applied and verified, and the
 #      steady contact forces in the ratio of the closed form;
 #   3. the controller killed and restarted mid-run: the run ends "controller restarted" (exit 1), and
@@ -15,19 +16,21 @@
 #      nothing, and no controller at all;
 #   5. hil params (list, get, set, a refused set, an unknown name, save, erase, restart) and
 #      hil judge on a run's bus.log.
-# --parts runs only the parts listed (e.g. 1,4 where a bus is slow, such as vcan in the emulated VM).
+# --parts runs only the parts listed and --scenarios only those of part 1 (e.g. --parts 1,4
+# --scenarios hover where a bus is slow, such as vcan in the emulated VM).
 # Prints one line per check and the wall time of each part; exit 0 when every check passed.
 set -uo pipefail
-bus= parts=1,2,3,4,5
+bus= parts=1,2,3,4,5 scenarios="fig8_wall_contact fig9_human_push hover"
 while [ $# -gt 0 ]; do
   case $1 in
     --bus) bus=$2; shift 2 ;;
     --parts) parts=$2; shift 2 ;;
+    --scenarios) scenarios=$2; shift 2 ;;
     *) break ;;
   esac
 done
 [ $# -eq 5 ] || {
-  echo "usage: $0 [--bus BUS] [--parts LIST] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT" >&2
+  echo "usage: $0 [--bus BUS] [--parts LIST] [--scenarios LIST] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT" >&2
   exit 2
 }
 want() { case ",$parts," in *",$1,"*) return 0 ;; esac; return 1; }
@@ -85,9 +88,9 @@ json() { # json FILE EXPR: one value of a JSON file (python3 is part of the test
 }
 
 if want 1; then
-part "1. fig8, fig9, hover back to back against one controller"
+part "1. $scenarios back to back against one controller"
 sessions=()
-for s in fig8_wall_contact fig9_human_push hover; do
+for s in $scenarios; do
   "$hil" run "$src/scenarios/$s.yaml" --bus "$bus" --controller external --out "$out/$s" > "$out/$s.txt" 2>&1
   rc=$?
   check "$s against the external controller passes (exit $rc)" test $rc -eq 0
@@ -95,11 +98,32 @@ for s in fig8_wall_contact fig9_human_push hover; do
   sessions+=("$(json "$out/$s/result.json" "d['external_controller']['session']")")
   head -2 "$out/$s.txt" | tail -1
 done
-check "one process served all three (pid $ctl_pid)" test "$ctl_pid" = "$first_pid" -a -d /proc/$ctl_pid
-check "three sessions in a row (${sessions[*]})" test "${sessions[1]}" -eq $((sessions[0] + 1)) -a "${sessions[2]}" -eq $((sessions[0] + 2))
-check "fig8 set vm.x.stiffness 14.4 -> 7.2" grep -q '"vm.x.stiffness 14.4 -> 7.2"' "$out/fig8_wall_contact/result.json"
-check "fig9 set it back 7.2 -> 14.4" grep -q '"vm.x.stiffness 7.2 -> 14.4"' "$out/fig9_human_push/result.json"
-check "hover had nothing to set" test "$(json "$out/hover/result.json" "len(d['external_controller']['params_set'])")" -eq 0
+# The same scenarios with the controller hil run spawns (on its private simbus): the same plant
+# ground truth byte for byte, and the same verdicts.
+same_verdicts() {
+  python3 - "$1" "$2" << 'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+ea = [(e["name"], e["pass"], e["detail"]) for e in a["expectations"]]
+eb = [(e["name"], e["pass"], e["detail"]) for e in b["expectations"]]
+if a["pass"] != b["pass"] or ea != eb:
+    sys.exit("external: %s %s\nspawned:  %s %s" % (a["pass"], ea, b["pass"], eb))
+PY
+}
+for s in $scenarios; do
+  "$hil" run "$src/scenarios/$s.yaml" --out "$out/spawned_$s" -q > /dev/null 2>&1
+  check "$s: the spawned controller's run gives the same verdicts" same_verdicts "$out/$s/result.json" "$out/spawned_$s/result.json"
+  check "$s: ... and the same plant ground truth (truth.csv byte for byte)" cmp -s "$out/$s/truth.csv" "$out/spawned_$s/truth.csv"
+done
+check "one process served them all (pid $ctl_pid)" test "$ctl_pid" = "$first_pid" -a -d /proc/$ctl_pid
+consecutive=1
+for i in "${!sessions[@]}"; do [ "${sessions[$i]}" -eq $((sessions[0] + i)) ] || consecutive=0; done
+check "one session each, in a row (${sessions[*]})" test $consecutive -eq 1
+if [ "$scenarios" = "fig8_wall_contact fig9_human_push hover" ]; then
+  check "fig8 set vm.x.stiffness 14.4 -> 7.2" grep -q '"vm.x.stiffness 14.4 -> 7.2"' "$out/fig8_wall_contact/result.json"
+  check "fig9 set it back 7.2 -> 14.4" grep -q '"vm.x.stiffness 7.2 -> 14.4"' "$out/fig9_human_push/result.json"
+  check "hover had nothing to set" test "$(json "$out/hover/result.json" "len(d['external_controller']['params_set'])")" -eq 0
+fi
 
 fi
 if want 2; then
@@ -178,10 +202,12 @@ part "4. refused before the clock starts"
 refusal() { # refusal NAME NODE KIND TEXT: a fake controller of KIND (or none) on NODE; hil run exit 2, TEXT
   local name=$1 node=$2 kind=$3 text=$4 fpid=
   if [ "$kind" != none ]; then
-    exec {ffd}< <(exec "$fake" "$bus" "$node" "$kind")
+    # Its "ready" through a FIFO (the VM has no /dev/fd for a process substitution).
+    mkfifo "$out/fake_$kind.ready"
+    "$fake" "$bus" "$node" "$kind" > "$out/fake_$kind.ready" &
     fpid=$!
     pids+=($fpid)
-    read -r -t 10 l <&$ffd
+    read -r -t 10 l < "$out/fake_$kind.ready"
   fi
   local t0=$SECONDS
   "$hil" run "$src/scenarios/fig8_wall_contact.yaml" --bus "$bus" --controller "external=$node" \

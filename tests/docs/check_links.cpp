@@ -34,7 +34,6 @@ namespace {
 // (file and anchor) as soon as it does. Remove an entry once its page is in.
 const std::set<std::string> kPendingPages = {
     "docs/can-bus.md",
-    "docs/board-in-the-loop.md",
     "docs/bad-input.md",
 };
 
