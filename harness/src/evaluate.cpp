@@ -497,7 +497,7 @@ std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) 
   return f;
 }
 
-std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& s) {
+std::optional<plant::Vec3> predicted_rest_offset(const Scenario& sc, const SeriesTable& s) {
   if (sc.world.pushes.empty()) return std::nullopt;
   const plant::Vec3 d = sc.world.pushes.front().direction.normalized();
   // The impulse along d from the plant's truth push force.
@@ -525,7 +525,13 @@ std::optional<double> predicted_rest_displacement(const Scenario& sc, const Seri
     const double c = sc.world.vehicle.drag_linear_N_s_m[i];
     disp[i] = d[i] * impulse / (kdr + c + (kpr / kpv) * kdv);
   }
-  return d.dot(disp);
+  return disp;
+}
+
+std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& s) {
+  const auto offset = predicted_rest_offset(sc, s);
+  if (!offset) return std::nullopt;
+  return sc.world.pushes.front().direction.normalized().dot(*offset);
 }
 
 Judgement judge(const Scenario& sc, const SeriesTable& series) {

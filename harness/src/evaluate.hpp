@@ -77,5 +77,8 @@ std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us);
 /// The closed form of the rest displacement after the pushes (docs/scenarios.md, "Metrics": integrating eq.
 /// 20 over the push): Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) along the push direction.
 std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& series);
+/// The same per world axis (an anchored axis does not move): the rest position after the push is the
+/// position before it plus this offset.
+std::optional<plant::Vec3> predicted_rest_offset(const Scenario& sc, const SeriesTable& series);
 
 }  // namespace hil::harness

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -117,29 +118,68 @@ std::string quote(std::string_view s) {
 
 std::string script(const Figure& fig, std::string_view terminal, const std::string& output_path) {
   std::string s;
-  char line[256];
+  char line[512];
   std::snprintf(line, sizeof line, "set terminal %.*s size %d,%d%s\n", static_cast<int>(terminal.size()),
                 terminal.data(), fig.width_px, fig.height_px,
                 terminal == "pngcairo" ? " noenhanced font 'Sans,10'" : "");
   s += line;
   s += "set output " + quote(output_path) + "\n";
-  s += "set datafile separator ','\nset grid\nset key outside right top\n";
-  std::snprintf(line, sizeof line, "set multiplot layout %zu,1 title %s\n", fig.panels.size(),
-                quote(fig.title).c_str());
+  s += "set datafile separator ','\nset grid\n";
+  s += "set key inside right top samplen 2 spacing 0.9 box opaque width 1\n";
+  // Margins in pixels turned into screen fractions: room for the tick labels and the y label on the
+  // left, the figure title on top, the x tick labels and x label at the bottom.
+  const double w = std::max(fig.width_px, 100), h = std::max(fig.height_px, 100);
+  const double left = 80.0 / w, right = 1.0 - 20.0 / w, bottom = 50.0 / h, top = 1.0 - 35.0 / h;
+  const double gap = 12.0 / h;
+  std::snprintf(line, sizeof line,
+                "set multiplot layout %zu,1 margins %.4f,%.4f,%.4f,%.4f spacing 0,%.4f title %s\n",
+                fig.panels.size(), left, right, bottom, top, gap, quote(fig.title).c_str());
   s += line;
-  for (const Panel& p : fig.panels) {
-    s += "set title " + quote(p.title) + "\n";
-    s += "set xlabel " + quote(p.x_label) + "\n";
+  if (fig.x_range) {
+    std::snprintf(line, sizeof line, "set xrange [%.17g:%.17g]\n", fig.x_range->first, fig.x_range->second);
+    s += line;
+  } else {
+    s += "set autoscale xfix\n";
+  }
+  for (size_t k = 0; k < fig.panels.size(); ++k) {
+    const Panel& p = fig.panels[k];
+    const bool bottom_panel = k + 1 == fig.panels.size();
+    s += "set label 1 " + quote(p.title) + " at graph 0.01, graph 0.93 left front\n";
     s += "set ylabel " + quote(p.y_label) + "\n";
+    if (bottom_panel)
+      s += "set format x '%g'\nset xlabel " + quote(p.x_label) + "\n";
+    else
+      s += "set format x ''\nunset xlabel\n";
+    if (p.y_range) {
+      std::snprintf(line, sizeof line, "set yrange [%.17g:%.17g]\nset offsets 0, 0, 0, 0\n", p.y_range->first,
+                    p.y_range->second);
+      s += line;
+    } else {
+      // Headroom above the data for the panel's title and key, so that neither hides a line.
+      std::snprintf(line, sizeof line, "set autoscale y\nset offsets 0, 0, graph %.2f, graph 0.03\n",
+                    p.key ? 0.12 + 0.07 * static_cast<double>(p.series.size()) : 0.1);
+      s += line;
+    }
+    s += p.key ? "set key\n" : "unset key\n";
     s += "plot ";
     for (size_t i = 0; i < p.series.size(); ++i) {
       const Series& r = p.series[i];
       char source[64] = " every ::1";
       if (r.binary_doubles > 0)
         std::snprintf(source, sizeof source, " binary format='%%%ddouble'", r.binary_doubles);
-      std::snprintf(line, sizeof line, "%s using %d:($%d*%.17g) with lines lw 1.5 lc %d dt %d title ", source,
-                    r.x_column, r.y_column, r.y_scale, r.color, r.dashed ? 2 : 1);
-      s += (i ? ", \\\n     " : "") + quote(r.csv_path) + line + quote(r.title);
+      char y[128];
+      if (r.mask_column > 0)
+        std::snprintf(y, sizeof y, "($%d>0.5?$%d*%.17g:NaN)", r.mask_column, r.y_column, r.y_scale);
+      else
+        std::snprintf(y, sizeof y, "($%d*%.17g)", r.y_column, r.y_scale);
+      if (r.reference)
+        std::snprintf(line, sizeof line, "%s using %d:%s with lines lw 2 lc black dt 3 ", source, r.x_column,
+                      y);
+      else
+        std::snprintf(line, sizeof line, "%s using %d:%s with lines lw 1.5 lc %d dt %d ", source, r.x_column,
+                      y, r.color, r.dashed ? 2 : 1);
+      s += (i ? ", \\\n     " : "") + quote(r.csv_path) + line +
+           (r.title.empty() ? std::string("notitle") : "title " + quote(r.title));
     }
     s += "\n";
   }

@@ -4,11 +4,18 @@
 // each series picks two columns, a colour and a solid or dashed line. The PNG is written with the pngcairo
 // terminal, or the plain png terminal where pngcairo is missing, first to PATH.tmp and then renamed, so a
 // failed run never leaves a half-written image.
+//
+// Layout: the panels of a figure share one left and one right margin, so their time axes line up;
+// only the bottom panel carries the x tick labels and the x label. Each panel's title is written
+// inside it, top left; its key (legend) sits inside, top right, in a small box. Labels are plain text
+// (no enhanced-text markup: "f_v" is drawn as typed).
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace hil::harness::plot {
@@ -23,6 +30,11 @@ struct Series {
   int color = 1;  ///< gnuplot line colour index (1..8 are distinct)
   /// 0: csv_path is CSV text. N > 0: records of N native doubles (no header; NaN = no value).
   int binary_doubles = 0;
+  /// A closed form or other reference: drawn black, dotted and a little thicker than the data.
+  bool reference = false;
+  /// 0: every point is drawn. N > 0 (1-based column): points where that column is not above 0.5
+  /// are not drawn (e.g. the controller's state before it is armed and valid).
+  int mask_column = 0;
 };
 
 struct Panel {
@@ -30,6 +42,9 @@ struct Panel {
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
+  std::optional<std::pair<double, double>> y_range =
+      std::nullopt;  ///< fixed y axis (a zoom); autoscaled if empty
+  bool key = true;   ///< draw the key (legend) of this panel
 };
 
 struct Figure {
@@ -38,6 +53,8 @@ struct Figure {
   int width_px = 900;
   int height_px = 900;
   std::vector<Panel> panels;  ///< stacked top to bottom
+  std::optional<std::pair<double, double>> x_range =
+      std::nullopt;  ///< one x axis for every panel; autoscaled if empty
 };
 
 struct Result {

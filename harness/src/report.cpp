@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
+#include "evaluate.hpp"
 #include "json_writer.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
@@ -20,6 +22,9 @@ namespace hil::harness {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The plot data's column of the closed-form contact force (computed here, not a telemetry column).
+const std::string kReferenceColumn = "closed_form_contact_N";
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -393,28 +398,77 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
     return s;
   };
   const Scenario& sc = *r.scenario;
+  const std::pair<double, double> x_range{0.0, static_cast<double>(sc.duration_us()) / 1e6};
+  // Plot columns computed here (closed forms), not taken from the telemetry: name, value at time t.
+  std::vector<std::pair<std::string, std::function<double(int64_t)>>> computed;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The closed-form rest position after the push, per axis, from the push's end on.
+  std::optional<plant::Vec3> rest_offset;
+  int64_t rest_from_us = 0;
+  plant::Vec3 before_push = plant::Vec3::Zero();
+  if (!sc.world.pushes.empty()) {
+    const auto& push = sc.world.pushes.front();
+    rest_from_us = push.profile == plant::PushProfile::kSamples && !push.samples.empty()
+                       ? push.start_us + push.samples.back().t_us
+                       : push.start_us + push.duration_us;
+    const bool ends = push.profile == plant::PushProfile::kSamples || push.duration_us > 0;
+    const int64_t b0 = std::max<int64_t>(0, push.start_us - 500000);
+    bool have_before = true;
+    for (int i = 0; i < 3; ++i) {
+      const auto it = truth.find(std::string("p_") + "xyz"[i] + "_m");
+      const auto m =
+          it == truth.end() ? std::nullopt : window_stat(it->second, Stat::kMean, b0, push.start_us);
+      if (m)
+        before_push[i] = *m;
+      else
+        have_before = false;
+    }
+    if (ends && have_before) rest_offset = predicted_rest_offset(sc, truth);
+  }
+  // The controller's state is drawn only while it is armed (before that its virtual mass sits at the
+  // origin and its force estimate at zero, which are not states of the vehicle).
+  const bool have_armed = col("ctl_armed");
+  auto controller_series = [&](const std::string& n, const std::string& title, bool dashed, int color) {
+    plot::Series s = series(n, title, dashed, color);
+    if (have_armed) s.mask_column = series("ctl_armed", "", false, 0).y_column;
+    return s;
+  };
   // Positions: vehicle (solid) and virtual mass (dashed) per axis, as in the paper's Figures 8 and 9.
   plot::Figure pos;
   pos.png_path = dir + "/positions.png";
-  pos.title = sc.name + ": vehicle (solid) and virtual mass (dashed)";
+  pos.title = sc.name + ": vehicle (solid) and virtual mass (dashed), world NED";
+  pos.x_range = x_range;
   const char* ax[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
     plot::Panel p;
-    p.title = std::string(ax[i]) + " (world NED)";
+    p.title = ax[i];
     p.x_label = "t [s]";
     p.y_label = std::string(ax[i]) + " [m]";
+    p.key = pos.panels.empty();  // the same two lines in every panel: one key, on the top panel
     if (col(std::string("p_") + ax[i] + "_m"))
       p.series.push_back(series(std::string("p_") + ax[i] + "_m", "vehicle", false, 1));
     if (col(std::string("ctl_vm_") + ax[i] + "_m"))
-      p.series.push_back(series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
+      p.series.push_back(controller_series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
+    if (rest_offset && (*rest_offset)[i] != 0.0 && !p.series.empty()) {
+      const std::string n = std::string("closed_form_rest_") + ax[i] + "_m";
+      const double rest = before_push[i] + (*rest_offset)[i];
+      computed.emplace_back(n,
+                            [rest, rest_from_us, nan](int64_t t) { return t >= rest_from_us ? rest : nan; });
+      p.series.push_back(series(n, "closed form: rest after the push", false, 0));
+      p.series.back().reference = true;
+      p.key = true;
+    }
     if (!p.series.empty()) pos.panels.push_back(p);
   }
-  // Forces: wall F/T and truth, the controller's estimate along the wall normal, the hand tool.
+  // Forces: wall F/T and truth, the controller's estimate along the wall normal, the hand tool; where
+  // the scenario has a closed form for the steady contact force, a second panel zooms onto it (the
+  // impact spike is several times the steady force) with the closed form drawn as a reference.
   plot::Figure frc;
   frc.png_path = dir + "/forces.png";
   frc.title = sc.name + ": interaction forces";
-  frc.height_px = 600;
+  frc.x_range = x_range;
   plot::Panel fp;
+  fp.title = "whole run";
   fp.x_label = "t [s]";
   fp.y_label = "force [N]";
   if (col("ft0_fz_N")) fp.series.push_back(series("ft0_fz_N", "wall F/T (normal)", false, 1));
@@ -425,13 +479,48 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
     break;
   }
   if (col("ctl_fext_normal_N"))
-    fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
+    fp.series.push_back(controller_series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
   for (int i = 0; i < 3; ++i) {
     const std::string n = std::string("hand_f") + ax[i] + "_N";
     if (col(n) && !sc.world.pushes.empty())
       fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
   }
+  // The closed form over the run (NaN where there is none), sampled on the steps of the ground
+  // station's script; its largest value sets the zoom.
+  double reference_max = 0.0;
+  std::vector<std::pair<int64_t, double>> reference;
+  if (!fp.series.empty()) {
+    std::vector<int64_t> times{0};
+    for (const auto& cmd : sc.world.ground_station) times.push_back(cmd.t_us);
+    std::sort(times.begin(), times.end());
+    for (const int64_t t : times) {
+      const auto f = predicted_contact_force(sc, t);
+      reference.emplace_back(t, f ? *f : std::numeric_limits<double>::quiet_NaN());
+      if (f && *f > reference_max) reference_max = *f;
+    }
+  }
   if (!fp.series.empty()) frc.panels.push_back(fp);
+  if (reference_max > 0.0) {
+    computed.emplace_back(kReferenceColumn, [reference, nan](int64_t t) {
+      if (reference.empty() || t < reference.front().first) return nan;
+      const auto it =
+          std::upper_bound(reference.begin(), reference.end(), t,
+                           [](int64_t x, const std::pair<int64_t, double>& e) { return x < e.first; });
+      return std::prev(it)->second;
+    });
+    plot::Panel zoom = fp;
+    zoom.title = "steady contact force (zoom)";
+    zoom.key = false;
+    zoom.y_range = std::make_pair(-0.1 * reference_max, 1.6 * reference_max);
+    zoom.series.push_back(
+        series(kReferenceColumn, "closed form, steady state: (K_p^r/K_p^v)|f_v|", false, 0));
+    zoom.series.back().reference = true;
+    fp.series.push_back(zoom.series.back());
+    frc.panels.front() = fp;
+    frc.panels.push_back(zoom);
+  } else {
+    frc.height_px = 600;
+  }
   std::vector<plot::Figure> figs;
   for (plot::Figure* f : {&pos, &frc})
     if (!f->panels.empty()) figs.push_back(*f);
@@ -439,8 +528,16 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
   // The records, thinned to one min/max pair per pixel column of the widest figure.
   std::size_t buckets = 0;
   for (const auto& f : figs) buckets = std::max(buckets, static_cast<std::size_t>(f.width_px));
-  const std::vector<double> data =
-      plot::min_max_decimate(telemetry_records(truth, decoded, wanted), wanted.size(), buckets);
+  std::vector<double> records = telemetry_records(truth, decoded, wanted);
+  for (const auto& [name, value] : computed) {
+    // A computed column: its value at each row's time (column 0).
+    const auto it = std::find(wanted.begin(), wanted.end(), name);
+    if (it == wanted.end()) continue;
+    const std::size_t w = wanted.size(), c = static_cast<std::size_t>(it - wanted.begin());
+    for (std::size_t row = 0; row * w < records.size(); ++row)
+      records[row * w + c] = value(static_cast<int64_t>(std::llround(records[row * w] * 1e6)));
+  }
+  const std::vector<double> data = plot::min_max_decimate(records, wanted.size(), buckets);
   {
     std::ofstream o(data_path, std::ios::binary | std::ios::trunc);
     o.write(reinterpret_cast<const char*>(data.data()),

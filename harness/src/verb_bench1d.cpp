@@ -56,18 +56,29 @@ plot::Figure figure_of(const std::string& name, const std::string& title, const 
   f.png_path = (out / (name + ".png")).string();
   f.title = title;
   plot::Panel pos{"positions: x_r solid, x_v dashed", "t [s]", "x [m]", {}};
-  plot::Panel force{"wall force |f_{ext}|", "t [s]", "f [N]", {}};
+  plot::Panel force{"wall force |f_ext|", "t [s]", "f [N]", {}};
   int color = 1;
+  double steady_max = 0.0;
   for (const Run* r : runs) {
     const std::string csv = (out / r->csv).string();
     const std::string tag = ratio_name + " = " + ratio_tag(r->ratio);
-    pos.series.push_back({csv, 1, 2, 1.0, "x_r, " + tag, false, color});
-    pos.series.push_back({csv, 1, 4, 1.0, "x_v, " + tag, true, color});
+    pos.series.push_back({csv, 1, 2, 1.0, tag, false, color});
+    pos.series.push_back({csv, 1, 4, 1.0, "", true, color});  // x_v in the same colour, no key entry
     // The wall force is negative (it pushes toward −x); plot its magnitude as the paper does.
     force.series.push_back({csv, 1, 6, -1.0, tag, false, color});
+    if (std::isfinite(r->summary.ss_force_N)) steady_max = std::max(steady_max, r->summary.ss_force_N);
     ++color;
   }
+  force.key = false;  // the same colours and labels as the positions' key
   f.panels = {pos, force};
+  if (steady_max > 0.0) {
+    // The impact peak is many times the steady force: a second panel zooms onto the steady forces.
+    plot::Panel zoom = force;
+    zoom.title = "wall force |f_ext|, steady (zoom)";
+    zoom.key = false;
+    zoom.y_range = std::make_pair(0.0, 2.0 * steady_max);
+    f.panels.push_back(zoom);
+  }
   return f;
 }
 

@@ -81,3 +81,44 @@ TEST(PlotDecimate, NaNCellsAreSkippedAndAllNaNRunsStayNaN) {
 }
 
 }  // namespace
+
+// The gnuplot script of a stacked figure: one pair of margins for every panel (aligned time axes),
+// x tick labels and the x label on the bottom panel only, plain-text labels, the mask and reference
+// styles, and untitled series left out of the key.
+TEST(PlotScript, StackedPanelsShareTheTimeAxis) {
+  using namespace hil::harness::plot;
+  Figure f;
+  f.png_path = "out.png";
+  f.title = "t";
+  f.x_range = std::make_pair(0.0, 17.0);
+  Panel a{"top", "t [s]", "x [m]", {}};
+  a.series.push_back({"d.bin", 1, 2, 1.0, "vehicle", false, 1, 3, false, 0});
+  a.series.push_back({"d.bin", 1, 3, 1.0, "", true, 2, 3, false, 4});
+  Panel b{"bottom", "t [s]", "f [N]", {}};
+  b.series.push_back({"d.bin", 1, 5, 1.0, "closed form", false, 0, 3, true, 0});
+  b.y_range = std::make_pair(-0.2, 3.2);
+  b.key = false;
+  f.panels = {a, b};
+  const std::string s = script(f, "pngcairo", "out.png.tmp");
+  EXPECT_NE(s.find("noenhanced"), std::string::npos);
+  EXPECT_NE(s.find("set multiplot layout 2,1 margins "), std::string::npos);
+  EXPECT_NE(s.find("set xrange [0:17]"), std::string::npos);
+  // The top panel hides its x tick labels; only the bottom one has an x label.
+  const auto top = s.find("'top'"), bottom = s.find("'bottom'");
+  ASSERT_NE(top, std::string::npos);
+  ASSERT_NE(bottom, std::string::npos);
+  ASSERT_LT(top, bottom);
+  const std::string first = s.substr(top, bottom - top), second = s.substr(bottom);
+  EXPECT_NE(first.find("set format x ''"), std::string::npos);
+  EXPECT_NE(first.find("unset xlabel"), std::string::npos);
+  EXPECT_EQ(first.find("\nset xlabel"), std::string::npos);
+  EXPECT_NE(second.find("set xlabel 't [s]'"), std::string::npos);
+  // The masked series draws nothing where column 4 is not above 0.5; the untitled one has no key entry.
+  EXPECT_NE(first.find("($4>0.5?$3*1:NaN)"), std::string::npos);
+  EXPECT_NE(first.find("notitle"), std::string::npos);
+  EXPECT_NE(first.find("set key\n"), std::string::npos);
+  // The reference is black and dotted; the zoomed panel has its fixed range and no key.
+  EXPECT_NE(second.find("lc black dt 3"), std::string::npos);
+  EXPECT_NE(second.find("set yrange [-0.20000000000000001:3.2000000000000002]"), std::string::npos);
+  EXPECT_NE(second.find("unset key"), std::string::npos);
+}

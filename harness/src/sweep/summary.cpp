@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "hil/control/params.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
 #include "yaml_reader.hpp"
@@ -306,6 +307,28 @@ std::string timing_csv(const Collection& c) {
   return out;
 }
 
+// A run's line in an overlay: its swept parameters as "name = value unit" (the controller's parameters
+// with their unit from the parameter table), or its id when it has none.
+std::string overlay_label(const RunRecord& r, const SweepInfo* info) {
+  std::string out;
+  for (const auto& [label, value] : r.params) {
+    std::string key = label, unit;
+    if (info != nullptr)
+      for (const auto& [l, k] : info->parameters)
+        if (l == label) key = k;
+    constexpr std::string_view kController = "controller.";
+    if (key.rfind(kController, 0) == 0) {
+      key = key.substr(kController.size());
+      if (const auto id = control::find_param(key);
+          id && control::spec(*id).kind != control::ParamKind::kChoice)
+        unit = std::string(control::spec(*id).unit);
+    }
+    if (unit == "-" || unit == "1") unit.clear();
+    out += (out.empty() ? "" : ", ") + key + " = " + value + (unit.empty() ? "" : " " + unit);
+  }
+  return out.empty() ? r.id : out;
+}
+
 void write_plots(const Collection& c, const SummaryOptions& opt, Summary& s) {
   if (!plot::gnuplot_available()) {
     s.notes.push_back("gnuplot is not installed: no plots");
@@ -316,8 +339,12 @@ void write_plots(const Collection& c, const SummaryOptions& opt, Summary& s) {
     if (fs::exists(fs::path(r.folder) / "telemetry.csv")) groups[group_of(r)].push_back(&r);
   for (const auto& [g, runs] : groups) {
     PlotSpec ps;
+    const SweepInfo* sweep_info = nullptr;
     for (const auto& info : c.sweeps)
-      if (info.name == g) ps = info.plot;
+      if (info.name == g) {
+        ps = info.plot;
+        sweep_info = &info;
+      }
     plot::Figure pos, frc;
     pos.png_path = opt.out_dir + "/" + g + "_positions.png";
     pos.title = g + ": vehicle (solid) and virtual mass (dashed) along " + ps.axis + ", every run";
@@ -331,7 +358,7 @@ void write_plots(const Collection& c, const SummaryOptions& opt, Summary& s) {
     pp.title = ps.axis + " (world NED)";
     pp.x_label = fp.x_label = "t [s]";
     pp.y_label = ps.axis + " [m]";
-    fp.title = ps.force;
+    fp.title = ps.force == "ft0_fz_N" ? "wall F/T, normal force (ft0_fz_N)" : ps.force;
     fp.y_label = "force [N]";
     const std::size_t n = std::min(runs.size(), kMaxPlotRuns);
     if (runs.size() > kMaxPlotRuns)
@@ -354,9 +381,15 @@ void write_plots(const Collection& c, const SummaryOptions& opt, Summary& s) {
       const auto p = cols.find("p_" + ps.axis + "_m");
       const auto v = cols.find("ctl_vm_" + ps.axis + "_m");
       const auto f = cols.find(ps.force);
-      if (p != cols.end()) pp.series.push_back(series(p->second, runs[k]->id, false));
-      if (v != cols.end()) pp.series.push_back(series(v->second, runs[k]->id + " (virtual mass)", true));
-      if (f != cols.end()) fp.series.push_back(series(f->second, runs[k]->id, false));
+      const std::string label = overlay_label(*runs[k], sweep_info);
+      const auto armed = cols.find("ctl_armed");
+      if (p != cols.end()) pp.series.push_back(series(p->second, label, false));
+      if (v != cols.end()) {
+        // The virtual mass in the run's colour, dashed, without a key entry of its own.
+        pp.series.push_back(series(v->second, "", true));
+        if (armed != cols.end()) pp.series.back().mask_column = armed->second;
+      }
+      if (f != cols.end()) fp.series.push_back(series(f->second, label, false));
     }
     if (!pp.series.empty()) pos.panels.push_back(pp);
     if (!fp.series.empty()) frc.panels.push_back(fp);
