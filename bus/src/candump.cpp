@@ -301,6 +301,9 @@ bool CandumpReader::next(CandumpRecord& out) {
     const CandumpError e = too_long ? CandumpError::kLineTooLong : parse_candump_line(text, out);
     if (e == CandumpError::kNone) {
       out.line = line_;
+      if (time_base_us_ < 0)
+        time_base_us_ = in_simulated_epoch(out.frame.timestamp_us) ? kSimulatedEpochUs : 0;
+      out.frame.timestamp_us -= time_base_us_;
       return true;
     }
     if (mode_ == Mode::kStrict) throw CandumpParseError(path_, line_, e);

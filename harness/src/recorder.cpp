@@ -295,7 +295,9 @@ uint64_t merge_lanes(const std::vector<LaneFile>& lanes, const std::string& out_
     for (std::size_t i = 0; i < lanes.size(); ++i)
       if (has[i] && (best == lanes.size() || head[i].timestamp_us < head[best].timestamp_us)) best = i;
     if (best == lanes.size()) break;
-    used += bus::format_candump_line(head[best], lanes[best].label,
+    bus::CanFrame logged = head[best];
+    logged.timestamp_us += lanes[best].log_offset_us;
+    used += bus::format_candump_line(logged, lanes[best].label,
                                      std::span<char>(buf.data() + used, buf.size() - used));
     ++lines;
     if (keep != nullptr) keep->push_back({head[best], static_cast<uint32_t>(best)});

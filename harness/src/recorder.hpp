@@ -90,6 +90,9 @@ std::size_t append_lane_record(char* out, const bus::CanFrame& f) noexcept;
 struct LaneFile {
   std::string path;
   std::string label;
+  /// Added to every timestamp written to the log (not to the kept frames): bus::kSimulatedEpochUs
+  /// for a lane stamped with simulated time, so that candump tools read the log (bus/candump.hpp).
+  int64_t log_offset_us = 0;
 };
 /// A frame of the merged log and the index of its lane (in merge_lanes' `lanes`).
 struct MergedFrame {

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "hil/bus/candump.hpp"
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/plant_app/telemetry.hpp"
@@ -308,7 +309,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.sim_time_reached_us = recorder->sim_time_us();
     out.phases.stopped_s = since_start();
     std::vector<LaneFile> logs;
-    for (const auto& b : out.buses) logs.push_back({b.log_path, b.label});
+    for (const auto& b : out.buses)
+      logs.push_back({b.log_path, b.label, b.stamps_are_sim_time ? bus::kSimulatedEpochUs : 0});
     out.bus_log = dir + "/bus.log";
     for (const auto& l : logs) out.frame_labels.push_back(l.label);
     try {

@@ -178,6 +178,7 @@ int verb_decode(int argc, char** argv) {
   Printer out(json);
   std::string text;
   uint64_t line_no = 0;
+  int64_t time_base_us = -1;  // decided at the first good line
   while (std::getline(in, text)) {
     ++line_no;
     if (!text.empty() && text.back() == '\r') text.pop_back();
@@ -189,6 +190,10 @@ int verb_decode(int argc, char** argv) {
       out.bad_line(path, line_no, e);
       continue;
     }
+    // A log in simulated time is printed in simulated time (bus/candump.hpp), as CandumpReader reads it.
+    if (time_base_us < 0)
+      time_base_us = bus::in_simulated_epoch(rec.frame.timestamp_us) ? bus::kSimulatedEpochUs : 0;
+    rec.frame.timestamp_us -= time_base_us;
     const bus::CanFrame& f = rec.frame;
     if (f.error()) {
       out.rejected(rec, "error_frame", "CAN error frame");

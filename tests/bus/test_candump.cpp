@@ -418,3 +418,29 @@ TEST(CandumpInterop, ReadsAHandWrittenCandumpLog) {
 
 }  // namespace
 }  // namespace hil::bus
+
+// A log in simulated time (first record within 10^8 s after the simulated epoch, 10^9 s) is read
+// back in simulated time; a log of real captures, or of small times, keeps its timestamps.
+TEST(CandumpReader, SimulatedEpochIsSubtracted) {
+  auto read_times = [](const std::string& name, const std::string& text) {
+    const std::string path = hil::bus::temp_path(name);
+    std::ofstream(path) << text;
+    hil::bus::CandumpReader r(path);
+    hil::bus::CandumpRecord rec;
+    std::vector<int64_t> t;
+    while (r.next(rec)) t.push_back(rec.frame.timestamp_us);
+    t.push_back(r.time_base_us());
+    return t;
+  };
+  EXPECT_EQ(read_times("sim.log", "(1000000000.000000) v 123#\n(1000000012.345678) v 123#01\n"),
+            (std::vector<int64_t>{0, 12'345'678, 1'000'000'000'000'000}));
+  EXPECT_EQ(read_times("real.log", "(1436509052.249713) vcan0 123#\n(1436509053.000001) vcan0 123#\n"),
+            (std::vector<int64_t>{1'436'509'052'249'713, 1'436'509'053'000'001, 0}));
+  EXPECT_EQ(read_times("small.log", "(0.000000) v 123#\n(1.500000) v 123#\n"),
+            (std::vector<int64_t>{0, 1'500'000, 0}));
+  // The span's end is exclusive: 10^9 + 10^8 s is a real time.
+  EXPECT_EQ(read_times("edge.log", "(1100000000.000000) v 123#\n"),
+            (std::vector<int64_t>{1'100'000'000'000'000, 0}));
+  static_assert(hil::bus::in_simulated_epoch(hil::bus::kSimulatedEpochUs));
+  static_assert(!hil::bus::in_simulated_epoch(hil::bus::kSimulatedEpochUs - 1));
+}

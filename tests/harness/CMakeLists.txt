@@ -82,3 +82,10 @@ add_test(NAME harness.bench_replay
          COMMAND hil bench ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml --runs 2 --realtime-s 0 -q
                  --out ${CMAKE_CURRENT_BINARY_DIR}/bench-replay)
 set_tests_properties(harness.bench_replay PROPERTIES LABELS "harness;bench" TIMEOUT 300)
+
+# bus.log read by the can-utils tools (log2asc, log2long) and python-can agrees with hil decode on
+# every frame and time (log_interop.py; a 2 s lockstep run). Missing tools: skip, a failure in CI.
+add_test(NAME harness.log_interop
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/log_interop.py $<TARGET_FILE:hil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/interop_hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/interop-run)
+set_tests_properties(harness.log_interop PROPERTIES LABELS "harness;cli;interop" SKIP_RETURN_CODE 77 TIMEOUT 120)

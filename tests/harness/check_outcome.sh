@@ -11,7 +11,9 @@ cat "$scratch.out"
 grep -q "\"end\": \"$want\"" "$scratch/result.json" || { echo "result.json does not say end = $want"; grep '"end"\|"message"' "$scratch/result.json"; exit 1; }
 grep -q '"message": ".* at t=' "$scratch/result.json" || { echo "the outcome message does not name the time"; exit 1; }
 "$hil" decode "$scratch/bus.log" > "$scratch/decoded.txt" 2>&1 || { echo "hil decode failed on bus.log"; tail -3 "$scratch/decoded.txt"; exit 1; }
+# The log's seconds count from the simulated epoch (10^9 s) in lockstep on simbus.
 last=$(tail -n 1 "$scratch/bus.log" | sed 's/^(\([0-9]*\)\..*/\1/')
+[ "$last" -ge 1000000000 ] 2>/dev/null && last=$((last - 1000000000))
 [ "$last" -ge 2 ] 2>/dev/null || { echo "bus.log ends before the fault at 2 s (last frame at ${last}s)"; exit 1; }
 # truth.csv holds the plant's rows, also when the plant itself died (recovered from its rows file):
 # at least up to 1 s of the 2 s before the fault.

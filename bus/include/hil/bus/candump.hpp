@@ -13,6 +13,14 @@
 // mixed in one file in the order they were written. The reader also accepts '.' between data
 // bytes, lowercase hex, a trailing "\r", and one trailing direction token " R" / " T" (as
 // asc2log and `candump -x` write); anything else is an error with a named reason.
+//
+// Simulated time. A bus stamped with simulated time (simbus) is logged at kSimulatedEpochUs + t,
+// not at t: candump tools take a timestamp of 0 seconds for "no time yet" (log2asc prints its header
+// again for every frame of the first second and shifts every later time by 1 s). The simulated
+// epoch is 10^9 s (2001-09-09T01:46:40Z), so the simulated seconds are the timestamp's last digits:
+// (1000000012.345678) is t = 12.345678 s. CandumpReader gives back simulated time: a log whose first
+// record lies within kSimulatedEpochSpanUs of the epoch (no real capture does) has the epoch
+// subtracted from every record (time_base_us() says which).
 #pragma once
 
 #include <array>
@@ -116,7 +124,15 @@ class CandumpParseError : public std::runtime_error {
   CandumpError reason_;
 };
 
-/// Reads a candump log line by line. Blank lines are skipped.
+inline constexpr int64_t kSimulatedEpochUs = 1'000'000'000'000'000;    ///< 10^9 s
+inline constexpr int64_t kSimulatedEpochSpanUs = 100'000'000'000'000;  ///< 10^8 s, about three years
+/// True if a log whose first record is stamped `first_us` is in simulated time (see the top).
+[[nodiscard]] constexpr bool in_simulated_epoch(int64_t first_us) noexcept {
+  return first_us >= kSimulatedEpochUs && first_us - kSimulatedEpochUs < kSimulatedEpochSpanUs;
+}
+
+/// Reads a candump log line by line. Blank lines are skipped. Timestamps of a log in simulated time
+/// come back as simulated time (the epoch subtracted; see the top).
 class CandumpReader {
  public:
   enum class Mode { kStrict, kLenient };
@@ -138,6 +154,9 @@ class CandumpReader {
   }
   [[nodiscard]] const std::vector<std::string>& messages() const noexcept { return messages_; }
   [[nodiscard]] uint64_t line() const noexcept { return line_; }
+  /// What is subtracted from every timestamp: kSimulatedEpochUs for a log in simulated time, else 0
+  /// (decided at the first record; 0 before it).
+  [[nodiscard]] int64_t time_base_us() const noexcept { return time_base_us_ < 0 ? 0 : time_base_us_; }
 
  private:
   // Reads the next line into [line, line + n), true at its end; false at the end of the file.
@@ -153,6 +172,7 @@ class CandumpReader {
   Mode mode_;
   uint64_t line_ = 0;
   uint64_t errors_ = 0;
+  int64_t time_base_us_ = -1;  // -1: no record read yet
   std::array<uint64_t, kCandumpErrorCount> by_reason_{};
   std::vector<std::string> messages_;
 };
