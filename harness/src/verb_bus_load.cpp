@@ -21,7 +21,11 @@ int verb_bus_load(int argc, char** argv) {
   app.add_option("--data-bitrate", data_bitrate,
                  "CAN FD data-phase bit rate [bit/s] (default: the nominal rate)")
       ->check(CLI::Range(10'000U, 8'000'000U));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; bad usage: 2, as every verb
+  }
   if (data_bitrate != 0 && !fd) {
     std::fprintf(stderr, "hil bus-load: --data-bitrate needs --fd\n");
     return 2;

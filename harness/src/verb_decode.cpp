@@ -163,7 +163,11 @@ int verb_decode(int argc, char** argv) {
   app.add_option("LOG", path, "candump log file (candump -L format)")->required();
   app.add_flag("--json", json, "one JSON object per line");
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; bad usage: 2, as every verb
+  }
 
   std::ifstream in(path, std::ios::binary);
   if (!in) {

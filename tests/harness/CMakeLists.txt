@@ -89,3 +89,10 @@ add_test(NAME harness.log_interop
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/log_interop.py $<TARGET_FILE:hil>
                  ${CMAKE_CURRENT_SOURCE_DIR}/interop_hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/interop-run)
 set_tests_properties(harness.log_interop PROPERTIES LABELS "harness;cli;interop" SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The exit-code convention (0 pass or --help, 1 a failed expectation, 2 bad usage) on every verb
+# and both process binaries, and "did you mean" for a mistyped verb.
+add_test(NAME harness.cli_exit_codes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
+                 $<TARGET_FILE:hil-controller>)
+set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
