@@ -13,3 +13,11 @@ add_test(NAME docs.links_selftest
                  sh $<TARGET_FILE:docs_check_links> ${CMAKE_CURRENT_SOURCE_DIR}/fixture
                  ${CMAKE_CURRENT_BINARY_DIR}/selftest.out ${CMAKE_CURRENT_SOURCE_DIR}/fixture.expected)
 set_tests_properties(docs.links_selftest PROPERTIES LABELS docs TIMEOUT 30)
+
+# The generated reference tables (docs/reference.md: the controller's parameters, the project's DSDL)
+# must match the code: docs_reference regenerates them and compares (reference.cpp).
+add_executable(docs_reference reference.cpp)
+target_link_libraries(docs_reference PRIVATE hil_control hil_dronecan)
+hil_project_target(docs_reference)
+add_test(NAME docs.reference COMMAND docs_reference ${CMAKE_SOURCE_DIR})
+set_tests_properties(docs.reference PROPERTIES LABELS docs TIMEOUT 30)

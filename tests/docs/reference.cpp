@@ -1,0 +1,160 @@
+// docs_reference SOURCE_DIR [--write]: the generated reference tables of docs/reference.md, from the
+// code itself: every controller parameter (the parameter table, params.hpp) and every message and
+// service of the project's DSDL (bus/dsdl/, parsed by the project's DSDL parser: identifiers,
+// signatures, sizes, fields). Without --write it compares the file with what it would write and
+// exits 1 naming the first differing line (ctest docs.reference: the docs drifted from the code);
+// with --write it rewrites the file.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "hil/control/params.hpp"
+#include "hil/dronecan/dsdl.hpp"
+
+namespace {
+
+namespace dsdl = hil::dronecan::dsdl;
+namespace control = hil::control;
+
+std::string cell(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|')
+      out += "\\|";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string params_table() {
+  std::string s =
+      "| key | unit | default | min | max | meaning |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const auto& p : control::param_table()) {
+    const bool choice = p.kind == control::ParamKind::kChoice;
+    std::string meaning(p.meaning);
+    if (choice) meaning += " (one of: " + std::string(p.unit) + ")";
+    s += "| `" + std::string(p.key) + "` | " + (choice ? std::string("choice") : cell(p.unit)) + " | " +
+         cell(control::format_value(p, p.default_value)) + " | " + cell(control::format_value(p, p.min)) +
+         " | " + cell(control::format_value(p, p.max)) + " | " + cell(meaning) + " |\n";
+  }
+  return s;
+}
+
+std::string field_text(const dsdl::Field& f) {
+  std::string t;
+  switch (f.category) {
+    case dsdl::Category::kBool: t = "bool"; break;
+    case dsdl::Category::kUint: t = "uint" + std::to_string(f.bits); break;
+    case dsdl::Category::kInt: t = "int" + std::to_string(f.bits); break;
+    case dsdl::Category::kFloat: t = "float" + std::to_string(f.bits); break;
+    case dsdl::Category::kVoid: t = "void" + std::to_string(f.bits); break;
+    case dsdl::Category::kCompound: t = f.compound; break;
+  }
+  if (f.truncated) t.insert(0, "truncated ");
+  if (f.array != dsdl::ArrayMode::kNone)
+    t.append(f.array == dsdl::ArrayMode::kStatic ? "[" : "[<=").append(std::to_string(f.array_max)).append("]");
+  if (!f.name.empty()) t.append(" ").append(f.name);
+  return t;
+}
+
+std::string fields_text(const std::vector<dsdl::Field>& fields) {
+  std::string s;
+  for (const auto& f : fields) {
+    if (f.category == dsdl::Category::kVoid) continue;  // padding
+    s += (s.empty() ? "" : "<br>") + std::string("`") + field_text(f) + "`";
+  }
+  return s.empty() ? "(none)" : s;
+}
+
+std::string dsdl_table(const std::filesystem::path& root) {
+  dsdl::Registry reg;
+  reg.add_directory(root);
+  std::string s =
+      "| type | id | kind | signature | max bytes (classic / FD) | fields |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const auto& name : reg.names()) {
+    const dsdl::Definition& d = reg.get(name);
+    char sig[32];
+    std::snprintf(sig, sizeof sig, "0x%016llX",
+                  static_cast<unsigned long long>(reg.data_type_signature(name)));
+    std::string bytes =
+        std::to_string(reg.max_bytes(name, false)) + " / " + std::to_string(reg.max_bytes(name, true));
+    std::string fields = fields_text(d.request);
+    if (d.service) {
+      bytes = "request " + bytes + "; response " + std::to_string(reg.max_bytes(name, false, true)) + " / " +
+              std::to_string(reg.max_bytes(name, true, true));
+      fields = "request: " + fields + "<br>response: " + fields_text(d.response);
+    }
+    s += "| `" + name + "` | " + (d.default_dtid ? std::to_string(*d.default_dtid) : std::string("-")) +
+         " | " + (d.service ? "service" : "message") + " | `" + sig + "` | " + bytes + " | " + fields +
+         " |\n";
+  }
+  return s;
+}
+
+std::string document(const std::filesystem::path& src) {
+  return "# Reference tables\n\n"
+         "Generated from the code by `docs_reference` (tests/docs/reference.cpp); the test `docs.reference`\n"
+         "fails when this file and the code differ. Regenerate with\n"
+         "`build/release/tests/docs/docs_reference . --write` after changing the parameter table or a DSDL "
+         "file.\n\n"
+         "## Controller parameters\n\n"
+         "The parameter table of `hil-controller` (`controller/include/hil/control/params.hpp`), as the "
+         "parameter\n"
+         "file ([controller.md](controller.md#parameters)) and `hil-controller --print-params` use it.\n\n" +
+         params_table() +
+         "\n## Messages and services of the project's DSDL\n\n"
+         "Every definition under `bus/dsdl/` ([dronecan.md](dronecan.md)): its default data type ID, data "
+         "type\n"
+         "signature, largest payload on classic CAN (tail array optimisation) and on CAN FD, and its fields\n"
+         "(padding left out).\n\n" +
+         dsdl_table(src / "bus" / "dsdl");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  if (argc < 2 || argc > 3 || (argc == 3 && std::string_view(argv[2]) != "--write")) {
+    std::fprintf(stderr, "usage: docs_reference SOURCE_DIR [--write]\n");
+    return 2;
+  }
+  const std::filesystem::path src = argv[1];
+  const std::filesystem::path file = src / "docs" / "reference.md";
+  const std::string want = document(src);
+  if (argc == 3) {
+    const std::filesystem::path tmp = file.string() + ".tmp";
+    std::ofstream(tmp, std::ios::binary) << want;
+    std::filesystem::rename(tmp, file);
+    std::printf("wrote %s\n", file.c_str());
+    return 0;
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream have;
+  have << in.rdbuf();
+  if (have.str() == want) {
+    std::printf("ok: %s matches the code\n", file.c_str());
+    return 0;
+  }
+  std::istringstream a(have.str()), b(want);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ea = !std::getline(a, la), eb = !std::getline(b, lb);
+    if (ea && eb) break;
+    if (ea || eb || la != lb) {
+      std::fprintf(
+          stderr,
+          "%s:%d: differs from the code\n  file: %s\n  code: %s\nregenerate: docs_reference %s --write\n",
+          file.c_str(), line, ea ? "(end of file)" : la.c_str(), eb ? "(end)" : lb.c_str(), src.c_str());
+      return 1;
+    }
+  }
+  return 1;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "docs_reference: %s\n", e.what());
+  return 2;
+}
