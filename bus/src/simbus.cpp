@@ -9,6 +9,7 @@
 // reader that copied a slot and finds `seq` unchanged knows the copy is frame s, whole.
 #include "hil/bus/simbus.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <linux/futex.h>
 #include <pthread.h>
@@ -25,10 +26,12 @@
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hil/bus/error_event.hpp"
 #include "sys_error.hpp"
@@ -37,7 +40,7 @@ namespace hil::bus {
 namespace {
 
 constexpr uint64_t kMagic = 0x5355424D49534C48ULL;  // "HLSIMBUS"
-constexpr uint32_t kLayoutVersion = 4;
+constexpr uint32_t kLayoutVersion = 5;
 constexpr int64_t kNoBusTime = INT64_MIN;
 constexpr uint64_t kSlots = kSimbusSlots;
 static_assert((kSlots & (kSlots - 1)) == 0, "slot count must be a power of two");
@@ -107,6 +110,17 @@ struct Header {
   // number of the next frame it will read, which it stores after every frame it takes.
   alignas(64) std::atomic<uint64_t> holder;
   std::atomic<uint64_t> held_cursor;
+  // Who uses the bus (the lifecycle, see simbus.hpp): one slot per endpoint or owner, pid 0 = free.
+  // start_time is the process's start time in clock ticks since boot (/proc/PID/stat field 22),
+  // so that a slot of a dead process is not taken for a live one that got its PID.
+  struct alignas(16) Attachment {
+    std::atomic<int32_t> pid;
+    std::atomic<uint32_t> unused;
+    std::atomic<uint64_t> start_time;
+  };
+  alignas(64) std::atomic<int64_t> created_unix_ns;  // when the segment was created (CLOCK_REALTIME)
+  std::atomic<uint64_t> attachments_ever;            // slots ever taken
+  Attachment attached[kSimbusMaxAttachments];
 };
 static_assert(sizeof(std::atomic<uint64_t>) == 8 && sizeof(std::atomic<int64_t>) == 8);
 
@@ -114,7 +128,95 @@ struct Segment {
   Header* h = nullptr;
   Slot* slots = nullptr;
   std::size_t size = 0;
+  dev_t dev = 0;  // the file the segment was mapped from (to unlink only that one)
+  ino_t ino = 0;
 };
+
+// --- The lifecycle: who is attached, and whether they still live ------------------------------
+
+// Start time of process `pid` (/proc/PID/stat field 22) and whether it is a zombie; false when
+// there is no such process.
+bool process_start_time(int pid, uint64_t& start, bool& zombie) noexcept {
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%d/stat", pid);
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char buf[1024];
+  const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0) return false;
+  buf[n] = '\0';
+  // "pid (comm) state ppid ...": comm may hold spaces and parentheses; it ends at the last ')'.
+  const char* p = std::strrchr(buf, ')');
+  if (p == nullptr || p[1] != ' ') return false;
+  p += 2;
+  zombie = *p == 'Z' || *p == 'X';
+  // Fields 3 (state) .. 22 (starttime): skip 19 fields.
+  for (int field = 3; field < 22; ++field) {
+    p = std::strchr(p, ' ');
+    if (p == nullptr) return false;
+    ++p;
+  }
+  start = std::strtoull(p, nullptr, 10);
+  return true;
+}
+
+uint64_t own_start_time() noexcept {
+  static const uint64_t t = [] {
+    uint64_t s = 0;
+    bool z = false;
+    return process_start_time(static_cast<int>(getpid()), s, z) ? s : 0;
+  }();
+  return t;
+}
+
+bool slot_alive(const Header::Attachment& a) noexcept {
+  const int32_t pid = a.pid.load(std::memory_order_seq_cst);
+  if (pid <= 0) return false;
+  uint64_t start = 0;
+  bool zombie = false;
+  if (!process_start_time(pid, start, zombie)) return false;
+  return !zombie && start == a.start_time.load(std::memory_order_relaxed);
+}
+
+bool any_attached_alive(const Header* h) noexcept {
+  for (const auto& a : h->attached)
+    if (slot_alive(a)) return true;
+  return false;
+}
+
+// Takes a slot for this process; frees slots of dead processes when none is free. -1: full.
+int attach(Header* h) noexcept {
+  const auto me = static_cast<int32_t>(getpid());
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < static_cast<int>(kSimbusMaxAttachments); ++i) {
+      Header::Attachment& a = h->attached[i];
+      int32_t expected = 0;
+      if (a.pid.compare_exchange_strong(expected, me, std::memory_order_seq_cst)) {
+        a.start_time.store(own_start_time(), std::memory_order_seq_cst);
+        h->attachments_ever.fetch_add(1, std::memory_order_relaxed);
+        return i;
+      }
+    }
+    for (auto& a : h->attached) {  // reclaim the slots of processes that died without closing
+      int32_t pid = a.pid.load(std::memory_order_seq_cst);
+      if (pid != 0 && pid != me && !slot_alive(a)) (void)a.pid.compare_exchange_strong(pid, 0);
+    }
+  }
+  return -1;
+}
+
+void detach(Header* h, int slot) noexcept {
+  if (slot >= 0) h->attached[slot].pid.store(0, std::memory_order_seq_cst);
+}
+
+// Unlinks `path` if it still names the segment (dev, ino) and nobody alive is attached to it.
+void unlink_if_unused(const std::string& path, const Segment& seg) noexcept {
+  if (any_attached_alive(seg.h)) return;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && st.st_dev == seg.dev && st.st_ino == seg.ino)
+    (void)::unlink(path.c_str());
+}
 
 constexpr std::size_t segment_size() {
   return sizeof(Header) + kSlots * sizeof(Slot);
@@ -212,6 +314,7 @@ void init_header(Header* h) {
   pthread_mutexattr_destroy(&a);
   if (rc != 0) throw std::runtime_error("simbus: pthread_mutex_init: " + errno_text(rc));
   h->bus_time_us.store(kNoBusTime, std::memory_order_relaxed);
+  h->created_unix_ns.store(clock_ns(CLOCK_REALTIME), std::memory_order_relaxed);
 }
 
 Segment map_fd(int fd, const std::string& path) {
@@ -225,7 +328,7 @@ Segment map_fd(int fd, const std::string& path) {
   void* p = mmap(nullptr, segment_size(), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
   if (p == MAP_FAILED) throw std::runtime_error("simbus: mmap " + path + ": " + errno_text(errno));
   Segment s{static_cast<Header*>(p), reinterpret_cast<Slot*>(static_cast<char*>(p) + sizeof(Header)),
-            segment_size()};
+            segment_size(), st.st_dev, st.st_ino};
   if (s.h->magic != kMagic || s.h->version != kLayoutVersion || s.h->slots != kSlots ||
       s.h->slot_size != sizeof(Slot) || s.h->header_size != sizeof(Header)) {
     munmap(p, segment_size());
@@ -298,6 +401,7 @@ Segment open_segment(const std::string& path) {
       }
     }
     if (errno != ENOENT) throw std::runtime_error("simbus: cannot open " + path + ": " + errno_text(errno));
+    if (attempt == 0) (void)simbus_reclaim_stale();
     create_segment(path, /*replace=*/false);  // false: someone else created it first; open theirs
   }
   throw std::runtime_error("simbus: " + path +
@@ -306,8 +410,10 @@ Segment open_segment(const std::string& path) {
 
 class Simbus final : public Transport {
  public:
-  Simbus(std::string_view name, const BusOptions& options, Segment seg)
-      : Transport("simbus:" + std::string(name), std::string(name), options), seg_(seg) {
+  Simbus(std::string_view name, const BusOptions& options, Segment seg, std::string path)
+      : Transport("simbus:" + std::string(name), std::string(name), options),
+        seg_(seg),
+        path_(std::move(path)) {
     try {
       if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
       set_filters(options.filters);
@@ -315,11 +421,18 @@ class Simbus final : public Transport {
       munmap(seg_.h, seg_.size);
       throw;
     }
+    attachment_ = attach(seg_.h);
+    if (attachment_ < 0) {
+      munmap(seg_.h, seg_.size);
+      throw std::runtime_error("simbus: bus '" + std::string(name) + "' has " +
+                               std::to_string(kSimbusMaxAttachments) + " endpoints open already");
+    }
     me_ = seg_.h->next_endpoint.fetch_add(1, std::memory_order_relaxed);
     cursor_ = seg_.h->write_seq.load(std::memory_order_acquire);
     if (options.hold_senders) {
       uint64_t none = 0;
       if (!seg_.h->holder.compare_exchange_strong(none, me_ + 1, std::memory_order_acq_rel)) {
+        detach(seg_.h, attachment_);
         munmap(seg_.h, seg_.size);
         throw std::invalid_argument("simbus: bus '" + std::string(name) +
                                     "' already has a holding reader (hold_senders)");
@@ -333,7 +446,16 @@ class Simbus final : public Transport {
   ~Simbus() override {
     release_hold();
     untrack();
+    // The last endpoint alive removes the bus: no segment outlives everyone who used it.
+    detach(seg_.h, attachment_);
+    unlink_if_unused(path_, seg_);
     munmap(seg_.h, seg_.size);
+  }
+
+  // True while path_ names this endpoint's segment (it was not unlinked or replaced meanwhile).
+  [[nodiscard]] bool still_named() const noexcept {
+    struct stat st {};
+    return ::stat(path_.c_str(), &st) == 0 && st.st_dev == seg_.dev && st.st_ino == seg_.ino;
   }
 
   bool prefault() noexcept override {
@@ -834,6 +956,8 @@ class Simbus final : public Transport {
   static constexpr int64_t kMinSpinNs = 2000;
 
   Segment seg_;
+  std::string path_;
+  int attachment_ = -1;
   uint64_t me_ = 0;
   uint64_t cursor_ = 0;
   bool holding_ = false;  // this endpoint is the bus's holding reader
@@ -868,13 +992,98 @@ bool simbus_destroy(std::string_view name) {
 }
 
 SimbusOwner::SimbusOwner(std::string name) : name_(std::move(name)) {
-  simbus_create(name_);
-}
-SimbusOwner::~SimbusOwner() {
+  path_ = simbus_path(name_);
+  (void)simbus_reclaim_stale();
+  create_segment(path_, /*replace=*/true);
+  // The owner is attached for its lifetime: the bus lives while the owner does, whoever else
+  // comes and goes.
+  const int fd = open(path_.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("simbus: cannot open " + path_ + ": " + errno_text(errno));
+  Segment seg;
   try {
-    simbus_destroy(name_);
-  } catch (...) {  // a destructor must not throw; the name is gone or unreachable either way
+    seg = map_fd(fd, path_);
+  } catch (...) {
+    close(fd);
+    throw;
   }
+  close(fd);
+  header_ = seg.h;
+  size_ = seg.size;
+  slot_ = attach(seg.h);
+}
+
+SimbusOwner::~SimbusOwner() {
+  if (header_ != nullptr) {
+    detach(static_cast<Header*>(header_), slot_);
+    munmap(header_, size_);
+  }
+  if (!unlinked_) {
+    try {
+      simbus_destroy(name_);
+    } catch (...) {  // a destructor must not throw; the name is gone or unreachable either way
+    }
+  }
+}
+
+std::vector<int> SimbusOwner::attached_pids() const {
+  std::vector<int> out;
+  if (header_ == nullptr) return out;
+  for (const auto& a : static_cast<const Header*>(header_)->attached)
+    if (slot_alive(a)) out.push_back(a.pid.load(std::memory_order_relaxed));
+  return out;
+}
+
+void SimbusOwner::unlink() {
+  if (unlinked_) return;
+  unlinked_ = true;
+  (void)::unlink(path_.c_str());
+}
+
+int simbus_reclaim_stale() noexcept {
+  const std::string prefix = "hil-simbus." + std::to_string(getuid()) + ".";
+  DIR* d = ::opendir("/dev/shm");
+  if (d == nullptr) return 0;
+  int reclaimed = 0;
+  const int64_t now = clock_ns(CLOCK_REALTIME);
+  while (const dirent* e = ::readdir(d)) {
+    const std::string n = e->d_name;
+    if (n.rfind(prefix, 0) != 0) continue;
+    const std::string path = "/dev/shm/" + n;
+    // A half-made segment of a creator that died: "<path>.new.<pid>.<k>".
+    if (const auto at = n.find(".new."); at != std::string::npos) {
+      const int pid = std::atoi(n.c_str() + at + 5);
+      uint64_t start = 0;
+      bool zombie = false;
+      if (pid > 0 && (!process_start_time(pid, start, zombie) || zombie) && ::unlink(path.c_str()) == 0)
+        ++reclaimed;
+      continue;
+    }
+    const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+    if (fd < 0) continue;
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
+        static_cast<std::size_t>(st.st_size) != segment_size()) {
+      ::close(fd);
+      continue;  // another layout version, or not a segment: not ours to judge
+    }
+    void* p = ::mmap(nullptr, sizeof(Header), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    ::close(fd);
+    if (p == MAP_FAILED) continue;
+    const auto* h = static_cast<const Header*>(p);
+    if (h->magic == kMagic && h->version == kLayoutVersion && !any_attached_alive(h)) {
+      // Everyone who used it is gone; a segment nobody has attached to yet is left alone for a minute
+      // (its creator is about to).
+      const bool used = h->attachments_ever.load(std::memory_order_relaxed) > 0;
+      const bool old = now - h->created_unix_ns.load(std::memory_order_relaxed) > 60'000'000'000LL;
+      struct stat again {};
+      if ((used || old) && ::stat(path.c_str(), &again) == 0 && again.st_ino == st.st_ino &&
+          again.st_dev == st.st_dev && ::unlink(path.c_str()) == 0)
+        ++reclaimed;
+    }
+    ::munmap(p, sizeof(Header));
+  }
+  ::closedir(d);
+  return reclaimed;
 }
 
 std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options) {
@@ -885,7 +1094,12 @@ std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& 
                                 std::to_string(kMaxFilters));
   for (const CanFilter& f : options.filters) (void)normalize_filter(f);
   const std::string path = simbus_path(name);
-  return std::make_unique<Simbus>(name, options, open_segment(path));
+  for (int attempt = 0;; ++attempt) {
+    auto bus = std::make_unique<Simbus>(name, options, open_segment(path), path);
+    // The last user of the segment may have unlinked it between our open and our attach: then this
+    // endpoint would be alone on a bus nobody else can find. Open again (a fresh bus).
+    if (bus->still_named() || attempt >= 3) return bus;
+  }
 }
 
 namespace testing {

@@ -41,3 +41,6 @@ hil_add_gtest(test_bus_simbus_model SOURCES test_simbus_model.cpp LIBS hil_bus h
 add_executable(bench_simbus bench_simbus.cpp)
 target_link_libraries(bench_simbus PRIVATE hil_bus benchmark::benchmark)
 hil_project_target(bench_simbus)
+
+# simbus's lifecycle: the last user removes a bus, a SIGKILLed one's segment is reclaimed.
+hil_add_gtest(test_bus_simbus_lifecycle SOURCES test_simbus_lifecycle.cpp LIBS hil_bus LABELS "bus;simbus")

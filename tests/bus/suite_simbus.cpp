@@ -105,8 +105,9 @@ TEST_P(SimbusOnly, LifecycleAndStaleSegments) {
     auto e = open_bus("simbus:" + name);  // open creates
     EXPECT_EQ(access(simbus_path(name).c_str(), F_OK), 0);
   }
-  EXPECT_TRUE(simbus_destroy(name));
+  // The last endpoint to close removed it: nobody else was using it (test_simbus_lifecycle.cpp).
   EXPECT_EQ(access(simbus_path(name).c_str(), F_OK), -1);
+  EXPECT_FALSE(simbus_destroy(name));
   // A stale file of another layout under the name: open refuses with a message, create replaces it.
   { std::ofstream(simbus_path(name)) << "stale segment of a crashed run"; }
   try {

@@ -7,7 +7,15 @@
 // character rules, at most 48), "0" when unset: the harness sets a unique scope for each run, and
 // every process it starts inherits it, so `simbus:vehicle` of two parallel runs are two buses.
 //
-// Lifecycle:
+// Lifecycle: no segment outlives every process that uses it.
+// - Every endpoint and every SimbusOwner records its process (PID and start time) in the segment
+//   while it is open. The last one to close, finding nobody alive recorded, unlinks the segment
+//   (a bus nobody uses is gone, also after a normal end of `hil gcs` or of processes on a named bus).
+// - A process killed with SIGKILL cannot clean up. The harness therefore unlinks its run's buses as
+//   soon as every process of the run has attached (SimbusOwner::attached_pids, unlink): from then
+//   on the kernel frees the memory when the last mapping goes, whoever is killed. A segment whose
+//   recorded processes are all dead (the only ones who could have used it) is reclaimed by the next
+//   SimbusOwner or the next creation of a bus of the same user (simbus_reclaim_stale).
 // - open_bus("simbus:NAME") opens the bus, creating it if it does not exist (creation is atomic:
 //   a segment is fully initialised before it becomes visible under its name).
 // - simbus_create(NAME) always makes a fresh, empty bus: an existing segment of that name (e.g. a
@@ -20,9 +28,11 @@
 // whatever was left. A segment of another layout version is refused by open_bus with a message.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hil/bus/transport.hpp"
 
@@ -36,6 +46,8 @@ inline constexpr uint32_t kSimbusSlots = 65536;
 /// How long a sender waits for a holding reader (BusOptions::hold_senders) before it releases the
 /// hold [µs]: a reader that stopped reading (hung, or killed without closing) costs one such wait.
 inline constexpr int64_t kSimbusHoldTimeoutUs = 2'000'000;
+/// Endpoints and owners one bus can have open at a time (slots of dead processes are reused).
+inline constexpr std::size_t kSimbusMaxAttachments = 64;
 
 /// Throws std::invalid_argument naming the rule when `name` is not a valid simbus name.
 void validate_simbus_name(std::string_view name);
@@ -48,7 +60,8 @@ void simbus_create(std::string_view name);
 /// Removes bus `name`; returns false if it did not exist. Throws on other failures.
 bool simbus_destroy(std::string_view name);
 
-/// Creates a bus on construction and destroys it on destruction.
+/// Creates a bus on construction (fresh, after reclaiming stale segments) and destroys it on
+/// destruction; attached to it meanwhile.
 class SimbusOwner {
  public:
   explicit SimbusOwner(std::string name);
@@ -57,10 +70,24 @@ class SimbusOwner {
   SimbusOwner& operator=(const SimbusOwner&) = delete;
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] std::string uri() const { return "simbus:" + name_; }
+  /// PIDs of the live processes attached to the bus (this one included, once per endpoint).
+  [[nodiscard]] std::vector<int> attached_pids() const;
+  /// Removes the bus's name now: the endpoints open on it keep working, nobody new can join, and
+  /// the memory goes with the last mapping (a SIGKILL of anyone leaves nothing behind).
+  void unlink();
 
  private:
   std::string name_;
+  std::string path_;
+  void* header_ = nullptr;
+  std::size_t size_ = 0;
+  int slot_ = -1;
+  bool unlinked_ = false;
 };
+
+/// Unlinks this user's simbus segments (of any scope) whose recorded processes are all dead;
+/// returns how many. Called by SimbusOwner and when a bus is created; public for tests.
+int simbus_reclaim_stale() noexcept;
 
 /// Opens an endpoint on simbus `name` (what open_bus does for "simbus:NAME").
 [[nodiscard]] std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options);
