@@ -19,3 +19,4 @@ install(TARGETS hil_bus ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(dronecan)
+add_subdirectory(input)

@@ -26,7 +26,7 @@ hil_project_target(hil_control)
 # hil_control_params: the YAML loader of the parameter table (yaml-cpp), kept apart so that the pure
 # library has no YAML dependency.
 add_library(hil_control_params STATIC src/params_yaml.cpp)
-target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE yaml-cpp)
+target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE hil_input yaml-cpp)
 hil_project_target(hil_control_params)
 
 install(TARGETS hil_control hil_control_params ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

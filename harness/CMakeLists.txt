@@ -27,7 +27,7 @@ add_library(hil_harness_core STATIC
   src/vehicle/gcs.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_plant_world hil_plant_node hil_plant_faults hil_control_params yaml-cpp)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_input hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node yaml-cpp)
 hil_project_target(hil_harness_core)
 
 # hil_sweep: sweep files, their expansion into runs, shards, parallel runs, merged reports.

@@ -33,7 +33,7 @@ target_link_libraries(hil_plant_model PUBLIC Eigen3::Eigen PRIVATE ${Simbody_LIB
 hil_project_target(hil_plant_model)
 
 add_library(hil_plant_world STATIC src/world_file.cpp)
-target_link_libraries(hil_plant_world PUBLIC hil_plant_model PRIVATE yaml-cpp)
+target_link_libraries(hil_plant_world PUBLIC hil_plant_model PRIVATE hil_input yaml-cpp)
 hil_project_target(hil_plant_world)
 
 install(TARGETS hil_plant_model hil_plant_world ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -48,7 +48,7 @@ install(DIRECTORY worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hil/worlds)
 # shared with the harness, which checks a scenario's faults with it.
 add_library(hil_plant_faults STATIC app/src/fault_spec.cpp)
 target_include_directories(hil_plant_faults PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
-target_link_libraries(hil_plant_faults PRIVATE yaml-cpp)
+target_link_libraries(hil_plant_faults PRIVATE hil_input yaml-cpp)
 hil_project_target(hil_plant_faults)
 
 add_library(hil_plant_node STATIC
@@ -62,7 +62,7 @@ add_library(hil_plant_node STATIC
   app/src/app.cpp
 )
 target_include_directories(hil_plant_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
-target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_plant_faults hil_dronecan PRIVATE CLI11::CLI11)
+target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_plant_faults hil_dronecan PRIVATE hil_input CLI11::CLI11)
 hil_project_target(hil_plant_node)
 
 add_executable(hil-plant app/main.cpp)

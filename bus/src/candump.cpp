@@ -2,6 +2,7 @@
 #include "hil/bus/candump.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -241,8 +242,34 @@ CandumpParseError::CandumpParseError(const std::string& file, uint64_t line, Can
       reason_(reason) {}
 
 CandumpReader::CandumpReader(const std::string& path, Mode mode) : path_(path), mode_(mode) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO does not wait for a writer; fstat on the descriptor then refuses
+  // anything but a regular file (a FIFO never ends, nor does /dev/zero).
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error("candump log " + path + ": cannot open: " + errno_text(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error("candump log " + path + ": not a regular file (a FIFO, a device or a folder)");
+  }
+  const int flags = ::fcntl(fd_, F_GETFL);
+  if (flags >= 0) (void)::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK);
+}
+
+bool CandumpReader::next_line_record(CandumpRecord& out, CandumpError& error) {
+  for (;;) {
+    const char* p = nullptr;
+    std::size_t n = 0;
+    bool too_long = false;
+    if (!next_line(p, n, too_long)) return false;
+    ++line_;
+    std::string_view text(p, too_long ? std::min(n, kCandumpMaxLine) : n);
+    if (text.find_first_not_of(" \t\r") == std::string_view::npos && !too_long) continue;  // blank line
+    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+    error = too_long ? CandumpError::kLineTooLong : parse_candump_line(text, out);
+    out.line = line_;
+    return true;
+  }
 }
 
 CandumpReader::~CandumpReader() {

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "hil/control/vehicle_controller.hpp"
+
 namespace hil::control {
 
 namespace {
@@ -209,6 +211,36 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.nodes = {static_cast<uint8_t>(g(P::nodes_gs)), static_cast<uint8_t>(g(P::nodes_imu)),
              static_cast<uint8_t>(g(P::nodes_mocap)), static_cast<uint8_t>(g(P::nodes_esc_base)),
              g(P::nodes_require_status) != 0};
+  // The nodes the controller listens to are distinct nodes (an IMU that is also an ESC would be
+  // heard as both).
+  {
+    struct Named {
+      const char* key;
+      int first, count;
+    };
+    const Named ns[] = {{"nodes.ground_station", c.nodes.ground_station, 1},
+                        {"nodes.imu", c.nodes.imu, 1},
+                        {"nodes.mocap", c.nodes.mocap, 1},
+                        {"nodes.esc_base", c.nodes.esc_base, 4}};
+    for (std::size_t a = 0; a < std::size(ns); ++a)
+      for (std::size_t b = a + 1; b < std::size(ns); ++b)
+        if (ns[a].first < ns[b].first + ns[b].count && ns[b].first < ns[a].first + ns[a].count)
+          throw std::invalid_argument("parameters '" + std::string(ns[a].key) + "' and '" + ns[b].key +
+                                      "' give the same node ID (ESCs are nodes.esc_base + 0..3)");
+  }
+  // The attitude loop's integral rule (AttitudeControl), named by its parameters.
+  if (!(c.att.integral_gain_1_s <
+        2.0 * c.att.zeta * std::min(c.att.omega_n_roll_pitch_rad_s, c.att.omega_n_yaw_rad_s)))
+    throw std::invalid_argument(
+        "parameter 'att.integral_gain' must be below 2 'att.zeta' min('att.omega_n_roll_pitch', "
+        "'att.omega_n_yaw') "
+        "(Routh stability of the attitude loop on every axis)");
+  // Every rule of the components themselves: build the controller once, as hil-controller does.
+  try {
+    const VehicleController probe(c);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("controller parameters: ") + e.what());
+  }
   return c;
 }
 

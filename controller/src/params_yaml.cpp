@@ -2,12 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
-#include <cstdlib>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
+
+#include "hil/input/input_file.hpp"
+#include "hil/input/numbers.hpp"
+#include "hil/input/yaml_document.hpp"
 
 namespace hil::control {
 
@@ -30,38 +30,42 @@ struct Loader {
   std::set<std::string> seen;
   std::map<std::string, std::pair<int, int>> marks;  // key → (line, column), 1-based
 
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& reason) const {
-    const YAML::Mark m = n.Mark();
+  [[noreturn]] void fail(const YAML::Mark& m, const std::string& key, const std::string& reason) const {
     throw ParamsError(file, m.line + 1, m.column + 1, key, reason);
   }
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& reason) const {
+    fail(n.Mark(), key, reason);
+  }
 
-  double parse_number(const YAML::Node& n, const std::string& key) const {
+  // Decimal numbers only (hil/input/numbers.hpp): no hexadecimal (0x1p1), no inf or nan.
+  double parse_number(const YAML::Node& n, const YAML::Mark& at, const std::string& key) const {
     const std::string& s = n.Scalar();
-    errno = 0;
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
-      fail(n, key, "'" + s + "' is not a number");
+    double v = 0.0;
+    if (const input::NumberError e = input::parse_real(s, v); e != input::NumberError::kNone)
+      fail(at, key,
+           e == input::NumberError::kRange ? "'" + s + "' is out of range (not a finite number)"
+                                           : "'" + s + "' is not a number (decimal numbers only)");
     return v;
   }
 
   void leaf(const YAML::Node& key_node, const YAML::Node& value, const std::string& key) {
     const auto id = find_param(key);
     if (!id) fail(key_node, key, "unknown key");
-    if (!value.IsScalar()) fail(value, key, "expected a scalar value");
+    const YAML::Mark at = input::value_mark(key_node, value);
+    if (!value.IsScalar()) fail(at, key, "expected a scalar value");
     const ParamSpec& s = spec(*id);
     double v = 0;
     if (s.kind == ParamKind::kChoice) {
       if (const auto idx = choice_index(s, value.Scalar())) {
         v = *idx;
       } else {
-        fail(value, key, "'" + value.Scalar() + "' is not one of " + std::string(s.unit));
+        fail(at, key, "'" + value.Scalar() + "' is not one of " + std::string(s.unit));
       }
     } else {
-      v = parse_number(value, key);
+      v = parse_number(value, at, key);
     }
     const std::string why = check_value(s, v);
-    if (!why.empty()) fail(value, key, why);
+    if (!why.empty()) fail(at, key, why);
     values.set(*id, v);
     marks[key] = {key_node.Mark().line + 1, key_node.Mark().column + 1};
   }
@@ -96,10 +100,12 @@ ParamsError::ParamsError(std::string file, int line, int column, std::string key
 
 ParamValues load_params_text(std::string_view text, const std::string& name) {
   YAML::Node root;
+  if (text.size() > input::kYamlFileMaxBytes)
+    throw ParamsError(name, 1, 1, "", "more than the 1 MiB a parameter file may have");
   try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::ParserException& e) {
-    throw ParamsError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax: " + e.msg);
+    root = input::load_yaml_document(std::string(text), name);
+  } catch (const input::YamlDocumentError& e) {
+    throw ParamsError(name, e.line(), e.column(), "", e.message());
   }
   Loader l{name, ParamValues{}, {}, {}};
   if (root.IsNull()) return l.values;
@@ -123,11 +129,14 @@ ParamValues load_params_text(std::string_view text, const std::string& name) {
 }
 
 ParamValues load_params_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParamsError(path, 0, 0, "", "cannot open the parameter file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return load_params_text(ss.str(), path);
+  std::string text;
+  try {
+    text = input::read_input_file(path, input::kYamlFileMaxBytes, "parameter file");
+  } catch (const input::InputFileError& e) {
+    const std::string what = e.what();
+    throw ParamsError(path, 0, 0, "", what.rfind(path + ": ", 0) == 0 ? what.substr(path.size() + 2) : what);
+  }
+  return load_params_text(text, path);
 }
 
 }  // namespace hil::control

@@ -66,19 +66,35 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
                                  const std::string& expect_end) {
   std::vector<RunCheck> c;
-  if (expect_end == to_string(RunEnd::kCompleted))
+  // An end that is not a verdict on the vehicle but a failure of the run itself.
+  const bool crashed = run.end == RunEnd::kPlantFailed || run.end == RunEnd::kControllerDied ||
+                       run.end == RunEnd::kControllerStalled || run.end == RunEnd::kHung ||
+                       run.end == RunEnd::kWallTimeout || run.end == RunEnd::kSetupFailed ||
+                       run.end == RunEnd::kInterrupted;
+  if (expect_end == to_string(RunEnd::kCompleted)) {
     c.push_back({"run completed", run.ran_to_end(),
-                 run.ran_to_end() ? run.message : std::string(to_string(run.end)) + ": " + run.message});
-  else
-    c.push_back({"run ended as expected (" + expect_end + ")", expect_end == to_string(run.end),
-                 std::string(to_string(run.end)) + ": " + run.message});
+                 run.ran_to_end() ? run.message : std::string(to_string(run.end)) + ": " + run.message,
+                 !run.ran_to_end() && crashed, run.phases.ended_s});
+  } else {
+    const bool as_expected = expect_end == to_string(run.end);
+    c.push_back({"run ended as expected (" + expect_end + ")", as_expected,
+                 std::string(to_string(run.end)) + ": " + run.message, !as_expected && crashed,
+                 run.phases.ended_s});
+  }
   uint64_t lost = 0;
   for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
-  c.push_back({"record complete", lost == 0 && bus.bad_lines == 0,
-               lost == 0 && bus.bad_lines == 0
-                   ? std::to_string(bus.frames) + " frames recorded, none lost"
-                   : std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
-                         " unreadable lines in bus.log"});
+  // A record of no frame at all is not complete: nothing was recorded to judge.
+  const bool complete = lost == 0 && bus.bad_lines == 0 && bus.frames > 0;
+  std::string detail;
+  if (complete)
+    detail = std::to_string(bus.frames) + " frames recorded, none lost";
+  else if (lost == 0 && bus.bad_lines == 0)
+    detail = "no frame recorded (bus.log is empty)";
+  else
+    detail = std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
+             " unreadable lines in bus.log";
+  c.push_back(
+      {"record complete", complete, detail, false, std::max(0.0, run.phases.merged_s - run.phases.ended_s)});
   return c;
 }
 
@@ -104,8 +120,12 @@ void write_result_json(const Report& r, const std::string& path) {
   w.field("message", run.message);
   w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
   w.field("wall_time_s", run.wall_s);
-  w.field("real_time_factor",
-          run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
+  // Simulated time over wall time: the simulated time the run reached (all of it when it completed).
+  const double sim_s =
+      run.ran_to_end()
+          ? static_cast<double>(sc.duration_us()) / 1e6
+          : static_cast<double>(std::clamp<int64_t>(run.sim_time_reached_us, 0, sc.duration_us())) / 1e6;
+  w.field("real_time_factor", run.wall_s > 0 ? sim_s / run.wall_s : 0.0);
   w.key("phases_s").begin_object();  // wall seconds since the run started
   w.field("plant_ready", run.phases.plant_ready_s);
   w.field("ended", run.phases.ended_s);
@@ -239,28 +259,36 @@ void write_result_json(const Report& r, const std::string& path) {
 
 void write_junit_xml(const Report& r, const std::string& path) {
   const Scenario& sc = *r.scenario;
-  std::size_t failures = 0, tests = 0;
+  std::size_t failures = 0, errors = 0, tests = 0;
   std::string cases;
-  auto add = [&](const std::string& name, bool pass, const std::string& detail) {
+  // A failed run check that is an error of the run (a crash) is an <error>; a verdict is a <failure>.
+  auto add = [&](const std::string& name, bool pass, bool error, const std::string& detail, double time_s) {
     ++tests;
-    cases +=
-        "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) + "\">\n";
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3f", std::max(0.0, time_s));
+    cases += "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) +
+             "\" time=\"" + t + "\">\n";
     if (!pass) {
-      ++failures;
-      cases += "      <failure message=\"" + xml_escape(detail) + "\">" + xml_escape(detail) + "</failure>\n";
+      const char* tag = error ? "error" : "failure";
+      ++(error ? errors : failures);
+      cases += std::string("      <") + tag + " message=\"" + xml_escape(detail) + "\">" +
+               xml_escape(detail) + "</" + tag + ">\n";
     } else {
       cases += "      <system-out>" + xml_escape(detail) + "</system-out>\n";
     }
     cases += "    </testcase>\n";
   };
-  for (const auto& c : r.checks) add(c.name, c.pass, c.detail);
-  for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, v.detail);
+  for (const auto& c : r.checks) add(c.name, c.pass, c.error, c.detail, c.time_s);
+  // Expectations are judged from the record after the run: no wall time of their own.
+  for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, false, v.detail, 0.0);
   char head[512];
   std::snprintf(
       head, sizeof head,
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"hil\" tests=\"%zu\" failures=\"%zu\" "
-      "time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"0\" time=\"%.3f\">\n",
-      tests, failures, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, r.run->wall_s);
+      "errors=\"%zu\" time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"%zu\" "
+      "time=\"%.3f\">\n",
+      tests, failures, errors, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, errors,
+      r.run->wall_s);
   write_file_atomically(path, std::string(head) + cases + "  </testsuite>\n</testsuites>\n");
 }
 

@@ -22,6 +22,10 @@ struct RunCheck {
   std::string name;
   bool pass = false;
   std::string detail;
+  /// A failed check that is an error of the run rather than a verdict on it (a process crashed,
+  /// hung or stalled, the run could not be set up): JUnit <error>, not <failure>.
+  bool error = false;
+  double time_s = 0.0;  ///< wall time the check stands for (JUnit testcase time)
 };
 /// "run completed" (or, when the scenario expects another end, "run ended as expected") and "record
 /// complete".

@@ -20,6 +20,8 @@
 
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
+#include "hil/input/input_file.hpp"
+#include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/telemetry.hpp"
 #include "text_file.hpp"
 
@@ -102,23 +104,22 @@ std::string unique_scope() {
   return buf;
 }
 
-/// Copies the CSV files the scenario's pushes name into the run folder (same relative path), so the
-/// world file there finds them and the run folder holds everything it used.
-void copy_push_files(const Scenario& sc, const std::string& out_dir) {
-  const YAML::Node root = YAML::Load(sc.world_text);
+/// Records the push CSV files the scenario names in the run folder, as pushes-<i>.csv (hil-plant
+/// reads them where the scenario names them, through --world-dir). The names are fixed: nothing a
+/// scenario says decides where the run writes.
+void record_push_files(const Scenario& sc, const std::string& out_dir) {
+  const YAML::Node root = load_yaml_text(sc.world_text, sc.file);
   if (!root["pushes"] || !root["pushes"].IsSequence()) return;
+  std::size_t i = 0;
   for (const auto& p : root["pushes"]) {
-    if (!p["csv"]) continue;
-    const fs::path rel = p["csv"].as<std::string>();
-    if (rel.is_absolute()) continue;
-    const fs::path src = fs::path(sc.dir) / rel;
-    const fs::path dst = fs::path(out_dir) / rel;
-    const auto norm = dst.lexically_normal().string();
-    if (norm.rfind(fs::path(out_dir).lexically_normal().string(), 0) != 0)
-      throw InputError(sc.file + ": pushes: csv path " + rel.string() +
-                       " leaves the scenario's folder; use a path inside it or an absolute path");
-    fs::create_directories(dst.parent_path());
-    fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
+    const std::size_t k = i++;
+    if (!p.IsMap() || !p["csv"] || !p["csv"].IsScalar()) continue;
+    const fs::path rel = p["csv"].Scalar();
+    const fs::path src = rel.is_absolute() ? rel : fs::path(sc.dir) / rel;
+    const std::string dst = out_dir + "/pushes-" + std::to_string(k) + ".csv";
+    if (!path_is_inside(out_dir, dst))
+      throw std::runtime_error(dst + " resolves outside the run folder " + out_dir);
+    write_file_atomically(dst, input::read_input_file(src.string(), input::kCsvFileMaxBytes, "push CSV"));
   }
 }
 
@@ -162,6 +163,58 @@ bool wait_ready(int fd, int timeout_ms, const Child& child) {
 
 }  // namespace
 
+bool is_run_file_name(const std::string& name) {
+  static constexpr std::string_view kFixed[] = {
+      kRunFolderMarker, "world.yaml", "params.yaml",     "faults.yaml",   "plant.log",      "controller.log",
+      "gcs.log",        "plant.json", "controller.json", "truth.csv",     "truth.csv.rows", "bus.log",
+      "result.json",    "junit.xml",  "telemetry.csv",   "positions.png", "forces.png"};
+  const std::string_view n = name;
+  const std::string_view base =
+      n.size() > 4 && n.substr(n.size() - 4) == ".tmp" ? n.substr(0, n.size() - 4) : n;
+  for (std::string_view f : kFixed)
+    if (base == f) return true;
+  auto between = [&](std::string_view pre, std::string_view post) {
+    return base.size() > pre.size() + post.size() && base.substr(0, pre.size()) == pre &&
+           base.substr(base.size() - post.size()) == post;
+  };
+  return between("pushes-", ".csv") || between("bus-", ".rec");
+}
+
+void prepare_run_folder(const std::string& out_dir) {
+  std::error_code ec;
+  const fs::path dir(out_dir);
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec))
+      throw std::runtime_error("--out " + out_dir + ": exists and is not a folder");
+    // An earlier run's folder (the marker) is this run's to rewrite. Any other folder is used only
+    // if none of the files a run writes is there already: a run never overwrites a file it did not
+    // create (a caller's own files, e.g. hil sweep's sweep_run.json, are left alone).
+    if (!fs::exists(dir / kRunFolderMarker, ec))
+      for (const auto& e : fs::directory_iterator(dir, ec))
+        if (is_run_file_name(e.path().filename().string()))
+          throw std::runtime_error("--out " + out_dir + ": holds " + e.path().filename().string() +
+                                   " but is not a run folder (no " + std::string(kRunFolderMarker) +
+                                   "); a run does not overwrite files it did not create: give a new folder");
+  } else {
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("--out " + out_dir + ": cannot create the folder: " + ec.message());
+  }
+  write_file_atomically((dir / kRunFolderMarker).string(), "a run folder of hil run\n");
+}
+
+bool path_is_inside(const std::string& folder, const std::string& path) {
+  std::error_code ec1, ec2;
+  const fs::path f = fs::weakly_canonical(fs::absolute(folder), ec1);
+  const fs::path p = fs::weakly_canonical(fs::absolute(path), ec2);
+  if (ec1 || ec2) return false;
+  auto fi = f.begin(), pi = p.begin();
+  for (; fi != f.end(); ++fi, ++pi) {
+    if (fi->empty()) continue;  // a trailing separator
+    if (pi == p.end() || *fi != *pi) return false;
+  }
+  return true;
+}
+
 const char* to_string(RunEnd e) {
   switch (e) {
     case RunEnd::kCompleted: return "completed";
@@ -189,7 +242,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   RunOutcome out;
   out.plant.name = "hil-plant";
   out.controller.name = "hil-controller";
-  fs::create_directories(opt.out_dir);
+  prepare_run_folder(opt.out_dir);
   const std::string dir = opt.out_dir;
 
   // Programs.
@@ -203,7 +256,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   }
 
   // Files the processes read.
-  copy_push_files(sc, dir);
+  record_push_files(sc, dir);
   write_file_atomically(dir + "/world.yaml", sc.world_text);
   write_file_atomically(dir + "/params.yaml", params_yaml(sc.params));
   if (!sc.faults_text.empty()) write_file_atomically(dir + "/faults.yaml", sc.faults_text);
@@ -219,13 +272,20 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   else
     instrument_uri = is_private_simbus(sc.buses.instrument) ? "simbus:instrument" : sc.buses.instrument;
   try {
-    if (is_private_simbus(sc.buses.vehicle)) owners.push_back(std::make_unique<bus::SimbusOwner>("vehicle"));
-    if (is_private_simbus(sc.buses.instrument))
-      owners.push_back(std::make_unique<bus::SimbusOwner>("instrument"));
+    // Every simbus bus of the run lives in the run's own scope: the harness owns them all (a named
+    // one of --bus simbus:NAME too), and unlinks them once every process is attached (below).
+    for (const std::string& uri : {vehicle_uri, instrument_uri}) {
+      if (uri.rfind("simbus:", 0) != 0) continue;
+      const std::string name = uri.substr(7);
+      if (std::none_of(owners.begin(), owners.end(), [&](const auto& o) { return o->name() == name; }))
+        owners.push_back(std::make_unique<bus::SimbusOwner>(name));
+    }
     // The medium model (buses.bitrate) on the private buses; a real bus has its own bit rate.
     if (sc.buses.bitrate != 0)
       for (const auto& o : owners)
-        bus::simbus_set_bitrate(o->name(), sc.buses.bitrate, sc.buses.data_bitrate);
+        if ((o->name() == "vehicle" && is_private_simbus(sc.buses.vehicle)) ||
+            (o->name() == "instrument" && is_private_simbus(sc.buses.instrument)))
+          bus::simbus_set_bitrate(o->name(), sc.buses.bitrate, sc.buses.data_bitrate);
   } catch (const std::exception& e) {
     out.message = std::string("cannot create the simbus buses: ") + e.what();
     return out;
@@ -269,8 +329,6 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     fs::remove(p);
 
   const std::vector<std::pair<std::string, std::string>> env{{"HIL_SIMBUS_SCOPE", scope}};
-  char seed[32];
-  std::snprintf(seed, sizeof seed, "%llu", static_cast<unsigned long long>(sc.world.seed));
   char stall[32];
   std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
 
@@ -330,22 +388,15 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   if (pipe2(ready, O_CLOEXEC) != 0) return finish(RunEnd::kSetupFailed, "pipe failed");
   SpawnSpec ps;
   ps.exe = plant_exe;
-  ps.args = {"--bus",      vehicle_uri, "--instrument-bus", instrument_uri, "--world",  dir + "/world.yaml",
-             "--seed",     seed,        "--telemetry",      out.truth_csv,  "--report", out.plant.report_path,
-             "--ready-fd", "3",         "--stall-timeout",  stall};
-  if (sc.mode == RunMode::kRealtime) ps.args.push_back("--realtime");
-  if (sc.harness.telemetry_period_us > 0)
-    ps.args.insert(ps.args.end(), {"--telemetry-every-us", std::to_string(sc.harness.telemetry_period_us)});
-  if (opt.external_gcs) ps.args.insert(ps.args.end(), {"--disable-node", "40"});
+  ps.args = {"--bus",    vehicle_uri,           "--instrument-bus", instrument_uri,
+             "--world",  dir + "/world.yaml",   "--telemetry",      out.truth_csv,
+             "--report", out.plant.report_path, "--ready-fd",       "3"};
+  // The scenario's part (seed, stall timeout, mode, ...): the arguments hil check checked.
+  const std::vector<std::string> setup = plant_setup_args(sc, opt.external_gcs);
+  ps.args.insert(ps.args.end(), setup.begin(), setup.end());
   if (!sc.faults_text.empty()) {
     ps.args.push_back("--faults");
     ps.args.push_back(dir + "/faults.yaml");
-  }
-  const bool medium_model = sc.buses.bitrate != 0 && is_private_simbus(sc.buses.vehicle);
-  if (medium_model) {
-    ps.args.push_back("--latency-from-stamps");
-    ps.args.push_back("--bitrate");
-    ps.args.push_back(std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000)));
   }
   const int spin = lockstep_spin_us(sc, opt);
   if (spin >= 0 && !has_option(opt.plant_args, "--spin-us"))
@@ -371,8 +422,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   if (!plant_ready) {
     (void)plant.wait_for(200);
     const std::string how = plant.exit_info() ? plant.exit_info()->describe() : "no ready signal within 20 s";
-    return finish(RunEnd::kSetupFailed,
-                  "hil-plant did not start (" + how + "):\n" + tail_of(out.plant.log_path, 12));
+    // Its messages name the run folder's copy of the scenario: name the scenario (same lines).
+    std::string log = tail_of(out.plant.log_path, 12);
+    for (const std::string& copy : {dir + "/world.yaml", dir + "/faults.yaml"})
+      for (std::size_t at; (at = log.find(copy)) != std::string::npos;) log.replace(at, copy.size(), sc.file);
+    return finish(RunEnd::kSetupFailed, "hil-plant did not start (" + how + "):\n" + log);
   }
 
   if (opt.external_gcs) {
@@ -390,6 +444,8 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                vehicle_uri,
                "--script",
                dir + "/world.yaml",
+               "--script-dir",
+               sc.dir_abs,
                "--clock",
                sc.mode == RunMode::kLockstep ? "bus" : "wall",
                "--ready-fd",
@@ -416,11 +472,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   cs.args = {"--bus",
              vehicle_uri,
              "--node-id",
-             "10",
+             std::to_string(plant_app::NodeIds{}.controller),
              "--params",
              dir + "/params.yaml",
              "--ground-station-node",
-             "40",
+             std::to_string(plant_app::NodeIds{}.ground_station),
              "--report",
              out.controller.report_path};
   if (spin >= 0 && !has_option(opt.controller_args, "--spin-us"))
@@ -448,8 +504,25 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   std::string controller_death;
   auto last_progress_wall = std::chrono::steady_clock::now();
   auto last_print = last_progress_wall;
+  // The simbus buses lose their names once every process of the run that uses them is attached:
+  // from then on nothing can outlive the processes, whichever of them (hil included) is killed.
+  bool buses_unlinked = owners.empty();
+  auto unlink_buses_when_attached = [&] {
+    for (const auto& o : owners) {
+      const std::vector<int> pids = o->attached_pids();
+      std::vector<const Child*> users{&plant};
+      if (o->uri() == vehicle_uri) users.push_back(&controller);
+      if (o->uri() == vehicle_uri && opt.external_gcs) users.push_back(&gcs);
+      for (const Child* c : users)
+        if (c->running() && std::find(pids.begin(), pids.end(), static_cast<int>(c->pid())) == pids.end())
+          return false;
+    }
+    for (const auto& o : owners) o->unlink();
+    return true;
+  };
   for (;;) {
     const auto now = std::chrono::steady_clock::now();
+    if (!buses_unlinked) buses_unlinked = unlink_buses_when_attached();
     if (g_interrupt.load() != 0) {
       if (opt.progress) std::fprintf(stderr, "\n");
       return finish(RunEnd::kInterrupted, std::string("interrupted by ") + sigabbrev_np(g_interrupt.load()) +
@@ -476,6 +549,11 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
                                               tail_of(out.plant.log_path, 12));
     }
     if (const auto& e = controller.poll(); e && controller_death.empty()) {
+      // Exit 2 before simulated time moved: hil-controller refused its set-up (a bus it cannot
+      // open, a flag of --controller-arg), not a crash of the run.
+      if (!e->signaled && e->code == 2 && recorder->sim_time_us() <= 0)
+        return finish(RunEnd::kSetupFailed,
+                      "hil-controller refused to start (exit 2):\n" + tail_of(out.controller.log_path, 12));
       out.controller_died_us = recorder->sim_time_us();
       if (run_on_without_controller && plant.running()) {
         controller_death =
@@ -530,7 +608,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     // Sleep until the next look, or until a process exits (then at once). Without a pending fault
     // the look only serves the progress line and the wall-clock bounds: every 20 ms is enough, and
     // each look takes a CPU from hil-plant or hil-controller for a moment.
-    (void)wait_for_any_exit({&plant, &controller}, fault_pending ? 500 : 20000);
+    (void)wait_for_any_exit({&plant, &controller}, fault_pending || !buses_unlinked ? 500 : 20000);
   }
 }
 

@@ -115,6 +115,18 @@ struct RunOutcome {
 
 /// Runs the scenario; never throws for what happens to the processes (that is the outcome), throws
 /// InputError/std::runtime_error only for setup problems found before anything starts.
+/// The file that marks a folder as a run folder (written by every run into its folder).
+inline constexpr const char* kRunFolderMarker = ".hil-run";
+/// True for the name of a file a run writes into its folder (world.yaml, bus.log, pushes-0.csv, ...).
+[[nodiscard]] bool is_run_file_name(const std::string& name);
+/// Makes `out_dir` the run folder: creates it, or takes an earlier run's folder (with the marker),
+/// or a folder that holds none of the files a run writes; a folder that holds one of them but is no
+/// run's is refused (a run never overwrites a file it did not create). Throws std::runtime_error.
+void prepare_run_folder(const std::string& out_dir);
+/// True when `path` resolves (symbolic links, "..", relative to the current folder) to a path at
+/// or below `folder`: a comparison of resolved path components, never of strings.
+[[nodiscard]] bool path_is_inside(const std::string& folder, const std::string& path);
+
 RunOutcome execute_run(const Scenario& sc, const RunOptions& opt);
 
 /// Installs SIGINT/SIGTERM handlers that make a running execute_run() stop cleanly.

@@ -6,12 +6,16 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
+#include "hil/controller_node/node.hpp"
+#include "hil/input/yaml_document.hpp"
 #include "hil/plant/world_file.hpp"
+#include "hil/plant_app/nodes.hpp"
+#include "hil/plant_app/options.hpp"
 
 namespace hil::harness {
 namespace {
@@ -59,62 +63,10 @@ bool fault_relative(std::string_view m) {
          m == "touchdown_speed" || m == "loss_of_control_delay" || m == "fault_applied_at";
 }
 
-/// Keeps only the lines of top-level key `keep` (the rest blanked, same line numbers).
-std::string keep_only_key(const std::string& text, const YAML::Node& root, const std::string& keep) {
-  std::vector<std::string> lines;
-  {
-    std::istringstream in(text);
-    std::string l;
-    while (std::getline(in, l)) lines.push_back(l);
-  }
-  std::vector<std::pair<int, bool>> starts;
-  for (const auto& kv : root) starts.emplace_back(kv.first.Mark().line, kv.first.Scalar() == keep);
-  std::sort(starts.begin(), starts.end());
-  std::vector<bool> keep_line(lines.size(), false);
-  for (std::size_t i = 0; i < starts.size(); ++i) {
-    if (!starts[i].second) continue;
-    const int to = i + 1 < starts.size() ? starts[i + 1].first : static_cast<int>(lines.size());
-    for (int l = starts[i].first; l < to && l < static_cast<int>(lines.size()); ++l)
-      keep_line[static_cast<std::size_t>(l)] = true;
-  }
-  std::string out;
-  for (std::size_t l = 0; l < lines.size(); ++l) out += (keep_line[l] ? lines[l] : std::string()) + "\n";
-  return out;
-}
-
 std::string dir_of(const std::string& path) {
   const std::filesystem::path p(path);
   const auto parent = p.parent_path();
   return parent.empty() ? std::string(".") : parent.string();
-}
-
-/// Blanks the lines of the top-level harness keys (from a key's line to the line before the next
-/// top-level key), so the remaining text is a plant world file with the scenario's line numbers.
-std::string blank_harness_keys(const std::string& text, const YAML::Node& root) {
-  std::vector<std::string> lines;
-  {
-    std::istringstream in(text);
-    std::string l;
-    while (std::getline(in, l)) lines.push_back(l);
-  }
-  // Top-level keys in document order with their first line (0-based).
-  std::vector<std::pair<int, bool>> starts;  // (line, is harness key)
-  for (const auto& kv : root) {
-    const std::string& k = kv.first.Scalar();
-    const bool harness = std::find(kHarnessKeys.begin(), kHarnessKeys.end(), k) != kHarnessKeys.end();
-    starts.emplace_back(kv.first.Mark().line, harness);
-  }
-  std::sort(starts.begin(), starts.end());
-  for (std::size_t i = 0; i < starts.size(); ++i) {
-    if (!starts[i].second) continue;
-    const int from = starts[i].first;
-    const int to = i + 1 < starts.size() ? starts[i + 1].first : static_cast<int>(lines.size());
-    for (int l = from; l < to && l < static_cast<int>(lines.size()); ++l)
-      lines[static_cast<std::size_t>(l)].clear();
-  }
-  std::string out;
-  for (const auto& l : lines) out += l + "\n";
-  return out;
 }
 
 bool valid_name(const std::string& s) {
@@ -170,16 +122,23 @@ void read_harness(MapReader& top, Scenario& sc) {
 }
 
 /// controller: nested keys of the parameter table. Each leaf is checked here, at its own line.
-void read_controller_overrides(const YAML::Node& node, const std::string& file, const std::string& prefix,
-                               Scenario& sc) {
+void read_controller_overrides(const YAML::Node& node, const YAML::Mark& at, const std::string& file,
+                               const std::string& prefix, Scenario& sc,
+                               std::map<std::string, YAML::Mark>& marks, int depth = 0) {
   if (!node.IsMap())
-    throw InputError(where(file, node) + ": " + (prefix.empty() ? "controller" : "controller." + prefix) +
+    throw InputError(where(file, at) + ": " + (prefix.empty() ? "controller" : "controller." + prefix) +
                      ": expected a mapping of controller parameters");
+  if (depth > 8)
+    throw InputError(where(file, at) + ": controller." + prefix + ": nested too deep for a parameter name");
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar())
+      throw InputError(where(file, kv.first) + ": controller" + (prefix.empty() ? "" : "." + prefix) +
+                       ": keys must be plain names");
     const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
     const std::string path = "controller." + key;
+    const YAML::Mark vat = input::value_mark(kv.first, kv.second);
     if (kv.second.IsMap()) {
-      read_controller_overrides(kv.second, file, key, sc);
+      read_controller_overrides(kv.second, vat, file, key, sc, marks, depth + 1);
       continue;
     }
     const auto id = control::find_param(key);
@@ -192,16 +151,78 @@ void read_controller_overrides(const YAML::Node& node, const std::string& file, 
         control::choice_index(s, kv.second.Scalar())) {
       v = *control::choice_index(s, kv.second.Scalar());
     } else if (s.kind == control::ParamKind::kChoice) {
-      throw InputError(where(file, kv.second) + ": " + path + ": must be one of " + std::string(s.unit));
+      throw InputError(where(file, vat) + ": " + path + ": must be one of " + std::string(s.unit));
     } else {
-      v = read_number(kv.second, file, path, s.min, s.max);
+      const YAML::Mark key_at = kv.first.Mark();
+      v = read_number(kv.second, file, path, s.min, s.max, &key_at);
     }
     const std::string why = control::check_value(s, v);
-    if (!why.empty()) throw InputError(where(file, kv.second) + ": " + path + ": " + why);
+    if (!why.empty()) throw InputError(where(file, vat) + ": " + path + ": " + why);
     for (const auto& [k, _] : sc.param_overrides)
       if (k == key) throw InputError(where(file, kv.first) + ": " + path + ": given twice");
     sc.param_overrides.emplace_back(key, v);
     sc.params.set(*id, v);
+    marks[key] = kv.first.Mark();
+  }
+}
+
+/// A message of the controller's rules that names parameters in quotes ('att.zeta'): the mark of
+/// the first one the scenario sets, else `fallback`.
+YAML::Mark mark_of_named_param(const std::string& msg, const std::map<std::string, YAML::Mark>& marks,
+                               const YAML::Mark& fallback, std::string* key) {
+  for (size_t a = msg.find('\''); a != std::string::npos; a = msg.find('\'', a + 1)) {
+    const size_t b = msg.find('\'', a + 1);
+    if (b == std::string::npos) break;
+    const auto it = marks.find(msg.substr(a + 1, b - a - 1));
+    if (it != marks.end()) {
+      *key = it->first;
+      return it->second;
+    }
+    a = b;
+  }
+  return fallback;
+}
+
+/// What hil-controller checks at set-up, run on the parameters the run hands it: make_config and
+/// the node (hil_controller_node: node ID against the configured nodes, every component's rule),
+/// with the node IDs the run gives it. The controller must also listen to the nodes the plant
+/// plays (else the run stalls): nodes.* must be the plant's IDs.
+void check_controller_setup(Scenario& sc, const std::map<std::string, YAML::Mark>& marks,
+                            const YAML::Mark& at) {
+  const plant_app::NodeIds plant_ids;
+  auto fail = [&](const std::string& msg) {
+    std::string key;
+    const YAML::Mark m = mark_of_named_param(msg, marks, at, &key);
+    throw InputError(where(sc.file, m) + ": controller" + (key.empty() ? "" : "." + key) + ": " + msg);
+  };
+  const struct {
+    control::ParamId id;
+    const char* key;
+    int plant_id;
+    const char* what;
+  } nodes[] = {
+      {control::ParamId::nodes_gs, "nodes.ground_station", plant_ids.ground_station, "ground station"},
+      {control::ParamId::nodes_imu, "nodes.imu", plant_ids.imu, "IMU"},
+      {control::ParamId::nodes_mocap, "nodes.mocap", plant_ids.mocap, "mocap bridge"},
+      {control::ParamId::nodes_esc_base, "nodes.esc_base", plant_ids.esc_first, "ESC 0"}};
+  for (const auto& n : nodes)
+    if (static_cast<int>(sc.params.get(n.id)) != n.plant_id)
+      fail("parameter '" + std::string(n.key) + "' is " +
+           std::to_string(static_cast<int>(sc.params.get(n.id))) + ", but the run's " + n.what + " is node " +
+           std::to_string(n.plant_id) +
+           " (the plant's node IDs are fixed; the controller would not hear it)");
+  control::ControllerConfig config;
+  try {
+    config = control::make_config(sc.params);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  try {
+    controller_node::NodeOptions o;
+    o.node_id = plant_ids.controller;
+    const controller_node::ControllerNode probe(o, config);
+  } catch (const std::exception& e) {
+    fail(e.what());
   }
 }
 
@@ -332,7 +353,7 @@ void read_faults(const YAML::Node& root, const std::string& text, const std::str
     pf.index = i;
     sc.process_faults.push_back(pf);
   }
-  if (sc.faults.has_plant_faults()) sc.faults_text = keep_only_key(text, root, "faults");
+  if (sc.faults.has_plant_faults()) sc.faults_text = text;  // hil-plant reads its `faults` key
 }
 
 /// Scripted times (ground-station commands, push starts) must fall inside the run.
@@ -368,20 +389,115 @@ bool is_builtin_metric(std::string_view name) {
   return std::any_of(kMetrics.begin(), kMetrics.end(), [&](const MetricInfo& m) { return m.name == name; });
 }
 
+std::span<const std::string_view> scenario_harness_keys() {
+  return kHarnessKeys;
+}
+
+std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs) {
+  std::vector<std::string> a;
+  for (std::string_view k : kHarnessKeys) a.insert(a.end(), {"--world-skip-key", std::string(k)});
+  a.insert(a.end(), {"--world-dir", sc.dir_abs});
+  a.insert(a.end(), {"--seed", std::to_string(sc.world.seed)});
+  char stall[32];
+  std::snprintf(stall, sizeof stall, "%.3f", sc.harness.stall_timeout_s);
+  a.insert(a.end(), {"--stall-timeout", stall});
+  if (sc.mode == RunMode::kRealtime) a.emplace_back("--realtime");
+  if (sc.harness.telemetry_period_us > 0)
+    a.insert(a.end(), {"--telemetry-every-us", std::to_string(sc.harness.telemetry_period_us)});
+  if (external_gcs)
+    a.insert(a.end(), {"--disable-node", std::to_string(plant_app::NodeIds{}.ground_station)});
+  if (sc.buses.bitrate != 0 && sc.buses.vehicle == "simbus")
+    a.insert(a.end(), {"--latency-from-stamps", "--bitrate",
+                       std::to_string(std::min<uint32_t>(sc.buses.bitrate, 1000000))});
+  return a;
+}
+
+void check_plant_setup(const Scenario& sc, const std::vector<std::string>& extra_args) {
+  std::vector<std::string> args{"hil-plant", "--world", sc.file, "--bus", "simbus:vehicle"};
+  if (sc.buses.instrument != "vehicle") args.insert(args.end(), {"--instrument-bus", "simbus:instrument"});
+  const std::vector<std::string> setup = plant_setup_args(sc, false);
+  args.insert(args.end(), setup.begin(), setup.end());
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  std::vector<const char*> argv;
+  for (const std::string& x : args) argv.push_back(x.c_str());
+  try {
+    const std::optional<plant_app::Options> o =
+        plant_app::parse_options(static_cast<int>(argv.size()), argv.data());
+    if (!o) return;
+    std::optional<plant_app::FaultPlan> faults;
+    if (sc.faults.has_plant_faults()) faults = sc.faults;
+    const plant_app::RunConfig c = plant_app::make_run_config(*o, sc.world, std::move(faults));
+    plant_app::check_setup(c, o->instrument_bus.has_value());
+  } catch (const plant_app::ConfigError& e) {
+    // The plant's set-up messages name a flag or "file:line:col: key" already; a message about a
+    // flag that names a world key (physics.dt_us) is reported at that key.
+    const std::string msg = e.what();
+    if (msg.rfind(sc.file + ":", 0) == 0) throw InputError(msg);
+    std::string at = sc.file;
+    std::string key;
+    const YAML::Node root = load_yaml_text(sc.world_text, sc.file);
+    for (std::size_t i = 0; i < msg.size() && key.empty(); ++i) {
+      if (!std::islower(static_cast<unsigned char>(msg[i])) ||
+          (i > 0 &&
+           (std::isalnum(static_cast<unsigned char>(msg[i - 1])) || msg[i - 1] == '-' || msg[i - 1] == '_')))
+        continue;
+      std::size_t j = i;
+      while (j < msg.size() &&
+             (std::isalnum(static_cast<unsigned char>(msg[j])) || msg[j] == '_' || msg[j] == '.'))
+        ++j;
+      while (j > i && msg[j - 1] == '.') --j;
+      const std::string cand = msg.substr(i, j - i);
+      if (cand.find('.') == std::string::npos) continue;
+      YAML::Node n = root;
+      YAML::Node k;
+      bool found = true;
+      for (std::size_t a = 0; a <= cand.size() && found;) {
+        std::size_t b = cand.find('.', a);
+        if (b == std::string::npos) b = cand.size();
+        const std::string part = cand.substr(a, b - a);
+        found = false;
+        if (n.IsMap())
+          for (const auto& kv : n)
+            if (kv.first.IsScalar() && kv.first.Scalar() == part) {
+              k = kv.first;
+              n = kv.second;
+              found = true;
+              break;
+            }
+        a = b + 1;
+      }
+      if (found && k.IsDefined()) {
+        at = where(sc.file, k);
+        key = cand + ": ";
+      }
+    }
+    throw InputError(at + ": " + key + "hil-plant would refuse the run: " + msg);
+  }
+}
+
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::string& dir,
                         const ScenarioOverrides& overrides) {
   const YAML::Node root = load_yaml_text(text, file);
   if (!root.IsMap())
     throw InputError(where(file, root) + ": a scenario is a mapping of keys (name, duration_s, ...)");
+  for (const auto& kv : root)
+    if (!kv.first.IsScalar())
+      throw InputError(where(file, kv.first) + ": top-level keys must be plain names");
   Scenario sc;
   sc.file = file;
   sc.dir = dir;
+  {
+    std::error_code ec;
+    const std::filesystem::path abs = std::filesystem::absolute(dir, ec);
+    sc.dir_abs = ec ? dir : abs.lexically_normal().string();
+  }
 
-  // The world part first: the plant's loader validates its keys (and rejects unknown ones) with this
-  // file's line numbers.
-  sc.world_text = blank_harness_keys(text, root);
+  // The world part first: the plant's own loader reads the same text, skipping the harness's keys,
+  // so an error in any world key names this file, line and column, and the run's hil-plant reads
+  // the very same text (world.yaml in the run folder is a copy of this file).
+  sc.world_text = text;
   try {
-    sc.world = plant::parse_world(sc.world_text, file, dir);
+    sc.world = plant::parse_world(text, file, dir, kHarnessKeys);
   } catch (const plant::WorldFileError& e) {
     throw InputError(e.what());
   }
@@ -407,18 +523,18 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   if (overrides.vehicle_bus) sc.buses.vehicle = *overrides.vehicle_bus;
   if (overrides.instrument_bus) sc.buses.instrument = *overrides.instrument_bus;
   read_harness(top, sc);
-  if (top.has("controller")) read_controller_overrides(top.node("controller"), file, "", sc);
-  try {
-    (void)control::make_config(sc.params);
-  } catch (const std::exception& e) {
-    throw InputError(where(file, top.node("controller")) + ": controller: " + e.what());
-  }
+  std::map<std::string, YAML::Mark> param_marks;
+  const YAML::Mark controller_at = top.has("controller") ? top.value_mark("controller") : root.Mark();
+  if (top.has("controller"))
+    read_controller_overrides(top.node("controller"), controller_at, file, "", sc, param_marks);
+  check_controller_setup(sc, param_marks, controller_at);
   if (top.has("faults")) {
     (void)top.node("faults");
     read_faults(root, text, file, sc);
   }
   if (top.has("expect")) {
-    for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect")) {
+    const YAML::Mark expect_at = top.key_mark("expect");
+    for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect", &expect_at)) {
       sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us));
       const Expectation& x = sc.expect.back();
       if (fault_relative(x.metric) && x.fault >= sc.faults.entries.size())
@@ -428,15 +544,14 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     }
   }
   top.finish();
+  // Everything hil-plant checks at set-up, on the arguments the run gives it.
+  check_plant_setup(sc, {});
   return sc;
 }
 
 Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path, overrides.base_dir ? *overrides.base_dir : dir_of(path), overrides);
+  const std::string text = read_input_text(path, "scenario file");
+  return parse_scenario(text, path, overrides.base_dir ? *overrides.base_dir : dir_of(path), overrides);
 }
 
 std::string params_yaml(const control::ParamValues& values) {

@@ -3,19 +3,25 @@
 // One YAML file holds two kinds of keys at its top level:
 // - the harness's own keys: name, description, mode, buses, controller, expect, faults, harness;
 // - every key of a plant world file (seed, duration_s, physics, vehicle, initial, walls, pushes,
-//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands these to
-//   the plant's own world loader, with its own keys blanked out line for line, so an error in any
-//   of them names the scenario file, line and column.
+//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands the
+//   whole text to the plant's own world loader, which skips the harness's keys, so an error in any
+//   of them names the scenario file, line and column; the run's hil-plant reads the same text (a
+//   copy in the run folder) with the same skipped keys. YAML is read as YAML: flow style, anchors
+//   used across keys, a byte-order mark are fine; a second document is refused.
 // The `controller` section overrides controller parameters (keys of `hil-controller --print-params`,
 // nested as in controller/params/pelican.yaml); it is checked against the parameter table here.
 //
 // Every error is an InputError "file:line:col: key.path: message"; `hil check` and `hil run` exit 2
-// on it and start nothing.
+// on it and start nothing. Loading a scenario also runs what hil-plant and hil-controller check at
+// set-up (the same library code, on the arguments the run gives them): the world's physics model,
+// node IDs, the controller's parameter rules. A scenario that loads is one both processes accept.
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -81,8 +87,8 @@ struct ProcessFault {
 };
 
 struct HarnessOptions {
-  double stall_timeout_s = 5.0;   ///< wall clock: a lockstep reply that never comes
-  double wall_timeout_s = 0.0;    ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
+  double stall_timeout_s = 5.0;     ///< wall clock: a lockstep reply that never comes
+  double wall_timeout_s = 0.0;      ///< wall clock bound on the whole run (0: 60 s + 10 × duration)
   int64_t telemetry_period_us = 0;  ///< plant truth decimation (0: the plant's default)
   /// How the run is expected to end ("completed" by default; a fault scenario may expect e.g.
   /// "controller died"): the run check passes when the end matches. When it is "controller died",
@@ -91,15 +97,16 @@ struct HarnessOptions {
 };
 
 struct Scenario {
-  std::string file;  ///< as given
-  std::string dir;   ///< directory of the file (relative paths inside resolve against it)
+  std::string file;     ///< as given
+  std::string dir;      ///< directory of the file (relative paths inside resolve against it)
+  std::string dir_abs;  ///< the same, absolute (what hil-plant is given: --world-dir)
   std::string name;
   std::string description;
   RunMode mode = RunMode::kLockstep;
   BusSpec buses;
   HarnessOptions harness;
 
-  /// The world part: the scenario text with the harness's keys blanked (same line numbers), and its
+  /// The world part: the scenario text (hil-plant reads it, skipping the harness's keys), and its
   /// parsed, validated form.
   std::string world_text;
   plant::World world;
@@ -113,8 +120,8 @@ struct Scenario {
   /// harness's own (a signal at a time), the rest go to hil-plant in faults_text.
   plant_app::FaultPlan faults;
   std::vector<ProcessFault> process_faults;
-  /// The scenario text with every top-level key but `faults` blanked (same line numbers): the faults
-  /// file hil-plant reads, so its messages name the scenario's lines too.
+  /// The scenario text when it has plant-side faults (else empty): the faults file hil-plant reads
+  /// (its `faults` key), so its messages name the scenario's lines too.
   std::string faults_text;
 
   [[nodiscard]] int64_t duration_us() const { return world.duration_us; }
@@ -136,6 +143,18 @@ Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrid
 /// The same from text (tests, sweeps); `file` names it in messages, `dir` resolves relative paths.
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::string& dir,
                         const ScenarioOverrides& overrides = {});
+
+/// The scenario's own top-level keys (the rest are the plant's world keys).
+std::span<const std::string_view> scenario_harness_keys();
+
+/// The arguments of hil-plant that follow from the scenario (world keys to skip, world folder,
+/// seed, stall timeout, mode, telemetry period, the medium model; --disable-node of the ground
+/// station with an external one): execute_run passes them, check_plant_setup checks them.
+std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs);
+/// Runs hil-plant's set-up checks (plant_app::make_run_config and check_setup) on the scenario's
+/// world and faults with plant_setup_args plus `extra_args` (hil run --plant-arg). Throws
+/// InputError. parse_scenario calls it with no extra arguments.
+void check_plant_setup(const Scenario& sc, const std::vector<std::string>& extra_args);
 
 /// The built-in metrics an expectation may name (besides signals), with a one-line meaning.
 struct MetricInfo {

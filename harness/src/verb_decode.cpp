@@ -7,7 +7,6 @@
 // Reassembly is per interface, in monitor mode (services to every node are accepted).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +21,9 @@ namespace hil::harness {
 namespace {
 
 using namespace hil::dronecan;
+
+/// Interfaces one log may name: each has its own reassembler (256 pending transfers).
+constexpr std::size_t kMaxInterfaces = 64;
 
 std::string time_text(int64_t us) {
   char buf[40];
@@ -165,9 +167,11 @@ int verb_decode(int argc, char** argv) {
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
   CLI11_PARSE(app, argc, argv);
 
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "hil decode: cannot read %s\n", path.c_str());
+  std::unique_ptr<bus::CandumpReader> in;
+  try {
+    in = std::make_unique<bus::CandumpReader>(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil decode: %s\n", e.what());
     return 2;
   }
   const DataTypeIds ids;
@@ -176,20 +180,24 @@ int verb_decode(int argc, char** argv) {
   std::map<std::string, uint64_t, std::less<>> abandoned_seen;
   std::vector<std::string> iface_order;
   Printer out(json);
-  std::string text;
-  uint64_t line_no = 0;
-  while (std::getline(in, text)) {
-    ++line_no;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;
-    bus::CandumpRecord rec;
-    const bus::CandumpError e = bus::parse_candump_line(text, rec);
-    rec.line = line_no;
+  uint64_t frames = 0, fd_frames_refused = 0;
+  bus::CandumpRecord rec;
+  bus::CandumpError e = bus::CandumpError::kNone;
+  for (;;) {
+    try {
+      if (!in->next_line_record(rec, e)) break;
+    } catch (const std::exception& x) {
+      std::fprintf(stderr, "hil decode: %s\n", x.what());
+      return 2;
+    }
+    const uint64_t line_no = in->line();
     if (e != bus::CandumpError::kNone) {
       out.bad_line(path, line_no, e);
       continue;
     }
+    ++frames;
     const bus::CanFrame& f = rec.frame;
+    if (f.fd() && !fd) ++fd_frames_refused;
     if (f.error()) {
       out.rejected(rec, "error_frame", "CAN error frame");
       continue;
@@ -200,6 +208,15 @@ int verb_decode(int argc, char** argv) {
     }
     auto it = receivers.find(rec.iface());
     if (it == receivers.end()) {
+      if (receivers.size() >= kMaxInterfaces) {
+        std::fflush(stdout);
+        std::fprintf(stderr,
+                     "hil decode: %s:%llu: interface '%.*s' is one more than the %zu interfaces a log may "
+                     "name (each has its own transfer reassembly; docs/bad-input.md)\n",
+                     path.c_str(), static_cast<unsigned long long>(line_no),
+                     static_cast<int>(rec.iface().size()), rec.iface().data(), kMaxInterfaces);
+        return 2;
+      }
       it = receivers
                .emplace(std::string(rec.iface()),
                         std::make_unique<Receiver>(Receiver::Config{0, transport, ids, 256}))
@@ -218,14 +235,19 @@ int verb_decode(int argc, char** argv) {
     else if (is_rejection(ev.rx))
       out.rejected(rec, "rejected", to_string(ev.rx), &ids);
   }
-  if (in.bad()) {
-    std::fprintf(stderr, "hil decode: read error in %s\n", path.c_str());
-    return 2;
-  }
   for (const auto& iface : iface_order)
     for (const RxPending& p : receivers.find(iface)->second->reassembler().pending())
       out.pending(iface, p, ids);
   std::fflush(stdout);
+  if (fd_frames_refused > 0) {
+    // Every CAN FD frame was refused as classic CAN: the log is of an FD bus.
+    std::fprintf(stderr,
+                 "hil decode: %s: %llu of %llu frames are CAN FD frames, which a classic CAN decode rejects: "
+                 "this is a log of a CAN FD bus; decode it with --fd\n",
+                 path.c_str(), static_cast<unsigned long long>(fd_frames_refused),
+                 static_cast<unsigned long long>(frames));
+    return 2;
+  }
   return 0;
 }
 

@@ -31,6 +31,8 @@ int verb_gcs(int argc, char** argv) {
                  "heartbeat: the current command re-sent at this rate (0 = never)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--script", o.script, "play the ground_station list of this world or scenario file");
+  app.add_option("--script-dir", o.script_dir,
+                 "resolve the script's relative paths against DIR, not its own folder (hil run's copy)");
   app.add_option("--clock", clock, "wall (CLOCK_MONOTONIC from the start) or bus (the ImuSample timestamps)")
       ->check(CLI::IsMember({"wall", "bus"}));
   app.add_option("--duration", o.duration_s, "stop after this long [s] (0 = until Ctrl-C)")
@@ -42,8 +44,8 @@ int verb_gcs(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool takes_value = a == "--bus" || a == "--node-id" || a == "--controller-node" ||
-                             a == "--repeat-hz" || a == "--script" || a == "--clock" || a == "--duration" ||
-                             a == "--ready-fd";
+                             a == "--repeat-hz" || a == "--script" || a == "--script-dir" || a == "--clock" ||
+                             a == "--duration" || a == "--ready-fd";
     if (!cmd.empty() || a.rfind("-", 0) != 0) {  // the first command word, and all after it
       cmd.push_back(a);
       continue;

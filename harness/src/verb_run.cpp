@@ -10,6 +10,7 @@
 
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "hil/input/numbers.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -43,12 +44,11 @@ void add_derived(const Scenario& sc, SeriesTable& decoded) {
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
                "hil run"};
-  std::string file, out, bus_override, plant_exe, ctl_exe;
-  std::optional<uint64_t> seed;
+  std::string file, out, bus_override, plant_exe, ctl_exe, seed_text;
   bool realtime = false, lockstep = false, quiet = false, gcs_script = false;
   app.add_option("SCENARIO", file, "scenario file (YAML)")->required();
   app.add_option("--out", out, "run folder (default runs/<scenario>-<time>/)");
-  app.add_option("--seed", seed, "override the scenario's seed");
+  app.add_option("--seed", seed_text, "override the scenario's seed (0..18446744073709551615)");
   app.add_option("--bus", bus_override,
                  "override the buses: VEHICLE[,INSTRUMENT], e.g. vcan0,vcan1 (simbus = a private simbus)");
   app.add_flag("--realtime", realtime, "run in real time (override the scenario's mode)");
@@ -103,7 +103,14 @@ int verb_run(int argc, char** argv) {
     return 2;
   }
   ScenarioOverrides ov;
-  ov.seed = seed;
+  if (app.count("--seed") > 0) {
+    try {
+      ov.seed = input::parse_seed(seed_text, "--seed");
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "hil run: %s\n", e.what());
+      return 2;
+    }
+  }
   if (realtime && lockstep) {
     std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
     return 2;
@@ -119,6 +126,8 @@ int verb_run(int argc, char** argv) {
   Scenario sc;
   try {
     sc = load_scenario(file, ov);
+    // hil-plant's set-up checks once more with the arguments given here (--plant-arg).
+    if (!plant_args.empty()) check_plant_setup(sc, plant_args);
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

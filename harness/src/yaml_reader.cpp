@@ -1,10 +1,12 @@
 #include "yaml_reader.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
+
+#include "hil/input/input_file.hpp"
+#include "hil/input/numbers.hpp"
+#include "hil/input/yaml_document.hpp"
 
 namespace hil::harness {
 namespace {
@@ -27,59 +29,86 @@ std::string kind_of(const YAML::Node& n) {
   return "something else";
 }
 
-[[noreturn]] void throw_at(const std::string& file, const YAML::Node& at, const std::string& path,
-                           const std::string& message) {
-  std::string s = where(file, at) + ": ";
+[[noreturn]] void throw_at_mark(const std::string& file, const YAML::Mark& m, const std::string& path,
+                                const std::string& message) {
+  std::string s = where(file, m) + ": ";
   if (!path.empty()) s += path + ": ";
   throw InputError(s + message);
 }
 
-bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+[[noreturn]] void throw_at(const std::string& file, const YAML::Node& at, const std::string& path,
+                           const std::string& message) {
+  throw_at_mark(file, at.IsDefined() ? at.Mark() : YAML::Mark::null_mark(), path, message);
+}
+
+// Where an error about `n` is reported: its own mark, or `context`'s when n is empty or an alias
+// of a node anchored before `context` (yaml_document.hpp).
+YAML::Mark mark_in(const YAML::Node& n, const YAML::Mark* context) {
+  if (context == nullptr) return n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
+  if (!n.IsDefined() || n.IsNull()) return *context;
+  return input::element_mark(*context, n);
+}
+
+bool is_plain_scalar(const YAML::Node& n) {
+  return n.IsScalar() && n.Tag() != "!";
+}
 
 }  // namespace
 
-std::string where(const std::string& file, const YAML::Node& node) {
-  if (!node.IsDefined()) return file;
-  const YAML::Mark m = node.Mark();
+std::string where(const std::string& file, const YAML::Mark& m) {
   if (m.line < 0) return file;
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+std::string where(const std::string& file, const YAML::Node& node) {
+  if (!node.IsDefined()) return file;
+  return where(file, node.Mark());
+}
+
 YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
+  if (text.size() > input::kYamlFileMaxBytes)
+    throw InputError(file + ": " + std::to_string(text.size()) + " bytes, more than the " +
+                     std::to_string(input::kYamlFileMaxBytes >> 20) + " MiB a YAML input file may have");
   try {
-    YAML::Node n = YAML::Load(text);
-    return n;
-  } catch (const YAML::ParserException& e) {
-    throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                     ": YAML syntax error: " + e.msg);
+    return input::load_yaml_document(text, file);
+  } catch (const input::YamlDocumentError& e) {
+    throw InputError(e.what());
+  }
+}
+
+std::string read_input_text(const std::string& path, const std::string& what) {
+  try {
+    return input::read_input_file(path, input::kYamlFileMaxBytes, what);
+  } catch (const input::InputFileError& e) {
+    throw InputError(e.what());
   }
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return load_yaml_text(ss.str(), path);
+  return load_yaml_text(read_input_text(path, "YAML file"), path);
 }
 
-double read_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo, double hi) {
-  if (!is_plain_scalar(n)) throw_at(file, n, path, "expected a number, got " + kind_of(n));
+double read_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo,
+                   double hi, const YAML::Mark* context) {
+  const YAML::Mark at = mark_in(n, context);
+  if (!is_plain_scalar(n)) throw_at_mark(file, at, path, "expected a number, got " + kind_of(n));
   const std::string& s = n.Scalar();
   double v = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size())
-    throw_at(file, n, path, "expected a number, got '" + s + "'");
-  if (!std::isfinite(v)) throw_at(file, n, path, "must be finite (got " + s + ")");
+  if (const input::NumberError e = input::parse_real(s, v); e != input::NumberError::kNone)
+    throw_at_mark(file, at, path,
+                  e == input::NumberError::kRange ? "must be finite (got " + s + ")"
+                                                  : input::number_error_text(e, s, "a number"));
   if (v < lo || v > hi)
-    throw_at(file, n, path, "must be in [" + fmt_number(lo) + ", " + fmt_number(hi) + "] (got " + s + ")");
+    throw_at_mark(file, at, path,
+                  "must be in [" + fmt_number(lo) + ", " + fmt_number(hi) + "] (got " + s + ")");
   return v;
 }
 
 std::vector<std::pair<YAML::Node, std::string>> read_sequence(const YAML::Node& n, const std::string& file,
-                                                              const std::string& path) {
-  if (!n.IsSequence()) throw_at(file, n, path, "expected a sequence, got " + kind_of(n));
+                                                              const std::string& path,
+                                                              const YAML::Mark* context) {
+  if (!n.IsSequence())
+    throw_at_mark(file, mark_in(n, context), path, "expected a sequence, got " + kind_of(n));
   std::vector<std::pair<YAML::Node, std::string>> out;
   std::size_t i = 0;
   for (const auto& e : n) out.emplace_back(e, path + "[" + std::to_string(i++) + "]");
@@ -109,6 +138,18 @@ YAML::Node MapReader::get(std::string_view key) const {
   return YAML::Node(YAML::NodeType::Undefined);
 }
 
+YAML::Mark MapReader::key_mark(std::string_view key) const {
+  for (const auto& kv : node_)
+    if (kv.first.Scalar() == key) return kv.first.Mark();
+  return node_.Mark();
+}
+
+YAML::Mark MapReader::value_mark(std::string_view key) const {
+  for (const auto& kv : node_)
+    if (kv.first.Scalar() == key) return input::value_mark(kv.first, kv.second);
+  return node_.Mark();
+}
+
 bool MapReader::has(std::string_view key) const {
   known_.emplace(key);
   for (const auto& kv : node_)
@@ -116,7 +157,9 @@ bool MapReader::has(std::string_view key) const {
   return false;
 }
 
-YAML::Node MapReader::node(std::string_view key) { return get(key); }
+YAML::Node MapReader::node(std::string_view key) {
+  return get(key);
+}
 
 MapReader MapReader::map(std::string_view key) {
   YAML::Node n = get(key);
@@ -126,8 +169,8 @@ MapReader MapReader::map(std::string_view key) {
 
 void MapReader::fail(std::string_view key, const std::string& message) const {
   if (key.empty()) throw_at(file_, node_, path_, message);
-  YAML::Node n = get(key);
-  throw_at(file_, n.IsDefined() ? n : node_, path_of(key), message);
+  (void)get(key);
+  throw_at_mark(file_, value_mark(key), path_of(key), message);
 }
 
 void MapReader::fail_at(const YAML::Node& at, const std::string& path, const std::string& message) const {
@@ -160,14 +203,15 @@ std::string MapReader::optional_enum(std::string_view key, std::string def,
   return has(key) ? required_enum(key, choices) : def;
 }
 
-double MapReader::to_number(const YAML::Node& n, const std::string& path, double lo, double hi) const {
-  return read_number(n, file_, path, lo, hi);
+double MapReader::to_number(const YAML::Node& n, const std::string& path, double lo, double hi,
+                            const YAML::Mark& context) const {
+  return read_number(n, file_, path, lo, hi, &context);
 }
 
 double MapReader::required_number(std::string_view key, double lo, double hi) {
   YAML::Node n = get(key);
   if (!n.IsDefined()) fail("", "missing required key '" + std::string(key) + "'");
-  return to_number(n, path_of(key), lo, hi);
+  return to_number(n, path_of(key), lo, hi, key_mark(key));
 }
 
 double MapReader::optional_number(std::string_view key, double def, double lo, double hi) {
@@ -185,8 +229,10 @@ int64_t MapReader::required_int(std::string_view key, int64_t lo, int64_t hi) {
   if (!is_plain_scalar(n)) fail(key, "expected an integer, got " + kind_of(n));
   const std::string& s = n.Scalar();
   int64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size()) fail(key, "expected an integer, got '" + s + "'");
+  if (const input::NumberError e = input::parse_int64(s, v); e != input::NumberError::kNone)
+    fail(key, e == input::NumberError::kRange
+                  ? "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + s + ")"
+                  : input::number_error_text(e, s, "an integer"));
   if (v < lo || v > hi)
     fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + s + ")");
   return v;
@@ -202,9 +248,8 @@ uint64_t MapReader::optional_uint64(std::string_view key, uint64_t def) {
   if (!is_plain_scalar(n)) fail(key, "expected a non-negative integer, got " + kind_of(n));
   const std::string& s = n.Scalar();
   uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size())
-    fail(key, "expected a non-negative integer below 2^64, got '" + s + "'");
+  if (const input::NumberError e = input::parse_uint64(s, v); e != input::NumberError::kNone)
+    fail(key, input::number_error_text(e, s, "a non-negative integer", "0 .. 18446744073709551615"));
   return v;
 }
 
@@ -224,7 +269,8 @@ std::array<double, 3> MapReader::required_vec3(std::string_view key, double lo, 
   if (!n.IsDefined()) fail("", "missing required key '" + std::string(key) + "'");
   if (!n.IsSequence() || n.size() != 3) fail(key, "expected a list of 3 numbers [x, y, z]");
   std::array<double, 3> v{};
-  for (std::size_t i = 0; i < 3; ++i) v[i] = to_number(n[i], path_of(key) + "[" + std::to_string(i) + "]", lo, hi);
+  for (std::size_t i = 0; i < 3; ++i)
+    v[i] = to_number(n[i], path_of(key) + "[" + std::to_string(i) + "]", lo, hi, value_mark(key));
   return v;
 }
 

@@ -27,13 +27,19 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Parses a YAML file. Throws InputError naming file:line:col for a missing file or a syntax error.
+/// Parses a YAML file: a regular file of at most input::kYamlFileMaxBytes holding one YAML document
+/// (hil/input/yaml_document.hpp). Throws InputError naming file:line:col for a missing or refused
+/// file, a syntax error or a second document.
 YAML::Node load_yaml_file(const std::string& path);
-/// Parses YAML text; `file` is only used in messages.
+/// Parses YAML text (one document); `file` is only used in messages.
 YAML::Node load_yaml_text(const std::string& text, const std::string& file);
+/// The text of an input file (a regular file within the YAML size limit); `what` names it in
+/// messages ("scenario file"). Throws InputError.
+std::string read_input_text(const std::string& path, const std::string& what);
 
 /// "file:line:col" of a node (line and column 1-based); just "file" when the node has no mark.
 std::string where(const std::string& file, const YAML::Node& node);
+std::string where(const std::string& file, const YAML::Mark& mark);
 
 class MapReader {
  public:
@@ -50,7 +56,8 @@ class MapReader {
   [[nodiscard]] std::string required_string(std::string_view key);
   [[nodiscard]] std::string optional_string(std::string_view key, std::string def);
   /// One of `choices`; the error lists them.
-  [[nodiscard]] std::string required_enum(std::string_view key, std::initializer_list<std::string_view> choices);
+  [[nodiscard]] std::string required_enum(std::string_view key,
+                                          std::initializer_list<std::string_view> choices);
   [[nodiscard]] std::string optional_enum(std::string_view key, std::string def,
                                           std::initializer_list<std::string_view> choices);
   /// A finite number in [lo, hi].
@@ -63,8 +70,8 @@ class MapReader {
   [[nodiscard]] bool optional_bool(std::string_view key, bool def);
   /// A sequence of exactly 3 finite numbers, each in [lo, hi].
   [[nodiscard]] std::array<double, 3> required_vec3(std::string_view key, double lo, double hi);
-  [[nodiscard]] std::array<double, 3> optional_vec3(std::string_view key, std::array<double, 3> def, double lo,
-                                                    double hi);
+  [[nodiscard]] std::array<double, 3> optional_vec3(std::string_view key, std::array<double, 3> def,
+                                                    double lo, double hi);
 
   /// Throws InputError naming the first key that was never read, and the keys allowed here.
   void finish() const;
@@ -79,10 +86,15 @@ class MapReader {
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] std::string path_of(std::string_view key) const;
   [[nodiscard]] const YAML::Node& yaml() const { return node_; }
+  /// The mark of a key (of the mapping itself when absent), and where an error about its value is
+  /// reported (the value, or the key for an empty value or an alias; yaml_document.hpp).
+  [[nodiscard]] YAML::Mark key_mark(std::string_view key) const;
+  [[nodiscard]] YAML::Mark value_mark(std::string_view key) const;
 
  private:
   YAML::Node get(std::string_view key) const;
-  double to_number(const YAML::Node& n, const std::string& path, double lo, double hi) const;
+  double to_number(const YAML::Node& n, const std::string& path, double lo, double hi,
+                   const YAML::Mark& context) const;
 
   YAML::Node node_;
   std::string file_;
@@ -91,10 +103,14 @@ class MapReader {
   mutable std::set<std::string, std::less<>> known_;  // every key the caller asked about
 };
 
-/// Reads a finite number from a scalar node; throws InputError naming `path` otherwise.
-double read_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo, double hi);
+/// Reads a finite decimal number (hil/input/numbers.hpp) from a scalar node; throws InputError naming
+/// `path` otherwise. With `context` (the mark of the key the node was found under), an empty value
+/// or an alias is reported there.
+double read_number(const YAML::Node& n, const std::string& file, const std::string& path, double lo,
+                   double hi, const YAML::Mark* context = nullptr);
 /// A sequence node: each element handed to the caller with its key path "path[i]".
 std::vector<std::pair<YAML::Node, std::string>> read_sequence(const YAML::Node& n, const std::string& file,
-                                                              const std::string& path);
+                                                              const std::string& path,
+                                                              const YAML::Mark* context = nullptr);
 
 }  // namespace hil::harness

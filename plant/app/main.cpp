@@ -4,6 +4,8 @@
 
 #include <csignal>
 #include <cstdio>
+#include <exception>
+#include <new>
 
 #include "hil/plant_app/app.hpp"
 #include "hil/plant_app/options.hpp"
@@ -50,5 +52,12 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "hil-plant: %s\n", e.what());
     return kExitUsage;
+  } catch (const std::bad_alloc&) {
+    // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
+    std::fprintf(stderr, "hil-plant: out of memory\n");
+    return kExitRuntimeError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-plant: %s\n", e.what());
+    return kExitRuntimeError;
   }
 }

@@ -1,6 +1,8 @@
 #include "hil/plant/plant.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <exception>
 #include <vector>
 
 #include "esc.hpp"
@@ -72,6 +74,8 @@ struct Plant::Impl {
   detail::RigidBodyState x;    // state at t
   detail::RigidBodyAccel acc;  // accelerations realised at t (with the predicted velocity)
   bool failed = false;
+  const char* failure = "";
+  char simbody_message[200] = {};  // what() of an exception of the dynamics, copied without allocating
   Samples samples;
   GroundTruth truth;
   // True sensor inputs at t, held over the next step by the F/T filters.
@@ -211,6 +215,13 @@ struct Plant::Impl {
     }
   }
 
+  StepStatus fail(const char* reason) {
+    failed = true;
+    failure = reason;
+    ++counters.steps_refused_nonfinite;
+    return StepStatus::kNonFiniteState;
+  }
+
   StepStatus step() {
     if (failed) {
       ++counters.steps_refused_nonfinite;
@@ -232,16 +243,28 @@ struct Plant::Impl {
     next.v_WB_W = x.v_WB_W + h * acc.a_W;
     next.w_WB_W = x.w_WB_W + h * acc.alpha_W;
     const int64_t t_next = t_us + world.dt_us;
-    const detail::RigidBodyAccel acc_next = evaluate(next, t_next);
+    // Simbody is never handed a state that is not finite (it throws on one, e.g. "Inertia matrix
+    // contains a NaN"): the predicted state is checked first.
+    if (!next.p_WB_W.allFinite() || !next.q_WB.coeffs().allFinite() || !next.v_WB_W.allFinite() ||
+        !next.w_WB_W.allFinite())
+      return fail("the predicted state is not finite (the physics diverged)");
+    detail::RigidBodyAccel acc_next;
+    try {
+      acc_next = evaluate(next, t_next);
+    } catch (const std::exception& e) {
+      // Not the hot path's business to throw: the step ends here, the plant stops with a reason.
+      std::strncpy(simbody_message, "Simbody: ", sizeof simbody_message - 1);
+      std::strncat(simbody_message, e.what(), sizeof simbody_message - std::strlen(simbody_message) - 1);
+      for (char& c : simbody_message)
+        if (c == '\n') c = ' ';
+      return fail(simbody_message);
+    }
     next.v_WB_W = x.v_WB_W + (0.5 * h) * (acc.a_W + acc_next.a_W);
     next.w_WB_W = x.w_WB_W + (0.5 * h) * (acc.alpha_W + acc_next.alpha_W);
 
     if (!next.p_WB_W.allFinite() || !next.q_WB.coeffs().allFinite() || !next.v_WB_W.allFinite() ||
-        !next.w_WB_W.allFinite() || !acc_next.a_W.allFinite() || !acc_next.alpha_W.allFinite()) {
-      failed = true;
-      ++counters.steps_refused_nonfinite;
-      return StepStatus::kNonFiniteState;
-    }
+        !next.w_WB_W.allFinite() || !acc_next.a_W.allFinite() || !acc_next.alpha_W.allFinite())
+      return fail("the state is not finite after the step (the physics diverged)");
     x = next;
     acc = acc_next;
     t_us = t_next;
@@ -256,6 +279,10 @@ Plant::~Plant() = default;
 
 StepStatus Plant::step() {
   return impl_->step();
+}
+
+const char* Plant::failure_reason() const {
+  return impl_->failure;
 }
 
 CommandStatus Plant::set_esc_command(int esc_index, int32_t command, int64_t effective_us) {

@@ -1,5 +1,6 @@
 #include "hil/plant/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -119,12 +120,24 @@ void validate_world(const World& w) {
     finite3(v.extra_contact_points_B_m[i], idx("vehicle.extra_contact_points_B_m", i));
   }
 
+  // The initial state within what one physics step represents: positions within 100 km, speeds
+  // below 1000 m/s and body rates that turn the vehicle by at most 0.1 rad in one step (and below
+  // 1000 rad/s) per axis. Beyond them the explicit step is not meaningful (Euler's equations at
+  // omega h ~ 1 diverge within a few steps; the plant would stop with a non-finite state).
   const InitialState& x = w.initial;
-  finite3(x.p_WB_W_m, "initial.p_WB_W_m");
-  require(x.q_WB.coeffs().allFinite() && x.q_WB.norm() > 1e-9, "initial.q_WB_wxyz",
-          "must be a finite non-zero quaternion");
-  finite3(x.v_WB_W_m_s, "initial.v_WB_W_m_s");
-  finite3(x.w_WB_B_rad_s, "initial.w_WB_B_rad_s");
+  const double rate_max =
+      std::min(kMaxInitialRate_rad_s, kMaxInitialTurnPerStep_rad / (static_cast<double>(w.dt_us) * 1e-6));
+  for (int j = 0; j < 3; ++j) {
+    in_range(x.p_WB_W_m[j], -kMaxInitialPosition_m, kMaxInitialPosition_m, "initial.p_WB_W_m");
+    in_range(x.v_WB_W_m_s[j], -kMaxInitialSpeed_m_s, kMaxInitialSpeed_m_s, "initial.v_WB_W_m_s");
+    in_range(x.w_WB_B_rad_s[j], -rate_max, rate_max, "initial.w_WB_B_rad_s");
+  }
+  // A unit quaternion to within kQuaternionNormTolerance: the plant normalises it, but a norm far
+  // from 1 is a typo (and one that overflows would normalise to zero).
+  require(x.q_WB.coeffs().allFinite() && std::abs(x.q_WB.norm() - 1.0) <= kQuaternionNormTolerance,
+          "initial.q_WB_wxyz",
+          "must be a unit quaternion (norm 1 +- " + fmt(kQuaternionNormTolerance) + "), got norm " +
+              fmt(x.q_WB.norm()));
   for (int i = 0; i < kNumRotors; ++i) {
     in_range(x.rotor_speed_rad_s[i], 0.0, v.omega_max_rad_s, "initial.rotor_speed_rad_s");
   }

@@ -2,13 +2,17 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
 #include <vector>
+
+#include "hil/input/input_file.hpp"
+#include "hil/input/numbers.hpp"
+#include "hil/input/yaml_document.hpp"
 
 namespace hil::plant {
 namespace {
@@ -17,7 +21,10 @@ using Keys = std::initializer_list<const char*>;
 
 class Loader {
  public:
-  Loader(std::string name, std::string base_dir) : name_(std::move(name)), base_dir_(std::move(base_dir)) {}
+  Loader(std::string name, std::string base_dir, std::span<const std::string_view> foreign_keys)
+      : name_(std::move(name)),
+        base_dir_(std::move(base_dir)),
+        foreign_(foreign_keys.begin(), foreign_keys.end()) {}
 
   World load(const std::string& text);
 
@@ -25,23 +32,31 @@ class Loader {
   // One YAML mapping: its entries by key, checked against the allowed keys on construction.
   class Map {
    public:
-    Map(Loader& l, const YAML::Node& node, std::string path, Keys allowed) : l_(l), path_(std::move(path)) {
-      if (!node.IsMap()) l.fail(node.Mark(), path_.empty() ? "(top level)" : path_, "expected a mapping");
+    Map(Loader& l, const YAML::Node& node, std::string path, Keys allowed,
+        std::span<const std::string_view> skipped = {})
+        : l_(l), path_(std::move(path)) {
+      if (!node.IsMap())
+        l.fail(l.at(node, path_), path_.empty() ? "(top level)" : path_, "expected a mapping");
       for (const auto& kv : node) {
+        if (!kv.first.IsScalar())
+          l.fail(kv.first.Mark(), path_.empty() ? "(top level)" : path_, "keys must be plain names");
         const std::string key = kv.first.Scalar();
+        if (std::find(skipped.begin(), skipped.end(), key) != skipped.end()) continue;
         bool ok = false;
         for (const char* a : allowed) ok = ok || key == a;
         if (!ok) l.fail(kv.first.Mark(), join(key), "unknown key");
         if (entries_.count(key)) l.fail(kv.first.Mark(), join(key), "duplicate key");
-        entries_.emplace(key, kv.second);
+        entries_.emplace(key, std::make_pair(kv.first, kv.second));
       }
     }
     std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
     const YAML::Node* get(const std::string& key) {
       const auto it = entries_.find(key);
       if (it == entries_.end()) return nullptr;
-      l_.marks_[join(key)] = it->second.Mark();
-      return &it->second;
+      const YAML::Mark m = input::value_mark(it->second.first, it->second.second);
+      l_.marks_[join(key)] = m;
+      l_.context_[join(key)] = m;
+      return &it->second.second;
     }
     bool has(const std::string& key) const { return entries_.count(key) != 0; }
 
@@ -65,15 +80,16 @@ class Loader {
       const std::string us = base + "_us";
       const std::string s = base + "_s";
       if (has(us) && has(s))
-        l_.fail(get(s)->Mark(), join(s), "give either " + us + " or " + s + ", not both");
+        l_.fail(l_.at(*get(s), join(s)), join(s), "give either " + us + " or " + s + ", not both");
       if (const YAML::Node* n = get(us)) {
         *out = l_.as_int(*n, join(us));
-        l_.marks_[join(s)] = n->Mark();
+        l_.marks_[join(s)] = l_.at(*n, join(us));
       } else if (const YAML::Node* n2 = get(s)) {
         const double sec = l_.as_double(*n2, join(s));
-        if (!std::isfinite(sec) || std::abs(sec) > 1e9) l_.fail(n2->Mark(), join(s), "must be a finite time");
+        if (!std::isfinite(sec) || std::abs(sec) > 1e9)
+          l_.fail(l_.at(*n2, join(s)), join(s), "must be a finite time");
         *out = static_cast<int64_t>(std::llround(sec * 1e6));
-        l_.marks_[join(us)] = n2->Mark();
+        l_.marks_[join(us)] = l_.at(*n2, join(s));
       }
     }
     const std::string& path() const { return path_; }
@@ -81,7 +97,7 @@ class Loader {
    private:
     Loader& l_;
     std::string path_;
-    std::map<std::string, YAML::Node> entries_;
+    std::map<std::string, std::pair<YAML::Node, YAML::Node>> entries_;  // key -> (key node, value)
   };
 
   [[noreturn]] void fail(const YAML::Mark& m, const std::string& path, const std::string& msg) const {
@@ -90,23 +106,36 @@ class Loader {
     throw WorldFileError(o.str());
   }
 
+  // Numbers are decimal (hil/input/numbers.hpp): no hexadecimal, no .inf/.nan.
   double as_double(const YAML::Node& n, const std::string& path) const {
-    if (n.IsScalar()) {
-      try {
-        return n.as<double>();
-      } catch (const YAML::Exception&) {
-      }
+    double v = 0.0;
+    if (n.IsScalar() && n.Tag() != "!") {
+      const input::NumberError e = input::parse_real(n.Scalar(), v);
+      if (e == input::NumberError::kNone) return v;
+      if (e == input::NumberError::kRange)
+        fail(at(n, path), path, "must be finite, got '" + n.Scalar() + "'");
     }
-    fail(n.Mark(), path, "expected a number" + got(n));
+    fail(at(n, path), path, "expected a number" + got(n));
   }
   int64_t as_int(const YAML::Node& n, const std::string& path) const {
-    if (n.IsScalar()) {
-      try {
-        return n.as<int64_t>();
-      } catch (const YAML::Exception&) {
-      }
+    int64_t v = 0;
+    if (n.IsScalar() && n.Tag() != "!") {
+      const input::NumberError e = input::parse_int64(n.Scalar(), v);
+      if (e == input::NumberError::kNone) return v;
+      if (e == input::NumberError::kRange)
+        fail(at(n, path), path, "'" + n.Scalar() + "' is out of range (a 64-bit integer)");
     }
-    fail(n.Mark(), path, "expected an integer" + got(n));
+    fail(at(n, path), path, "expected an integer" + got(n));
+  }
+  uint64_t as_uint(const YAML::Node& n, const std::string& path) const {
+    uint64_t v = 0;
+    if (n.IsScalar() && n.Tag() != "!") {
+      const input::NumberError e = input::parse_uint64(n.Scalar(), v);
+      if (e == input::NumberError::kNone) return v;
+      if (e == input::NumberError::kRange)
+        fail(at(n, path), path, "'" + n.Scalar() + "' is out of range (0 .. 18446744073709551615)");
+    }
+    fail(at(n, path), path, "expected a non-negative integer" + got(n));
   }
   bool as_bool(const YAML::Node& n, const std::string& path) const {
     if (n.IsScalar()) {
@@ -115,20 +144,43 @@ class Loader {
       } catch (const YAML::Exception&) {
       }
     }
-    fail(n.Mark(), path, "expected true or false" + got(n));
+    fail(at(n, path), path, "expected true or false" + got(n));
   }
   std::string as_string(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n.Mark(), path, "expected a string");
+    if (!n.IsScalar()) fail(at(n, path), path, "expected a string");
     return n.Scalar();
   }
   template <int N>
-  Eigen::Matrix<double, N, 1> as_vec(const YAML::Node& n, const std::string& path) const {
+  Eigen::Matrix<double, N, 1> as_vec(const YAML::Node& n, const std::string& path) {
     if (!n.IsSequence() || n.size() != N) {
-      fail(n.Mark(), path, "expected a list of " + std::to_string(N) + " numbers");
+      fail(at(n, path), path, "expected a list of " + std::to_string(N) + " numbers");
     }
     Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; i < N; ++i) v[i] = as_double(n[i], path + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < N; ++i) v[i] = as_double(element(n, path, i), path + "[" + std::to_string(i) + "]");
     return v;
+  }
+  // Element i of sequence `seq` (found at `path`), its context recorded for messages.
+  YAML::Node element(const YAML::Node& seq, const std::string& path, std::size_t i) {
+    YAML::Node e = seq[i];
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    context_[p] = input::element_mark(at(seq, path), e);
+    return e;
+  }
+  // Where an error about node `n`, found at key path `path`, is reported: its own mark, or the
+  // mark recorded for the path (its key) when n is empty or an alias anchored before it.
+  YAML::Mark at(const YAML::Node& n, std::string path) const {
+    const YAML::Mark own = n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
+    while (!path.empty()) {
+      const auto it = context_.find(path);
+      if (it != context_.end()) {
+        if (!n.IsDefined() || n.IsNull()) return it->second;
+        return input::element_mark(it->second, n);
+      }
+      const size_t cut = path.find_last_of(".[");
+      if (cut == std::string::npos) break;
+      path.resize(cut);
+    }
+    return own.line < 0 ? YAML::Mark() : own;
   }
   static std::string got(const YAML::Node& n) {
     if (n.IsScalar()) return ", got '" + n.Scalar() + "'";
@@ -137,7 +189,7 @@ class Loader {
     return ", got nothing";
   }
   const YAML::Node& seq(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsSequence()) fail(n.Mark(), path, "expected a list");
+    if (!n.IsSequence()) fail(at(n, path), path, "expected a list");
     return n;
   }
 
@@ -170,7 +222,9 @@ class Loader {
 
   std::string name_;
   std::string base_dir_;
+  std::vector<std::string_view> foreign_;
   std::map<std::string, YAML::Mark> marks_;
+  std::map<std::string, YAML::Mark> context_;  // key path -> where its value is reported
 };
 
 void Loader::physics(Map m, World* w) {
@@ -181,29 +235,31 @@ void Loader::physics(Map m, World* w) {
 void Loader::vehicle(Map m, VehicleParams* v) {
   if (const YAML::Node* n = m.get("preset")) {
     if (as_string(*n, m.join("preset")) != "pelican")
-      fail(n->Mark(), m.join("preset"), "unknown preset (have: pelican)");
+      fail(at(*n, m.join("preset")), m.join("preset"), "unknown preset (have: pelican)");
   }
   m.num("mass_kg", &v->mass_kg);
   m.vec3("inertia_diag_kg_m2", &v->inertia_diag_kg_m2);
   if (m.has("arm_length_m") && m.has("rotor_positions_B_m")) {
-    fail(m.get("rotor_positions_B_m")->Mark(), m.join("rotor_positions_B_m"),
+    fail(at(*m.get("rotor_positions_B_m"), m.join("rotor_positions_B_m")), m.join("rotor_positions_B_m"),
          "give either arm_length_m or rotor_positions_B_m, not both");
   }
   if (const YAML::Node* n = m.get("arm_length_m")) {
     v->rotor_positions_B_m = plus_layout(as_double(*n, m.join("arm_length_m")));
-    marks_[m.join("rotor_positions_B_m")] = n->Mark();
+    marks_[m.join("rotor_positions_B_m")] = at(*n, m.join("arm_length_m"));
   }
   if (const YAML::Node* n = m.get("rotor_positions_B_m")) {
     const std::string path = m.join("rotor_positions_B_m");
-    if (!n->IsSequence() || n->size() != kNumRotors) fail(n->Mark(), path, "expected a list of 4 positions");
+    if (!n->IsSequence() || n->size() != kNumRotors)
+      fail(at(*n, path), path, "expected a list of 4 positions");
     for (int i = 0; i < kNumRotors; ++i) {
-      v->rotor_positions_B_m[i] = as_vec<3>((*n)[i], path + "[" + std::to_string(i) + "]");
+      v->rotor_positions_B_m[i] = as_vec<3>(element(*n, path, i), path + "[" + std::to_string(i) + "]");
     }
   }
   if (const YAML::Node* n = m.get("rotor_spin")) {
     const Eigen::Vector4d s = as_vec<4>(*n, m.join("rotor_spin"));
     for (int i = 0; i < kNumRotors; ++i) {
-      if (s[i] != 1.0 && s[i] != -1.0) fail(n->Mark(), m.join("rotor_spin"), "each entry must be +1 or -1");
+      if (s[i] != 1.0 && s[i] != -1.0)
+        fail(at(*n, m.join("rotor_spin")), m.join("rotor_spin"), "each entry must be +1 or -1");
       v->rotor_spin[i] = static_cast<int>(s[i]);
     }
   }
@@ -222,8 +278,9 @@ void Loader::vehicle(Map m, VehicleParams* v) {
     v->extra_contact_points_B_m.clear();
     for (size_t i = 0; i < seq(*n, path).size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
-      marks_[p] = (*n)[i].Mark();
-      v->extra_contact_points_B_m.push_back(as_vec<3>((*n)[i], p));
+      const YAML::Node e = element(*n, path, i);
+      marks_[p] = at(e, p);
+      v->extra_contact_points_B_m.push_back(as_vec<3>(e, p));
     }
   }
 }
@@ -232,7 +289,8 @@ void Loader::initial(Map m, World* w) {
   InitialState& x = w->initial;
   m.vec3("p_WB_W_m", &x.p_WB_W_m);
   if (m.has("q_WB_wxyz") && m.has("rpy_deg")) {
-    fail(m.get("rpy_deg")->Mark(), m.join("rpy_deg"), "give either q_WB_wxyz or rpy_deg, not both");
+    fail(at(*m.get("rpy_deg"), m.join("rpy_deg")), m.join("rpy_deg"),
+         "give either q_WB_wxyz or rpy_deg, not both");
   }
   if (const YAML::Node* n = m.get("q_WB_wxyz")) {
     const Eigen::Vector4d q = as_vec<4>(*n, m.join("q_WB_wxyz"));
@@ -243,7 +301,7 @@ void Loader::initial(Map m, World* w) {
     const Vec3 rpy = as_vec<3>(*n, m.join("rpy_deg")) * (std::numbers::pi / 180.0);
     x.q_WB = Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
              Eigen::AngleAxisd(rpy.x(), Vec3::UnitX());
-    marks_[m.join("q_WB_wxyz")] = n->Mark();
+    marks_[m.join("q_WB_wxyz")] = at(*n, m.join("rpy_deg"));
   }
   m.vec3("v_WB_W_m_s", &x.v_WB_W_m_s);
   m.vec3("w_WB_B_rad_s", &x.w_WB_B_rad_s);
@@ -258,7 +316,7 @@ void Loader::initial(Map m, World* w) {
       const Eigen::Vector4d s = as_vec<4>(*n, path);
       for (int i = 0; i < kNumRotors; ++i) x.rotor_speed_rad_s[i] = s[i];
     } else {
-      fail(n->Mark(), path, "expected a list of 4 speeds or 'hover'" + got(*n));
+      fail(at(*n, path), path, "expected a list of 4 speeds or 'hover'" + got(*n));
     }
   }
 }
@@ -303,41 +361,58 @@ void Loader::read_csv(const YAML::Node& n, const std::string& path, PushParams* 
   const std::filesystem::path full = std::filesystem::path(file).is_absolute()
                                          ? std::filesystem::path(file)
                                          : std::filesystem::path(base_dir_) / file;
-  std::ifstream in(full);
-  if (!in) fail(n.Mark(), path, "cannot open '" + full.string() + "'");
+  std::string text;
+  try {
+    text = input::read_input_file(full.string(), input::kCsvFileMaxBytes, "push CSV");
+  } catch (const input::InputFileError& e) {
+    fail(at(n, path), path, e.what());
+  }
   const Vec3 d = p->direction.norm() > 0.0 ? Vec3(p->direction.normalized()) : Vec3(p->direction);
-  std::string line;
   int line_no = 0;
   int columns = 0;
   p->samples.clear();
-  while (std::getline(in, line)) {
+  std::vector<double> values;
+  for (std::size_t pos = 0; pos < text.size();) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    const std::string_view line(text.data() + pos, nl - pos);
+    pos = nl + 1;
     ++line_no;
     const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::vector<double> values;
-    std::stringstream ss(line);
-    std::string cell;
+    if (first == std::string_view::npos || line[first] == '#') continue;
+    values.clear();
     bool numeric = true;
-    while (std::getline(ss, cell, ',')) {
-      try {
-        size_t used = 0;
-        values.push_back(std::stod(cell, &used));
-        if (cell.find_first_not_of(" \t\r", used) != std::string::npos) numeric = false;
-      } catch (const std::exception&) {
+    for (std::size_t c = 0; c <= line.size();) {
+      std::size_t comma = line.find(',', c);
+      if (comma == std::string_view::npos) comma = line.size();
+      std::string_view cell = line.substr(c, comma - c);
+      const std::size_t b = cell.find_first_not_of(" \t\r");
+      const std::size_t e = cell.find_last_not_of(" \t\r");
+      cell = b == std::string_view::npos ? std::string_view() : cell.substr(b, e - b + 1);
+      double v = 0.0;
+      if (input::parse_real(cell, v) == input::NumberError::kNone)
+        values.push_back(v);
+      else
         numeric = false;
-      }
+      c = comma + 1;
+      if (values.size() > 4) break;
     }
     const std::string where = path + " (" + file + ":" + std::to_string(line_no) + ")";
     if (!numeric) {
       if (columns == 0 && p->samples.empty()) continue;  // a header line
-      fail(n.Mark(), where, "not a row of numbers: '" + line + "'");
+      const std::string shown =
+          line.size() > 80 ? std::string(line.substr(0, 80)) + "..." : std::string(line);
+      fail(at(n, path), where, "not a row of decimal numbers: '" + shown + "'");
     }
     if (values.size() != 2 && values.size() != 4) {
-      fail(n.Mark(), where, "expected 2 columns (t_s, f_N) or 4 (t_s, fx_N, fy_N, fz_N)");
+      fail(at(n, path), where, "expected 2 columns (t_s, f_N) or 4 (t_s, fx_N, fy_N, fz_N)");
     }
     if (columns != 0 && static_cast<int>(values.size()) != columns)
-      fail(n.Mark(), where, "column count changed");
+      fail(at(n, path), where, "column count changed");
     columns = static_cast<int>(values.size());
+    if (p->samples.size() >= static_cast<std::size_t>(kMaxPushSamples))
+      fail(at(n, path), where, "more than " + std::to_string(kMaxPushSamples) + " samples in one push");
+    if (!(std::abs(values[0]) <= 1e9)) fail(at(n, path), where, "the time must be in [-1e9, 1e9] s");
     PushSample s;
     s.t_us = static_cast<int64_t>(std::llround(values[0] * 1e6));
     s.force_N = columns == 2 ? Vec3(values[1] * d) : Vec3(values[1], values[2], values[3]);
@@ -357,7 +432,8 @@ void Loader::push(Map m, PushParams* p) {
     } else if (s == "csv") {
       p->profile = PushProfile::kSamples;
     } else {
-      fail(n->Mark(), m.join("profile"), "unknown profile '" + s + "' (have: step, ramp, half_sine, csv)");
+      fail(at(*n, m.join("profile")), m.join("profile"),
+           "unknown profile '" + s + "' (have: step, ramp, half_sine, csv)");
     }
   }
   m.time("start", &p->start_us);
@@ -372,14 +448,14 @@ void Loader::push(Map m, PushParams* p) {
     } else if (s == "body") {
       p->frame = PushFrame::kBody;
     } else {
-      fail(n->Mark(), m.join("frame"), "expected world or body, got '" + s + "'");
+      fail(at(*n, m.join("frame")), m.join("frame"), "expected world or body, got '" + s + "'");
     }
   }
   m.vec3("point_B_m", &p->point_B_m);
   m.boolean("measured_by_hand_sensor", &p->measured_by_hand_sensor);
   const YAML::Node* csv = m.get("csv");
   if ((csv != nullptr) != (p->profile == PushProfile::kSamples)) {
-    fail(csv ? csv->Mark() : mark_for(m.path()), m.join("csv"),
+    fail(csv ? at(*csv, m.join("csv")) : mark_for(m.path()), m.join("csv"),
          "csv is required by, and only allowed with, profile: csv");
   }
   if (csv) read_csv(*csv, m.join("csv"), p);
@@ -433,7 +509,9 @@ void Loader::gs_command(Map m, GroundStationCommand* c) {
   if (const YAML::Node* n = m.get("mode")) {
     const std::string s = as_string(*n, m.join("mode"));
     c->mode = gs_mode_from_string(s);
-    if (!c->mode) fail(n->Mark(), m.join("mode"), "unknown mode '" + s + "' (have: hold, interaction, land)");
+    if (!c->mode)
+      fail(at(*n, m.join("mode")), m.join("mode"),
+           "unknown mode '" + s + "' (have: hold, interaction, land)");
   }
   if (m.has("f_v_W_N")) {
     Vec3 v;
@@ -458,11 +536,14 @@ void Loader::gs_command(Map m, GroundStationCommand* c) {
 }
 
 World Loader::load(const std::string& text) {
+  if (text.size() > input::kYamlFileMaxBytes)
+    throw WorldFileError(name_ + ": " + std::to_string(text.size()) +
+                         " bytes, more than the 1 MiB a world file may have");
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    fail(e.mark, "(syntax)", e.msg);
+    root = input::load_yaml_document(text, name_);
+  } catch (const input::YamlDocumentError& e) {
+    throw WorldFileError(e.what());
   }
   World w;
   if (root.IsNull()) {
@@ -471,12 +552,9 @@ World Loader::load(const std::string& text) {
   }
   Map top(*this, root, "",
           {"seed", "duration_s", "duration_us", "physics", "vehicle", "initial", "walls", "pushes",
-           "hand_ft_sensor", "imu", "mocap", "esc", "ground_station"});
-  if (const YAML::Node* n = top.get("seed")) {
-    const int64_t s = as_int(*n, "seed");
-    if (s < 0) fail(n->Mark(), "seed", "must be >= 0");
-    w.seed = static_cast<uint64_t>(s);
-  }
+           "hand_ft_sensor", "imu", "mocap", "esc", "ground_station"},
+          foreign_);
+  if (const YAML::Node* n = top.get("seed")) w.seed = as_uint(*n, "seed");
   top.time("duration", &w.duration_us);
   // Sections in dependency order (the initial state may refer to the vehicle: "hover").
   if (const YAML::Node* n = top.get("physics"))
@@ -497,9 +575,10 @@ World Loader::load(const std::string& text) {
   if (const YAML::Node* n = top.get("walls")) {
     for (size_t i = 0; i < seq(*n, "walls").size(); ++i) {
       const std::string path = "walls[" + std::to_string(i) + "]";
-      marks_[path] = (*n)[i].Mark();
+      const YAML::Node e = element(*n, "walls", i);
+      marks_[path] = at(e, path);
       WallParams wall;
-      this->wall(Map(*this, (*n)[i], path,
+      this->wall(Map(*this, e, path,
                      {"name", "point_W_m", "normal_W", "stiffness_N_per_m", "damping_N_s_per_m2", "exponent",
                       "friction_mu", "friction_slip_m_s", "friction_viscous_N_s_m", "ft_sensor"}),
                  &wall, w.dt_us);
@@ -509,9 +588,10 @@ World Loader::load(const std::string& text) {
   if (const YAML::Node* n = top.get("pushes")) {
     for (size_t i = 0; i < seq(*n, "pushes").size(); ++i) {
       const std::string path = "pushes[" + std::to_string(i) + "]";
-      marks_[path] = (*n)[i].Mark();
+      const YAML::Node e = element(*n, "pushes", i);
+      marks_[path] = at(e, path);
       PushParams p;
-      push(Map(*this, (*n)[i], path,
+      push(Map(*this, e, path,
                {"profile", "start_s", "start_us", "duration_s", "duration_us", "ramp_s", "ramp_us",
                 "magnitude_N", "direction", "frame", "point_B_m", "csv", "measured_by_hand_sensor"}),
            &p);
@@ -527,7 +607,8 @@ World Loader::load(const std::string& text) {
     if (const YAML::Node* f = m.get("frame")) {
       const std::string s = as_string(*f, "hand_ft_sensor.frame");
       if (s != "world" && s != "body")
-        fail(f->Mark(), "hand_ft_sensor.frame", "expected world or body, got '" + s + "'");
+        fail(at(*f, "hand_ft_sensor.frame"), "hand_ft_sensor.frame",
+             "expected world or body, got '" + s + "'");
       h.frame = s == "world" ? PushFrame::kWorld : PushFrame::kBody;
     }
     w.hand_ft = h;
@@ -552,9 +633,10 @@ World Loader::load(const std::string& text) {
   if (const YAML::Node* n = top.get("ground_station")) {
     for (size_t i = 0; i < seq(*n, "ground_station").size(); ++i) {
       const std::string path = "ground_station[" + std::to_string(i) + "]";
-      marks_[path] = (*n)[i].Mark();
+      const YAML::Node e = element(*n, "ground_station", i);
+      marks_[path] = at(e, path);
       GroundStationCommand c;
-      gs_command(Map(*this, (*n)[i], path,
+      gs_command(Map(*this, e, path,
                      {"t_s", "t_us", "arm", "mode", "f_v_W_N", "p_ref_W_m", "yaw_rad", "force_limit_N"}),
                  &c);
       w.ground_station.push_back(c);
@@ -570,17 +652,22 @@ World Loader::load(const std::string& text) {
 
 }  // namespace
 
-World parse_world(const std::string& text, const std::string& name, const std::string& base_dir) {
-  return Loader(name, base_dir).load(text);
+World parse_world(const std::string& text, const std::string& name, const std::string& base_dir,
+                  std::span<const std::string_view> foreign_keys) {
+  return Loader(name, base_dir, foreign_keys).load(text);
 }
 
-World load_world_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw WorldFileError(path + ": cannot open the world file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  return parse_world(ss.str(), path, dir.empty() ? "." : dir);
+World load_world_file(const std::string& path, const WorldFileOptions& options) {
+  std::string text;
+  try {
+    text = input::read_input_file(path, input::kYamlFileMaxBytes, "world file");
+  } catch (const input::InputFileError& e) {
+    throw WorldFileError(e.what());
+  }
+  std::string dir = options.base_dir;
+  if (dir.empty()) dir = std::filesystem::path(path).parent_path().string();
+  std::vector<std::string_view> foreign(options.foreign_keys.begin(), options.foreign_keys.end());
+  return parse_world(text, path, dir.empty() ? "." : dir, foreign);
 }
 
 }  // namespace hil::plant

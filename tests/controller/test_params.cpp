@@ -70,7 +70,7 @@ TEST(Params, ErrorsNameFileLineColumnAndKey) {
   EXPECT_EQ(error_of("vehicle:\n  mass: 1000\n"),
             "test.yaml:2:9: key 'vehicle.mass': = 1000 is out of range [0.05, 100] kg");
   EXPECT_EQ(error_of("vehicle:\n  mass: heavy\n"),
-            "test.yaml:2:9: key 'vehicle.mass': 'heavy' is not a number");
+            "test.yaml:2:9: key 'vehicle.mass': 'heavy' is not a number (decimal numbers only)");
   EXPECT_EQ(error_of("vehicle:\n  mass: [1, 2]\n"),
             "test.yaml:2:9: key 'vehicle.mass': expected a scalar value");
   EXPECT_EQ(error_of("vehicle:\n  mass: 1.6\n  mass: 1.7\n"),
@@ -92,6 +92,54 @@ TEST(Params, ErrorsNameFileLineColumnAndKey) {
   } catch (const ParamsError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
+}
+
+TEST(Params, NumbersAreDecimalAndFinite) {
+  // strtod would read all of these; a parameter file takes decimal numbers only.
+  for (const char* bad : {"0x1p1", "0x10", "inf", "nan", ".inf", "1e", "1_000"})
+    EXPECT_EQ(error_of(std::string("vehicle:\n  mass: ") + bad + "\n"),
+              std::string("test.yaml:2:9: key 'vehicle.mass': '") + bad +
+                  "' is not a number (decimal numbers only)")
+        << bad;
+  EXPECT_EQ(error_of("vehicle:\n  mass: 1e999\n"),
+            "test.yaml:2:9: key 'vehicle.mass': '1e999' is out of range (not a finite number)");
+  EXPECT_DOUBLE_EQ(load_params_text("vehicle:\n  mass: +1.5e0\n", "t.yaml").get(ParamId::vehicle_mass), 1.5);
+}
+
+TEST(Params, YamlAsYaml) {
+  // An empty value is reported at its key; an alias where it is used; a second document is refused.
+  EXPECT_EQ(error_of("vehicle:\n  mass:\n\n\n  ixx: 0.02\n"),
+            "test.yaml:2:3: key 'vehicle.mass': expected a scalar value");
+  EXPECT_EQ(error_of("att:\n  zeta: &z 250\nvehicle:\n  mass: *z\n"),
+            "test.yaml:2:9: key 'att.zeta': = 250 is out of range [0.1, 3] -");
+  EXPECT_EQ(error_of("vehicle:\n  mass: &m 5\natt:\n  zeta: *m\n"),
+            "test.yaml:4:3: key 'att.zeta': = 5 is out of range [0.1, 3] -");
+  EXPECT_EQ(error_of("vehicle:\n  mass: 1.6\n---\nvehicle:\n  mass: 2\n")
+                .rfind("test.yaml:3:1: a second YAML document", 0),
+            0u)
+      << error_of("vehicle:\n  mass: 1.6\n---\nvehicle:\n  mass: 2\n");
+  EXPECT_DOUBLE_EQ(
+      load_params_text("\xEF\xBB\xBF{vehicle: {mass: 1.7}}", "t.yaml").get(ParamId::vehicle_mass), 1.7);
+}
+
+TEST(Params, TheComponentsRulesAreTheLoadersRules) {
+  // The attitude loop's integral rule (AttitudeControl's constructor), named by its parameters.
+  EXPECT_EQ(error_of("att:\n  zeta: 0.5\n  integral_gain: 10\n")
+                .rfind("test.yaml:3:3: key 'att.integral_gain': parameter 'att.integral_gain' must be below "
+                       "2 'att.zeta'",
+                       0),
+            0u)
+      << error_of("att:\n  zeta: 0.5\n  integral_gain: 10\n");
+  // The nodes the controller listens to are distinct.
+  EXPECT_NE(error_of("nodes:\n  imu: 22\n")
+                .find("parameters 'nodes.imu' and 'nodes.esc_base' give the same node ID"),
+            std::string::npos)
+      << error_of("nodes:\n  imu: 22\n");
+  // make_config builds the controller once: whatever a component refuses, make_config refuses.
+  ParamValues v;
+  v.set(ParamId::att_ki, 10);
+  v.set(ParamId::att_zeta, 0.5);
+  EXPECT_THROW((void)make_config(v), std::invalid_argument);
 }
 
 TEST(Params, ProgrammaticSetIsCheckedToo) {

@@ -6,6 +6,7 @@ set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
+hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 
 # The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.
@@ -82,3 +83,16 @@ add_test(NAME harness.bench_replay
          COMMAND hil bench ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml --runs 2 --realtime-s 0 -q
                  --out ${CMAKE_CURRENT_BINARY_DIR}/bench-replay)
 set_tests_properties(harness.bench_replay PROPERTIES LABELS "harness;bench" TIMEOUT 300)
+
+# No simbus segment outlives its processes: SIGKILL of each process of a run, named buses, hil gcs.
+add_test(NAME harness.simbus_leftovers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simbus_leftovers.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/simbus-leftovers)
+set_tests_properties(harness.simbus_leftovers PROPERTIES LABELS "harness;faults;simbus" TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Bad input through the command lines: size limits under a memory cap, FIFOs and devices, seeds,
+# CAN FD logs, writes beside the run folder, physics that diverges inside the documented ranges.
+add_test(NAME harness.bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
+                 ${CMAKE_CURRENT_BINARY_DIR}/bad-input)
+set_tests_properties(harness.bad_input PROPERTIES LABELS "harness;scenario-errors" TIMEOUT 300)

@@ -14,6 +14,7 @@
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/dronecan/node.hpp"
 #include "hil/dronecan/standard_types.hpp"
+#include "hil/plant/world_file.hpp"
 #include "json_writer.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
@@ -69,13 +70,14 @@ TEST(Scenario, LoadsWorldAndHarnessKeys) {
   EXPECT_EQ(sc.param_overrides[0].first, "vm.x.stiffness");
 }
 
-TEST(Scenario, WorldTextKeepsLineNumbers) {
+TEST(Scenario, WorldTextIsTheScenarioTextHilPlantReads) {
   const Scenario sc = parse_scenario(kBase, "s.yaml", ".");
-  // Same number of lines; the controller block is blank, the walls block intact.
-  auto lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
-  EXPECT_EQ(lines(sc.world_text), lines(std::string(kBase)));
-  EXPECT_EQ(sc.world_text.find("controller"), std::string::npos);
-  EXPECT_NE(sc.world_text.find("point_W_m: [0.95"), std::string::npos);
+  // hil-plant reads the very text, skipping the harness's keys (--world-skip-key): the same world.
+  EXPECT_EQ(sc.world_text, std::string(kBase));
+  const hil::plant::World w = hil::plant::parse_world(sc.world_text, "s.yaml", ".", scenario_harness_keys());
+  ASSERT_EQ(w.walls.size(), 1U);
+  EXPECT_EQ(w.walls[0].point_W_m, sc.world.walls[0].point_W_m);
+  EXPECT_EQ(w.ground_station.size(), sc.world.ground_station.size());
 }
 
 TEST(Scenario, ErrorsNameFileLineColumnAndKey) {

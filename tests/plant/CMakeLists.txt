@@ -1,7 +1,7 @@
 # Unit tests of plant/. Closed forms are written in the tests, independently of the plant's code.
 hil_add_gtest(test_plant
   SOURCES test_noise.cpp test_dynamics.cpp test_motors_esc.cpp test_sensors.cpp test_contact.cpp
-          test_pushes.cpp test_determinism.cpp
+          test_pushes.cpp test_determinism.cpp test_extremes.cpp
   LIBS hil_plant_model
   LABELS plant)
 

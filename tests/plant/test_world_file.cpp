@@ -1,5 +1,6 @@
 // The YAML world loader: the example file, and errors naming file:line:column and the key path.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,13 +12,17 @@
 namespace hil::plant {
 namespace {
 
-std::string error_of(const std::string& text) {
+std::string error_of_in(const std::string& text, const std::string& dir) {
   try {
-    parse_world(text, "w.yaml", ".");
+    parse_world(text, "w.yaml", dir);
   } catch (const WorldFileError& e) {
     return e.what();
   }
   return "(no error)";
+}
+
+std::string error_of(const std::string& text) {
+  return error_of_in(text, ".");
 }
 
 TEST(PlantWorldFile, ExampleWorldLoadsAndRuns) {
@@ -98,7 +103,7 @@ TEST(PlantWorldFile, OutOfRangeValuesNameTheKey) {
             "physics.dt_us = 1000");
   EXPECT_EQ(error_of("esc:\n  timeout_s: -1\n"),
             "w.yaml:2:14: esc.timeout_us: must be in [0, 10 s] (0 disables)");
-  EXPECT_EQ(error_of("seed: -3\n"), "w.yaml:1:7: seed: must be >= 0");
+  EXPECT_EQ(error_of("seed: -3\n"), "w.yaml:1:7: seed: '-3' is out of range (0 .. 18446744073709551615)");
   EXPECT_EQ(error_of("ground_station:\n  - t_s: 2\n  - t_s: 1\n"),
             "w.yaml:3:10: ground_station[1].t_s: times must be non-decreasing");
   const std::string stiff = error_of("walls:\n  - stiffness_N_per_m: 1.0e6\n");
@@ -116,13 +121,13 @@ TEST(PlantWorldFile, ConflictingAndMissingKeys) {
   EXPECT_EQ(error_of("pushes:\n  - profile: csv\n"),
             "w.yaml:2:5: pushes[0].csv: csv is required by, and only allowed with, profile: csv");
   EXPECT_EQ(error_of("pushes:\n  - profile: csv\n    csv: nowhere.csv\n"),
-            "w.yaml:3:10: pushes[0].csv: cannot open './nowhere.csv'");
+            "w.yaml:3:10: pushes[0].csv: ./nowhere.csv: cannot open the push CSV: No such file or directory");
 }
 
 TEST(PlantWorldFile, SyntaxErrorsNameLineAndColumn) {
   const std::string e = error_of("physics:\n  dt_us: [1, 2\n");
   EXPECT_EQ(e.rfind("w.yaml:", 0), 0u) << e;
-  EXPECT_NE(e.find("(syntax)"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
 }
 
 TEST(PlantWorldFile, CsvPushesInBothLayouts) {
@@ -146,9 +151,81 @@ TEST(PlantWorldFile, CsvPushesInBothLayouts) {
     parse_world("pushes:\n  - profile: csv\n    csv: bad.csv\n", "w.yaml", dir.string());
     FAIL();
   } catch (const WorldFileError& e) {
-    EXPECT_EQ(std::string(e.what()), "w.yaml:3:10: pushes[0].csv (bad.csv:2): not a row of numbers: '0.5,x'");
+    EXPECT_EQ(std::string(e.what()),
+              "w.yaml:3:10: pushes[0].csv (bad.csv:2): not a row of decimal numbers: '0.5,x'");
   }
+  // Decimal numbers only, as in the YAML files (std::stod would read these).
+  for (const char* cell : {"0x1p1", "inf", "nan", "1e999"}) {
+    std::ofstream(dir / "odd.csv") << "0,0\n" << cell << ",1\n";
+    EXPECT_NE(error_of_in("pushes:\n  - profile: csv\n    csv: odd.csv\n", dir.string())
+                  .find("not a row of decimal numbers"),
+              std::string::npos)
+        << cell;
+  }
+  // Only a regular file: a FIFO is refused at once (a blocking read would wait for a writer).
+  ASSERT_EQ(::mkfifo((dir / "fifo.csv").c_str(), 0600), 0);
+  EXPECT_EQ(error_of_in("pushes:\n  - profile: csv\n    csv: fifo.csv\n", dir.string()),
+            "w.yaml:3:10: pushes[0].csv: " + (dir / "fifo.csv").string() +
+                ": not a regular file (a FIFO): the push CSV must be a regular file");
+  EXPECT_NE(error_of_in("pushes:\n  - profile: csv\n    csv: /dev/zero\n", dir.string())
+                .find("not a regular file (a character device)"),
+            std::string::npos);
+  // At most 4 MiB, and kMaxPushSamples rows.
+  {
+    std::ofstream big(dir / "big.csv");
+    for (int i = 0; i <= kMaxPushSamples; ++i) big << i << ",1\n";
+  }
+  EXPECT_NE(error_of_in("pushes:\n  - profile: csv\n    csv: big.csv\n", dir.string())
+                .find("more than 200000 samples in one push"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+TEST(PlantWorldFile, YamlAsYaml) {
+  // Flow style, a byte-order mark, anchors used under other keys: the same world.
+  const World block =
+      parse_world("seed: 4\nphysics:\n  dt_us: 500\nwalls:\n  - point_W_m: [1, 0, 0]\n", "w.yaml", ".");
+  const World flow =
+      parse_world("{seed: 4, physics: {dt_us: 500}, walls: [{point_W_m: [1, 0, 0]}]}", "w.yaml", ".");
+  const World bom = parse_world(
+      "\xEF\xBB\xBFseed: 4\nphysics:\n  dt_us: 500\nwalls:\n  - point_W_m: [1, 0, 0]\n", "w.yaml", ".");
+  const World alias = parse_world(
+      "seed: &s 4\nphysics:\n  dt_us: 500\nwalls:\n  - point_W_m: &p [1, 0, 0]\ninitial:\n  v_WB_W_m_s: *p\n",
+      "w.yaml", ".");
+  for (const World* w : {&flow, &bom, &alias}) {
+    EXPECT_EQ(w->seed, block.seed);
+    EXPECT_EQ(w->dt_us, block.dt_us);
+    ASSERT_EQ(w->walls.size(), 1u);
+    EXPECT_EQ(w->walls[0].point_W_m, block.walls[0].point_W_m);
+  }
+  EXPECT_EQ(alias.initial.v_WB_W_m_s, Vec3(1, 0, 0));
+  // A second document is refused where it starts; an empty value at its key; an alias where used.
+  EXPECT_EQ(error_of("seed: 1\n---\nbogus: 2\n").rfind("w.yaml:2:1: a second YAML document", 0), 0u);
+  EXPECT_EQ(error_of("physics:\n  dt_us:\n\n\nseed: 1\n"),
+            "w.yaml:2:3: physics.dt_us: expected an integer, got nothing");
+  EXPECT_EQ(error_of("physics:\n  gravity_m_s2: &x 1.5\n  dt_us: *x\n"),
+            "w.yaml:3:3: physics.dt_us: expected an integer, got '1.5'");
+  // Keys of another reader of the same file are skipped when named, refused otherwise.
+  const std::string_view skip[] = {"name", "expect"};
+  EXPECT_NO_THROW(parse_world("name: x\nexpect: [1]\nseed: 1\n", "w.yaml", ".", skip));
+  EXPECT_EQ(error_of("name: x\nseed: 1\n"), "w.yaml:1:1: name: unknown key");
+}
+
+TEST(PlantWorldFile, NumbersAreDecimalAndInRange) {
+  // yaml-cpp would read 0x10 as 16 and .inf as infinity.
+  EXPECT_EQ(error_of("physics:\n  dt_us: 0x10\n"),
+            "w.yaml:2:10: physics.dt_us: expected an integer, got '0x10'");
+  EXPECT_EQ(error_of("physics:\n  gravity_m_s2: .inf\n"),
+            "w.yaml:2:17: physics.gravity_m_s2: expected a number, got '.inf'");
+  EXPECT_EQ(error_of("physics:\n  gravity_m_s2: 0x1p1\n"),
+            "w.yaml:2:17: physics.gravity_m_s2: expected a number, got '0x1p1'");
+  EXPECT_EQ(error_of("physics:\n  gravity_m_s2: 1e999\n"),
+            "w.yaml:2:17: physics.gravity_m_s2: must be finite, got '1e999'");
+  // Seeds are unsigned 64-bit: the largest one is fine, one more and -1 are refused (never wrapped).
+  EXPECT_EQ(parse_world("seed: 18446744073709551615\n", "w.yaml", ".").seed, UINT64_MAX);
+  EXPECT_EQ(error_of("seed: 18446744073709551616\n"),
+            "w.yaml:1:7: seed: '18446744073709551616' is out of range (0 .. 18446744073709551615)");
+  EXPECT_EQ(error_of("seed: -1\n"), "w.yaml:1:7: seed: '-1' is out of range (0 .. 18446744073709551615)");
 }
 
 TEST(PlantWorldFile, MissingFileIsAnError) {

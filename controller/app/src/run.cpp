@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <optional>
 #include <vector>
 
@@ -278,9 +280,18 @@ int run_controller(const CliOptions& o) {
 }
 
 int controller_main(int argc, char** argv) {
-  const CliResult r = parse_cli(argc, argv);
-  if (r.exit_code) return *r.exit_code;
-  return run_controller(r.options);
+  try {
+    const CliResult r = parse_cli(argc, argv);
+    if (r.exit_code) return *r.exit_code;
+    return run_controller(r.options);
+  } catch (const std::bad_alloc&) {
+    // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
+    std::fputs("hil-controller: out of memory\n", stderr);
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-controller: %s\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace hil::controller_node

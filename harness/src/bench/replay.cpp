@@ -15,6 +15,7 @@
 #include "hil/dronecan/node.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/plant/world_file.hpp"
+#include "scenario.hpp"
 
 namespace hil::harness::bench {
 namespace {
@@ -61,11 +62,14 @@ std::optional<double> number(const std::string& s) {
 
 }  // namespace
 
-ReplayInput load_replay(const std::string& run_dir, const std::string& vehicle_label) {
+ReplayInput load_replay(const std::string& run_dir, const std::string& vehicle_label,
+                        const std::string& scenario_dir) {
   ReplayInput in;
   const std::string world_path = run_dir + "/world.yaml";
   const std::string report_path = run_dir + "/plant.json";
-  in.world = plant::parse_world(read_text(world_path), world_path, run_dir);
+  // world.yaml is the scenario's text: the plant's part, read as hil-plant reads it.
+  in.world = plant::parse_world(read_text(world_path), world_path,
+                                scenario_dir.empty() ? run_dir : scenario_dir, scenario_harness_keys());
   const YAML::Node rep = YAML::Load(read_text(report_path));
   if (!rep["seed"] || !rep["command_latency_us"] || !rep["command_latency_steps"])
     throw std::runtime_error(report_path + ": no seed/command_latency_us/command_latency_steps");

@@ -35,9 +35,11 @@ struct ReplayInput {
   std::string truth_csv;                  ///< the run's truth.csv ("" = no check)
 };
 
-/// Reads a run folder written by execute_run: world.yaml, plant.json (seed, latency, fd) and
-/// bus.log (the vehicle bus's interface `vehicle_label`). Throws std::runtime_error naming the file.
-ReplayInput load_replay(const std::string& run_dir, const std::string& vehicle_label);
+/// Reads a run folder written by execute_run: world.yaml (the scenario's text; its relative paths
+/// resolve against `scenario_dir`, "" = the run folder), plant.json (seed, latency, fd) and bus.log
+/// (the vehicle bus's interface `vehicle_label`). Throws std::runtime_error naming the file.
+ReplayInput load_replay(const std::string& run_dir, const std::string& vehicle_label,
+                        const std::string& scenario_dir = "");
 
 struct ReplayResult {
   int64_t steps = 0;

@@ -227,7 +227,8 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
     try {
       const OnCpu on(f.plant_cpu_index);
       f.replay_cpu = on.pinned() ? f.plant_cpu_index : -1;
-      f.replay = replay_physics(load_replay(f.dir, vehicle_label(o)));
+      f.replay =
+          replay_physics(load_replay(f.dir, vehicle_label(o), fs::path(scenario).parent_path().string()));
     } catch (const std::exception& e) {
       f.replay.mismatch = e.what();
     }
@@ -322,7 +323,7 @@ StackBenchResult run_stack_bench(const StackBenchOptions& o) {
             f.same_bus_log = same_file(first_log, f.dir + "/bus.log");
           if (!first_replay && f.replay.matches) {
             try {
-              first_replay = load_replay(f.dir, vehicle_label(o));
+              first_replay = load_replay(f.dir, vehicle_label(o), fs::path(sc).parent_path().string());
             } catch (const std::exception&) {
               // replayed a moment ago, so it loads; if not, runs go on with the replay after only
             }

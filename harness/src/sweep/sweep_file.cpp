@@ -386,12 +386,10 @@ SweepSpec parse_sweep(const std::string& text, const std::string& file, const st
 }
 
 SweepSpec load_sweep_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the sweep file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // A regular file within the YAML size limit (docs/bad-input.md), like every input file.
+  const std::string text = read_input_text(path, "sweep file");
   const fs::path parent = fs::path(path).parent_path();
-  return parse_sweep(ss.str(), path, parent.empty() ? "." : parent.string());
+  return parse_sweep(text, path, parent.empty() ? "." : parent.string());
 }
 
 }  // namespace hil::harness::sweep

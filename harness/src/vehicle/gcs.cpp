@@ -164,12 +164,16 @@ const dc::InteractionCommand& GcsContent::set_force(const std::array<float, 3>& 
 namespace {
 
 // The world whose ground_station list --script plays: a world file, or a scenario file.
-plant::World load_script_world(const std::string& path) {
+plant::World load_script_world(const std::string& path, const std::string& dir) {
   try {
-    return plant::load_world_file(path);
+    plant::WorldFileOptions wo;
+    wo.base_dir = dir;
+    return plant::load_world_file(path, wo);
   } catch (const std::exception& world_error) {
     try {
-      return load_scenario(path).world;
+      ScenarioOverrides ov;
+      if (!dir.empty()) ov.base_dir = dir;
+      return load_scenario(path, ov).world;
     } catch (const std::exception& scenario_error) {
       throw std::runtime_error(std::string("--script: not a world file (") + world_error.what() +
                                ") nor a scenario file (" + scenario_error.what() + ")");
@@ -364,7 +368,7 @@ void Station::draw(bool force_line) {
 int Station::run() {
   const int64_t repeat_us = o_.repeat_hz > 0 ? std::llround(1e6 / o_.repeat_hz) : 0;
   if (!o_.script.empty()) {
-    const plant::World w = load_script_world(o_.script);
+    const plant::World w = load_script_world(o_.script, o_.script_dir);
     script_dt_us_ = w.dt_us;
     const int64_t rep = repeat_us > 0 ? (repeat_us + w.dt_us - 1) / w.dt_us * w.dt_us : 0;
     script_ = std::make_unique<plant_app::GroundStationScript>(w, rep);

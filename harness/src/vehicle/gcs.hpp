@@ -105,7 +105,8 @@ struct GcsOptions {
   bool fd = false;
   int ready_fd = -1;
   std::vector<GcsCommand> commands;
-  std::string script;  ///< world or scenario file (its ground_station list)
+  std::string script;      ///< world or scenario file (its ground_station list)
+  std::string script_dir;  ///< relative paths of the script resolve here ("": the script's folder)
 };
 
 /// Runs the station; returns the exit code (0 Ctrl-C/duration, 1 runtime bus error, 2 setup error).

@@ -3,9 +3,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
+
+#include "hil/input/input_file.hpp"
+#include "hil/input/numbers.hpp"
+#include "hil/input/yaml_document.hpp"
 
 namespace hil::plant_app {
 namespace {
@@ -58,25 +61,23 @@ class Map {
   [[nodiscard]] bool has(const std::string& key) const { return entries_.count(key) != 0; }
   [[nodiscard]] const YAML::Node& node(const std::string& key) const { return entries_.at(key).second; }
   [[nodiscard]] YAML::Mark key_mark(const std::string& key) const { return entries_.at(key).first.Mark(); }
+  /// Where an error about the value of `key` is reported (the key for an empty value or an alias).
+  [[nodiscard]] YAML::Mark value_mark(const std::string& key) const {
+    const auto& kv = entries_.at(key);
+    return input::value_mark(kv.first, kv.second);
+  }
   [[noreturn]] void fail_at(const std::string& key, const std::string& msg) const {
     if (key.empty() || !has(key)) fail(file_, mark_, path_, msg);
-    fail(file_, node(key).Mark(), join(key), msg);
+    fail(file_, value_mark(key), join(key), msg);
   }
 
   double number(const std::string& key, double lo, double hi) const {
     const YAML::Node& n = node(key);
     double v = 0;
-    bool ok = n.IsScalar();
-    if (ok) {
-      try {
-        v = n.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok || !std::isfinite(v)) fail(file_, n.Mark(), join(key), "expected a number" + got(n));
+    if (!n.IsScalar() || input::parse_real(n.Scalar(), v) != input::NumberError::kNone)
+      fail(file_, value_mark(key), join(key), "expected a finite decimal number" + got(n));
     if (v < lo || v > hi)
-      fail(file_, n.Mark(), join(key), "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
+      fail(file_, value_mark(key), join(key), "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
     return v;
   }
   double number_or(const std::string& key, double def, double lo, double hi) const {
@@ -85,17 +86,15 @@ class Map {
   int64_t integer(const std::string& key, int64_t lo, int64_t hi) const {
     const YAML::Node& n = node(key);
     int64_t v = 0;
-    bool ok = n.IsScalar();
-    if (ok) {
-      try {
-        v = n.as<int64_t>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok) fail(file_, n.Mark(), join(key), "expected an integer" + got(n));
+    const input::NumberError e =
+        n.IsScalar() ? input::parse_int64(n.Scalar(), v) : input::NumberError::kSyntax;
+    if (e == input::NumberError::kSyntax)
+      fail(file_, value_mark(key), join(key), "expected a decimal integer" + got(n));
+    if (e == input::NumberError::kRange)
+      fail(file_, value_mark(key), join(key),
+           "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + n.Scalar());
     if (v < lo || v > hi)
-      fail(file_, n.Mark(), join(key),
+      fail(file_, value_mark(key), join(key),
            "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
     return v;
   }
@@ -111,42 +110,36 @@ class Map {
       } catch (const YAML::Exception&) {
       }
     }
-    fail(file_, n.Mark(), join(key), "expected true or false" + got(n));
+    fail(file_, value_mark(key), join(key), "expected true or false" + got(n));
   }
   /// One of `choices` (index into it).
   std::size_t choice(const std::string& key, std::initializer_list<const char*> choices) const {
     const YAML::Node& n = node(key);
     std::string list;
     for (const char* c : choices) list += std::string(list.empty() ? "" : ", ") + c;
-    if (!n.IsScalar()) fail(file_, n.Mark(), join(key), "expected one of " + list + got(n));
+    if (!n.IsScalar()) fail(file_, value_mark(key), join(key), "expected one of " + list + got(n));
     std::size_t i = 0;
     for (const char* c : choices) {
       if (n.Scalar() == c) return i;
       ++i;
     }
-    fail(file_, n.Mark(), join(key), "must be one of " + list + ", got '" + n.Scalar() + "'");
+    fail(file_, value_mark(key), join(key), "must be one of " + list + ", got '" + n.Scalar() + "'");
   }
   std::array<double, 3> vec3_or(const std::string& key, double lo, double hi) const {
     std::array<double, 3> v{};
     if (!has(key)) return v;
     const YAML::Node& n = node(key);
     if (!n.IsSequence() || n.size() != 3)
-      fail(file_, n.Mark(), join(key), "expected a list of 3 numbers" + got(n));
+      fail(file_, value_mark(key), join(key), "expected a list of 3 numbers" + got(n));
     for (std::size_t i = 0; i < 3; ++i) {
       const YAML::Node e = n[i];
       double x = 0;
-      bool ok = e.IsScalar();
-      if (ok) {
-        try {
-          x = e.as<double>();
-        } catch (const YAML::Exception&) {
-          ok = false;
-        }
-      }
+      const bool ok = e.IsScalar() && input::parse_real(e.Scalar(), x) == input::NumberError::kNone;
       const std::string p = join(key) + "[" + std::to_string(i) + "]";
-      if (!ok || !std::isfinite(x)) fail(file_, e.Mark(), p, "expected a number" + got(e));
+      const YAML::Mark at = input::element_mark(value_mark(key), e);
+      if (!ok) fail(file_, at, p, "expected a finite decimal number" + got(e));
       if (x < lo || x > hi)
-        fail(file_, e.Mark(), p, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(x));
+        fail(file_, at, p, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(x));
       v[i] = x;
     }
     return v;
@@ -473,10 +466,12 @@ FaultPlan parse_fault_list(const YAML::Node& list, const std::string& file, int6
 
 FaultPlan parse_faults_text(const std::string& text, const std::string& file, int64_t duration_us) {
   YAML::Node root;
+  if (text.size() > input::kYamlFileMaxBytes)
+    throw FaultSpecError(file + ": more than the 1 MiB a YAML input file may have");
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    fail(file, e.mark, "faults", "YAML syntax error: " + e.msg);
+    root = input::load_yaml_document(text, file);
+  } catch (const input::YamlDocumentError& e) {
+    throw FaultSpecError(e.what());
   }
   if (!root.IsDefined() || root.IsNull()) return {};
   if (!root.IsMap()) fail(file, root.Mark(), "faults", "a faults file is a mapping with a 'faults' list");
@@ -485,11 +480,13 @@ FaultPlan parse_faults_text(const std::string& text, const std::string& file, in
 }
 
 FaultPlan load_faults_file(const std::string& path, int64_t duration_us) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FaultSpecError(path + ": cannot open the faults file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_faults_text(ss.str(), path, duration_us);
+  std::string text;
+  try {
+    text = input::read_input_file(path, input::kYamlFileMaxBytes, "faults file");
+  } catch (const input::InputFileError& e) {
+    throw FaultSpecError(e.what());
+  }
+  return parse_faults_text(text, path, duration_us);
 }
 
 void check_against_world(const FaultPlan& plan, const WorldShape& w) {

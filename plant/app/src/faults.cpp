@@ -116,24 +116,11 @@ FaultInjector::FaultInjector(const FaultPlan& plan, const plant::World& world, c
   } catch (const FaultSpecError& e) {
     throw std::invalid_argument(e.what());
   }
-  std::array<bool, 128> used{};
-  used[nodes.ids.controller] = true;
-  for (int i = 0; i < plant::kNumRotors; ++i) used[static_cast<std::size_t>(nodes.ids.esc_first + i)] = true;
-  for (uint8_t id : {nodes.ids.imu, nodes.ids.mocap, nodes.ids.ground_station, nodes.ids.hand_ft})
-    used[id] = true;
-  for (std::size_t w = 0; w < world.walls.size(); ++w)
-    used[static_cast<std::size_t>(w == 0 ? nodes.ids.wall_ft_first : nodes.ids.wall_ft_first + 1 + w)] = true;
+  if (const std::string why = fault_node_clash(plan_, world, nodes.ids); !why.empty())
+    throw std::invalid_argument(why);
   foreign_pub_.reserve(plan_.entries.size());
   for (std::size_t i = 0; i < plan_.entries.size(); ++i) {
     FaultEntry& e = plan_.entries[i];
-    const int node = e.kind == FaultKind::kFlood            ? e.flood.node
-                     : e.kind == FaultKind::kForeignCommand ? e.foreign.node
-                                                            : 0;
-    if (node > 0 && used[static_cast<std::size_t>(node)])
-      throw std::invalid_argument(e.where + ": faults[" + std::to_string(i) + "]: node " +
-                                  std::to_string(node) +
-                                  " is already a node of the run (controller, ESCs 20..23, IMU 30, mocap 31, "
-                                  "ground station 40, F/T 50..)");
     // The ground station is 40 by default; a foreign command must come from anyone else.
     const uint8_t pub_node = e.kind == FaultKind::kForeignCommand ? static_cast<uint8_t>(e.foreign.node) : 1;
     foreign_pub_.emplace_back(pub_node, dc::dtid_of<dc::InteractionCommand>(nodes.dtids), dc::kPriorityMedium,
@@ -145,6 +132,28 @@ FaultInjector::FaultInjector(const FaultPlan& plan, const plant::World& world, c
           break;
         }
   }
+}
+
+std::string fault_node_clash(const FaultPlan& plan, const plant::World& world, const NodeIds& ids) {
+  // Every node the run may have (the F/T nodes as if there were an instrument bus).
+  std::array<bool, 256> used{};
+  used[ids.controller] = true;
+  for (const PlantNodeId& n : plant_node_ids(world, ids, true)) used[n.id] = true;
+  used[ids.hand_ft] = true;
+  for (std::size_t i = 0; i < plan.entries.size(); ++i) {
+    const FaultEntry& e = plan.entries[i];
+    const int node = e.kind == FaultKind::kFlood            ? e.flood.node
+                     : e.kind == FaultKind::kForeignCommand ? e.foreign.node
+                                                            : 0;
+    if (node > 0 && node < 256 && used[static_cast<std::size_t>(node)])
+      return e.where + ": faults[" + std::to_string(i) + "]: node " + std::to_string(node) +
+             " is already a node of the run (controller " + std::to_string(ids.controller) + ", ESCs " +
+             std::to_string(ids.esc_first) + ".." + std::to_string(ids.esc_first + plant::kNumRotors - 1) +
+             ", IMU " + std::to_string(ids.imu) + ", mocap " + std::to_string(ids.mocap) +
+             ", ground station " + std::to_string(ids.ground_station) + ", F/T " +
+             std::to_string(ids.wall_ft_first) + "..)";
+  }
+  return "";
 }
 
 int FaultInjector::bus_index(const BusPort& port) const noexcept {

@@ -340,7 +340,8 @@ RunResult PlantLoop::run_lockstep() {
     }
     if (step_physics() != plant::StepStatus::kOk) {
       r.reason = ExitReason::kNonFinite;
-      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) + " s";
+      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) +
+                  " s: " + plant_.failure_reason();
       return r;
     }
     d = mono_ns();
@@ -401,7 +402,8 @@ RunResult PlantLoop::run_realtime() {
     const int64_t c = mono_ns();
     if (step_physics() != plant::StepStatus::kOk) {
       r.reason = ExitReason::kNonFinite;
-      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) + " s";
+      r.message = "plant state became non-finite at t=" + seconds(plant_.time_us()) +
+                  " s: " + plant_.failure_reason();
       return r;
     }
     const int64_t d = mono_ns();

@@ -170,29 +170,32 @@ PlantNodes::PlantNodes(const plant::World& world, const NodesConfig& config, Bus
       gs_(world, config.gs_repeat_period_us) {
   const NodeIds& ids = config.ids;
   wall_sensor_node_.assign(world.walls.size(), -1);
+  const std::vector<PlantNodeId> plan = plant_node_ids(world, ids, instrument_ != nullptr);
   if (instrument_ != nullptr) {
-    int k = 0;
     for (std::size_t w = 0; w < world.walls.size(); ++w) {
-      const uint8_t id = static_cast<uint8_t>(k == 0 ? ids.wall_ft_first : ids.wall_ft_first + 1 + k);
+      // Walls without a sensor get a publisher too (never used), with the ID of their slot.
+      uint8_t id = ids.wall_ft_first;
+      for (const PlantNodeId& n : plan)
+        if (n.role == PlantNodeId::Role::kWallFt && n.index == static_cast<int>(w)) id = n.id;
       wall_pub_.emplace_back(id, dc::dtid_of<dc::Wrench>(config.dtids), kDevicePriority, config.transport);
-      if (!world.walls[w].ft_sensor) continue;
-      wall_sensor_node_[w] = static_cast<int>(nodes_.size());
-      add_node(id, instrument_, "org.hil.plant.wall_ft" + std::to_string(w));
-      ++k;
-    }
-    if (world.hand_ft) {
-      hand_pub_.emplace(ids.hand_ft, dc::dtid_of<dc::Wrench>(config.dtids), kDevicePriority,
-                        config.transport);
-      hand_node_ = static_cast<int>(nodes_.size());
-      add_node(ids.hand_ft, instrument_, "org.hil.plant.hand_ft");
     }
   }
-  for (int i = 0; i < plant::kNumRotors; ++i)
-    esc_nodes_[i] =
-        &add_node(static_cast<uint8_t>(ids.esc_first + i), vehicle_, "org.hil.plant.esc" + std::to_string(i));
-  imu_node_ = &add_node(ids.imu, vehicle_, "org.hil.plant.imu");
-  mocap_node_ = &add_node(ids.mocap, vehicle_, "org.hil.plant.mocap");
-  gs_node_ = &add_node(ids.ground_station, vehicle_, "org.hil.plant.ground_station");
+  using Role = PlantNodeId::Role;
+  for (const PlantNodeId& n : plan) {
+    Node& node = add_node(n.id, n.instrument() ? instrument_ : vehicle_, n.name);
+    const int at = static_cast<int>(nodes_.size() - 1);
+    switch (n.role) {
+      case Role::kWallFt: wall_sensor_node_[static_cast<std::size_t>(n.index)] = at; break;
+      case Role::kHandFt:
+        hand_pub_.emplace(n.id, dc::dtid_of<dc::Wrench>(config.dtids), kDevicePriority, config.transport);
+        hand_node_ = at;
+        break;
+      case Role::kEsc: esc_nodes_[static_cast<std::size_t>(n.index)] = &node; break;
+      case Role::kImu: imu_node_ = &node; break;
+      case Role::kMocap: mocap_node_ = &node; break;
+      case Role::kGroundStation: gs_node_ = &node; break;
+    }
+  }
   for (const auto& [id, health] : config.health) {
     bool found = false;
     for (auto& n : nodes_)
@@ -215,13 +218,44 @@ PlantNodes::PlantNodes(const plant::World& world, const NodesConfig& config, Bus
   }
 
   // Node IDs must be unique on each bus (a shared bus counts as one).
-  std::array<bool, 128> used{};
-  used[ids.controller] = true;
-  for (const auto& n : nodes_) {
-    if (used[n->id]) throw std::invalid_argument("node ID " + std::to_string(n->id) + " used twice");
-    used[n->id] = true;
+  if (const uint8_t dup = duplicate_node_id(plan, ids); dup != 0)
+    throw std::invalid_argument("node ID " + std::to_string(dup) + " used twice");
+  for (const auto& n : nodes_)
     if (n->enabled) (n->port == vehicle_ ? vehicle_nodes_ : instrument_nodes_).push_back(n->id);
+}
+
+std::vector<PlantNodeId> plant_node_ids(const plant::World& world, const NodeIds& ids, bool instrument_bus) {
+  std::vector<PlantNodeId> out;
+  if (instrument_bus) {
+    // The first wall with a sensor is wall_ft_first, further ones wall_ft_first + 2, + 3, ... (the
+    // hand sensor has wall_ft_first + 1).
+    int k = 0;
+    for (std::size_t w = 0; w < world.walls.size(); ++w) {
+      if (!world.walls[w].ft_sensor) continue;
+      const auto id = static_cast<uint8_t>(k == 0 ? ids.wall_ft_first : ids.wall_ft_first + 1 + k);
+      out.push_back(
+          {id, "org.hil.plant.wall_ft" + std::to_string(w), PlantNodeId::Role::kWallFt, static_cast<int>(w)});
+      ++k;
+    }
+    if (world.hand_ft) out.push_back({ids.hand_ft, "org.hil.plant.hand_ft", PlantNodeId::Role::kHandFt, 0});
   }
+  for (int i = 0; i < plant::kNumRotors; ++i)
+    out.push_back({static_cast<uint8_t>(ids.esc_first + i), "org.hil.plant.esc" + std::to_string(i),
+                   PlantNodeId::Role::kEsc, i});
+  out.push_back({ids.imu, "org.hil.plant.imu", PlantNodeId::Role::kImu, 0});
+  out.push_back({ids.mocap, "org.hil.plant.mocap", PlantNodeId::Role::kMocap, 0});
+  out.push_back({ids.ground_station, "org.hil.plant.ground_station", PlantNodeId::Role::kGroundStation, 0});
+  return out;
+}
+
+uint8_t duplicate_node_id(const std::vector<PlantNodeId>& nodes, const NodeIds& ids) {
+  std::array<bool, 256> used{};
+  used[ids.controller] = true;
+  for (const PlantNodeId& n : nodes) {
+    if (used[n.id]) return n.id;
+    used[n.id] = true;
+  }
+  return 0;
 }
 
 PlantNodes::Node& PlantNodes::add_node(uint8_t id, BusPort* port, std::string_view name) {

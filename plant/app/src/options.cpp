@@ -10,7 +10,10 @@
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/dronecan/standard_types.hpp"
+#include "hil/input/numbers.hpp"
 #include "hil/plant/world_file.hpp"
+#include "hil/plant_app/faults.hpp"
+#include "hil/plant_app/nodes.hpp"
 
 namespace hil::plant_app {
 namespace {
@@ -59,7 +62,14 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
       "instrument bus URI for the F/T sensor nodes; the same URI as --bus puts them on the vehicle "
       "bus; without it the F/T nodes are disabled");
   app.add_option("--world", o.world_path, "world file (YAML)")->required();
-  app.add_option("--seed", o.seed, "noise seed (overrides the world's seed)");
+  app.add_option(
+      "--world-dir", o.world_dir,
+      "resolve the world's relative paths (push CSV files) against DIR, not the world file's folder");
+  app.add_option("--world-skip-key", o.world_skip_keys,
+                 "a top-level key of the world file that belongs to another reader (a scenario's harness "
+                 "keys): skipped (repeatable)");
+  std::string seed_text;
+  app.add_option("--seed", seed_text, "noise seed, 0..18446744073709551615 (overrides the world's seed)");
   app.add_flag("--realtime", o.realtime, "pace physics to CLOCK_MONOTONIC, never wait for the controller");
   app.add_option("--duration", o.duration_s,
                  "run length [s] (overrides the world's duration_s; 0 = until stopped)");
@@ -106,6 +116,13 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   } catch (const CLI::ParseError& e) {
     throw ConfigError(e.what());
   }
+  if (!seed_text.empty() || app.count("--seed") > 0) {
+    try {
+      o.seed = input::parse_seed(seed_text, "--seed");
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
   if (o.controller_node < 1 || o.controller_node > 127)
     throw ConfigError("--controller-node: must be in 1..127");
   if (o.spin_us && (*o.spin_us < 0 || *o.spin_us > 1'000'000))
@@ -142,14 +159,34 @@ int64_t default_command_latency_us(bool fd, int64_t bitrate, int64_t data_bitrat
 }
 
 RunConfig make_run_config(const Options& o) {
-  RunConfig c;
+  plant::World world;
   try {
-    c.world = plant::load_world_file(o.world_path);
+    plant::WorldFileOptions wo;
+    wo.base_dir = o.world_dir;
+    wo.foreign_keys = o.world_skip_keys;
+    world = plant::load_world_file(o.world_path, wo);
   } catch (const plant::WorldFileError& e) {
     throw ConfigError(e.what());
   } catch (const plant::WorldError& e) {
     throw ConfigError(o.world_path + ": " + e.what());
   }
+  std::optional<FaultPlan> faults;
+  if (o.faults_path) {
+    try {
+      faults = load_faults_file(
+          *o.faults_path, o.duration_s ? seconds_to_us(*o.duration_s, "--duration") : world.duration_us);
+    } catch (const FaultSpecError& e) {
+      throw ConfigError(std::string("--faults: ") + e.what());
+    }
+  }
+  RunConfig c = make_run_config(o, std::move(world), std::move(faults));
+  check_setup(c, o.instrument_bus.has_value());
+  return c;
+}
+
+RunConfig make_run_config(const Options& o, plant::World world, std::optional<FaultPlan> faults) {
+  RunConfig c;
+  c.world = std::move(world);
   plant::World& w = c.world;
   if (o.seed) w.seed = *o.seed;
   if (o.duration_s) w.duration_us = seconds_to_us(*o.duration_s, "--duration");
@@ -181,9 +218,9 @@ RunConfig make_run_config(const Options& o) {
   for (const int id : o.disable_nodes) c.disabled_nodes.push_back(static_cast<uint8_t>(id));
   for (const std::string& s : o.node_health) c.node_health.push_back(parse_node_health(s));
   c.latency_from_stamps = o.latency_from_stamps;
-  if (o.faults_path) {
+  if (faults) {
     try {
-      c.faults = load_faults_file(*o.faults_path, w.duration_us);
+      c.faults = std::move(*faults);
       WorldShape shape;
       shape.walls = static_cast<int>(w.walls.size());
       for (const auto& wall : w.walls) shape.wall_has_sensor.push_back(wall.ft_sensor.has_value());
@@ -198,10 +235,38 @@ RunConfig make_run_config(const Options& o) {
     try {
       c.gs_repeat_period_us = plant::period_us_for(o.gs_repeat_hz, dt, "--gs-repeat-hz");
     } catch (const plant::WorldError& e) {
-      throw ConfigError(e.what());
+      throw ConfigError(std::string(e.what()) + " (the ground station repeats its command at " +
+                        std::to_string(o.gs_repeat_hz) + " Hz)");
     }
   }
   return c;
+}
+
+void check_setup(const RunConfig& c, bool instrument_bus) {
+  // The physics model, built as the loop builds it (Simbody's own checks included).
+  try {
+    const plant::Plant probe(c.world);
+  } catch (const std::exception& e) {
+    throw ConfigError(std::string("world: the physics model cannot be built: ") + e.what());
+  }
+  NodeIds ids;
+  ids.controller = c.controller_node;
+  const std::vector<PlantNodeId> nodes = plant_node_ids(c.world, ids, instrument_bus);
+  if (const uint8_t dup = duplicate_node_id(nodes, ids); dup != 0)
+    throw ConfigError("node ID " + std::to_string(dup) + " is used twice (--controller-node " +
+                      std::to_string(c.controller_node) + " and the emulated nodes)");
+  auto played = [&](uint8_t id) {
+    for (const PlantNodeId& n : nodes)
+      if (n.id == id) return true;
+    return false;
+  };
+  for (const uint8_t id : c.disabled_nodes)
+    if (!played(id)) throw ConfigError("--disable-node: node " + std::to_string(id) + " is not played here");
+  for (const auto& [id, health] : c.node_health)
+    if (!played(id)) throw ConfigError("--node-health: node " + std::to_string(id) + " is not played here");
+  if (c.faults.has_plant_faults())
+    if (const std::string why = fault_node_clash(c.faults, c.world, ids); !why.empty())
+      throw ConfigError("--faults: " + why);
 }
 
 }  // namespace hil::plant_app

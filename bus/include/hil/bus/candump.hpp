@@ -120,7 +120,8 @@ class CandumpParseError : public std::runtime_error {
 class CandumpReader {
  public:
   enum class Mode { kStrict, kLenient };
-  /// Opens `path` (throws std::runtime_error naming it). kStrict: next() throws CandumpParseError
+  /// Opens `path`, a regular file (a FIFO or a device is refused: throws std::runtime_error naming
+  /// it; lines are read in bounded pieces, kCandumpMaxLine each). kStrict: next() throws CandumpParseError
   /// at the first bad line. kLenient: bad lines are skipped and counted by reason; the first
   /// kKeptMessages messages ("file:line: reason") are kept.
   explicit CandumpReader(const std::string& path, Mode mode = Mode::kStrict);
@@ -130,6 +131,10 @@ class CandumpReader {
 
   /// The next frame; false at the end of the file. Throws std::runtime_error on a read error.
   bool next(CandumpRecord& out);
+  /// The next non-blank line, good or bad: true with `error` kNone and `out` filled, or with the
+  /// reason the line is not a candump line (line() is its number); false at the end of the file.
+  /// Neither mode's counting nor throwing applies.
+  bool next_line_record(CandumpRecord& out, CandumpError& error);
 
   static constexpr std::size_t kKeptMessages = 100;
   [[nodiscard]] uint64_t errors() const noexcept { return errors_; }

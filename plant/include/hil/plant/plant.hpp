@@ -140,8 +140,14 @@ class Plant {
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
-  // Advances by dt_us. After a non-finite state the plant stops and returns kNonFiniteState.
+  // Advances by dt_us. After a non-finite state the plant stops and returns kNonFiniteState: the
+  // state (or its predicted half) is no longer finite, or Simbody refused to realise it (an
+  // exception of the dynamics, caught here at the step boundary: step() itself never throws).
+  // failure_reason() then says which.
   StepStatus step();
+  // Why the plant stopped ("" while it runs): e.g. "the predicted state is not finite (the physics
+  // diverged)", "Simbody: Inertia matrix contains a NaN ...". Valid for the plant's lifetime.
+  const char* failure_reason() const;
 
   // Queues a RawCommand value for ESC `esc_index` taking effect at `effective_us` (see the top).
   CommandStatus set_esc_command(int esc_index, int32_t command, int64_t effective_us);

@@ -25,7 +25,14 @@ inline constexpr int kNumRotors = 4;
 inline constexpr int kMaxWalls = 8;
 inline constexpr int kMaxContactPoints = 8;  // the probe plus up to 7 more airframe points
 inline constexpr int kMaxPushes = 16;
-inline constexpr int32_t kEscCommandMax = 8191;  // uavcan.equipment.esc.RawCommand: int14
+inline constexpr int kMaxPushSamples = 200000;  // rows of one push CSV (200 s at 1 kHz)
+// Limits of the initial state (validate_world), per axis.
+inline constexpr double kMaxInitialPosition_m = 1e5;
+inline constexpr double kMaxInitialSpeed_m_s = 1e3;
+inline constexpr double kMaxInitialRate_rad_s = 1e3;
+inline constexpr double kMaxInitialTurnPerStep_rad = 0.1;  // |w| dt of the initial body rate
+inline constexpr double kQuaternionNormTolerance = 0.01;   // |‖q‖ − 1| of initial.q_WB_wxyz
+inline constexpr int32_t kEscCommandMax = 8191;            // uavcan.equipment.esc.RawCommand: int14
 inline constexpr int32_t kEscCommandMin = -8192;
 
 // "+" layout of arm length L in body FRD: rotor 0 front (+L,0,0), 1 right (0,+L,0), 2 back (−L,0,0),

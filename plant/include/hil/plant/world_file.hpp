@@ -7,8 +7,11 @@
 // nothing is half-filled: the function returns a complete World or throws.
 #pragma once
 
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "hil/plant/world.hpp"
 
@@ -19,11 +22,21 @@ class WorldFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Reads and validates a world file. Relative paths inside it (push CSV files) are resolved against the
-// file's directory.
-World load_world_file(const std::string& path);
+// The file is read as input (hil/input): a regular file of at most 1 MiB holding one YAML document;
+// numbers are decimal. A push CSV is a regular file of at most 4 MiB and kMaxPushSamples rows.
+struct WorldFileOptions {
+  /// Folder that relative paths (push CSV files) resolve against; empty: the world file's folder.
+  std::string base_dir;
+  /// Top-level keys that belong to another reader of the same file (a scenario's harness keys):
+  /// skipped, neither read nor refused.
+  std::vector<std::string> foreign_keys;
+};
+
+// Reads and validates a world file.
+World load_world_file(const std::string& path, const WorldFileOptions& options = {});
 
 // The same from text; `name` is used in error messages, `base_dir` to resolve relative paths.
-World parse_world(const std::string& text, const std::string& name, const std::string& base_dir);
+World parse_world(const std::string& text, const std::string& name, const std::string& base_dir,
+                  std::span<const std::string_view> foreign_keys = {});
 
 }  // namespace hil::plant

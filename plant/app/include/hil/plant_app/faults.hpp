@@ -60,6 +60,12 @@ struct FaultEntryCounts {
   int64_t last_applied_us = -1;
 };
 
+/// The first fault whose flood or foreign-command node is a node of the run (the controller, a node
+/// the plant plays for `world`): its message "file:line:col: faults[i]: node N is already ...", or ""
+/// when none is. FaultInjector refuses such a plan; the harness's check applies the same rule.
+[[nodiscard]] std::string fault_node_clash(const FaultPlan& plan, const plant::World& world,
+                                           const NodeIds& ids);
+
 class FaultInjector final : public TxFaultHook {
  public:
   static constexpr std::size_t kMaxHeldTransfers = 512;

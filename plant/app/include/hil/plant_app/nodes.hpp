@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -49,6 +50,24 @@ struct NodeIds {
   uint8_t wall_ft_first = 50;
   uint8_t hand_ft = 51;
 };
+
+/// One node the plant plays: its ID, its GetNodeInfo name, what it is, and its bus.
+struct PlantNodeId {
+  enum class Role { kWallFt, kHandFt, kEsc, kImu, kMocap, kGroundStation };
+  uint8_t id = 0;
+  std::string name;
+  Role role = Role::kEsc;
+  int index = 0;  ///< the wall of a wall F/T node, the ESC of an ESC node
+  [[nodiscard]] bool instrument() const { return role == Role::kWallFt || role == Role::kHandFt; }
+};
+
+/// The nodes the plant plays for `world`, in the order PlantNodes creates them (F/T nodes only
+/// with an instrument bus): the one definition of the ID rule of the table above, used by
+/// PlantNodes, FaultInjector and the harness's check.
+[[nodiscard]] std::vector<PlantNodeId> plant_node_ids(const plant::World& world, const NodeIds& ids,
+                                                      bool instrument_bus);
+/// The first node ID that two of them share, or with ids.controller; 0 when all are distinct.
+[[nodiscard]] uint8_t duplicate_node_id(const std::vector<PlantNodeId>& nodes, const NodeIds& ids);
 
 /// The transfers the plant sends, for counters.
 enum class TxKind : uint8_t {
@@ -160,7 +179,7 @@ class PlantNodes {
   PlantNodes(const plant::World& world, const NodesConfig& config, BusPort& vehicle, BusPort* instrument);
 
   struct EmitResult {
-    bool imu_sent = false;                 ///< an ImuSample went out (as the last transfer)
+    bool imu_sent = false;   ///< an ImuSample went out (as the last transfer)
     uint32_t imu_count = 0;  ///< ImuSample transfers that went out (a fault may add or hold some)
     bus::Status worst = bus::Status::kOk;  ///< first failure of a send, if any
   };

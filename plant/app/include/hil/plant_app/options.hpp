@@ -5,7 +5,7 @@
 //             [--controller-node ID] [--stall-timeout S] [--start-timeout S] [--fd]
 //             [--latency-us N] [--bitrate BPS] [--data-bitrate BPS] [--spin-us N] [--gs-repeat-hz HZ]
 //             [--disable-node ID]... [--node-health ID=LEVEL]...
-//             [--faults FILE] [--latency-from-stamps]
+//             [--faults FILE] [--latency-from-stamps] [--world-dir DIR] [--world-skip-key KEY]...
 //
 // Every flag is documented in the README ("hil-plant"). Everything is validated here, before any
 // file is created or any bus is opened: a bad flag or world file is an exit-2 error that names the
@@ -37,7 +37,9 @@ struct Options {
   std::string bus = "simbus:default";
   std::optional<std::string> instrument_bus;  ///< none: the F/T sensor nodes are disabled
   std::string world_path;
-  std::optional<uint64_t> seed;  ///< overrides the world's `seed`
+  std::string world_dir;                     ///< relative paths of the world resolve here ("": its folder)
+  std::vector<std::string> world_skip_keys;  ///< top-level keys of another reader (a scenario's harness keys)
+  std::optional<uint64_t> seed;              ///< overrides the world's `seed`
   bool realtime = false;
   std::optional<double> duration_s;  ///< overrides the world's `duration_s`; 0 = until stopped
   std::optional<std::string> telemetry_path;
@@ -102,9 +104,18 @@ struct RunConfig {
   bool latency_from_stamps = false;  ///< effective time = max(t_k + latency, the RawCommand's stamp)
 };
 
-/// Loads the world file (errors carry file:line:column: key) and derives the run configuration;
-/// throws ConfigError with a message naming the flag or the world key.
+/// Loads the world file (errors carry file:line:column: key) and derives the run configuration,
+/// then runs check_setup; throws ConfigError with a message naming the flag or the world key.
 RunConfig make_run_config(const Options& options);
+/// The same on a world and fault plan already read (the harness's check of a scenario, which reads
+/// them itself): every flag rule and every rule between the flags and the world. No check_setup.
+RunConfig make_run_config(const Options& options, plant::World world, std::optional<FaultPlan> faults);
+
+/// What hil-plant checks at set-up beyond the configuration, before it opens a bus or creates a
+/// file: the world's physics model can be built (plant::Plant, Simbody), the emulated nodes' IDs are
+/// distinct and distinct from --controller-node, --disable-node and --node-health name played nodes,
+/// and no fault's node is one of the run's. Throws ConfigError. `hil check` runs it too.
+void check_setup(const RunConfig& config, bool instrument_bus);
 
 /// Default lockstep command latency [µs]: the worst-case bus time of one ImuSample transfer and one
 /// RawCommand transfer (four ESCs) at the given bit rates (dronecan bus-load model).
