@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/ci_skip.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/bus/transport.hpp"
 
@@ -67,7 +68,7 @@ TEST(SimbusRing, PrefaultMapsTheRingSoSendsTakeNoPageFaults) {
   auto cold = open_bus(a.uri());
   auto warm = open_bus(b.uri());
   if (!warm->prefault())
-    GTEST_SKIP() << "madvise(MADV_POPULATE_WRITE) is not supported by this kernel (Linux 5.14 or later)";
+    HIL_SKIP_OR_FAIL("madvise(MADV_POPULATE_WRITE) is not supported by this kernel (Linux 5.14 or later)");
   const long cold_faults = faults_sending_one_ring(*cold);
   const long warm_faults = faults_sending_one_ring(*warm);
   ASSERT_GE(cold_faults, 0);

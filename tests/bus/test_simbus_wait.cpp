@@ -11,6 +11,7 @@
 #include <future>
 #include <thread>
 
+#include "../common/ci_skip.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/bus/transport.hpp"
 
@@ -50,9 +51,13 @@ bool pin(int cpu) {
   return sched_setaffinity(0, sizeof set, &set) == 0 && sched_getcpu() == cpu;
 }
 
-bool two_cpus() {
+// The CPUs this process may run on (a CI runner may not include CPU 0): the first two of them.
+int allowed_cpu(int k) {
   cpu_set_t set;
-  return sched_getaffinity(0, sizeof set, &set) == 0 && CPU_ISSET(0, &set) && CPU_ISSET(1, &set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return -1;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set) && k-- == 0) return c;
+  return -1;
 }
 
 // A peer endpoint in its own thread, pinned to `cpu`: it waits once (1 µs), so that it publishes
@@ -147,11 +152,12 @@ TEST_F(SimbusWait, AdaptiveDoesNotSpinForAPeerThatWaitsItself) {
 }
 
 TEST_F(SimbusWait, AdaptiveDoesNotSpinForAPeerOnThisCpu) {
-  if (!pin(0)) GTEST_SKIP() << "cannot pin to CPU 0";
-  Peer p(open(0, SpinPolicy::kFixed), 0, false);
+  const int c0 = allowed_cpu(0);
+  if (c0 < 0 || !pin(c0)) HIL_SKIP_OR_FAIL("cannot pin to an allowed CPU");
+  Peer p(open(0, SpinPolicy::kFixed), c0, false);
   ASSERT_TRUE(p.pinned());
   ASSERT_EQ(testing::activity(p.t()).phase, 1);
-  ASSERT_EQ(testing::activity(p.t()).cpu, 0);
+  ASSERT_EQ(testing::activity(p.t()).cpu, c0);
   auto a = open(100'000, SpinPolicy::kAdaptive);
   CanFrame f;
   EXPECT_EQ(a->receive(f, 3000), Status::kTimeout);
@@ -160,14 +166,15 @@ TEST_F(SimbusWait, AdaptiveDoesNotSpinForAPeerOnThisCpu) {
 }
 
 TEST_F(SimbusWait, AdaptiveSpinsForAPeerRunningOnAnotherCpuAndStopsWhenItCloses) {
-  if (!two_cpus() || !pin(0)) GTEST_SKIP() << "needs CPUs 0 and 1";
+  const int c0 = allowed_cpu(0), c1 = allowed_cpu(1);
+  if (c1 < 0 || !pin(c0)) HIL_SKIP_OR_FAIL("needs two CPUs this process may run on");
   auto a = open(100'000, SpinPolicy::kAdaptive);
   CanFrame f;
   {
-    Peer p(open(0, SpinPolicy::kFixed), 1, false);
+    Peer p(open(0, SpinPolicy::kFixed), c1, false);
     ASSERT_TRUE(p.pinned());
     ASSERT_EQ(testing::activity(p.t()).phase, 1);
-    ASSERT_EQ(testing::activity(p.t()).cpu, 1);
+    ASSERT_EQ(testing::activity(p.t()).cpu, c1);
     EXPECT_EQ(a->receive(f, 3000), Status::kTimeout);
     EXPECT_EQ(a->stats()[Counter::kRxSpins], 1U);  // spun (briefly: no wait learnt yet), then slept
   }

@@ -10,7 +10,11 @@ ctl=$1 params=$2
 export HIL_SIMBUS_SCOPE="rtflags-$$"
 trap 'rm -f /dev/shm/hil-simbus.$(id -u).$HIL_SIMBUS_SCOPE.*' EXIT
 fail=0
-command -v setpriv >/dev/null && command -v prlimit >/dev/null || { echo "SKIPPED: needs setpriv and prlimit (util-linux)"; exit 77; }
+if ! command -v setpriv >/dev/null || ! command -v prlimit >/dev/null; then
+  # Under HIL_CI=1 a test that cannot run is a failure (CI installs util-linux); elsewhere a skip.
+  if [ "${HIL_CI:-0}" = 1 ]; then echo "FAIL: needs setpriv and prlimit (util-linux); HIL_CI=1: a skip is a failure"; exit 1; fi
+  echo "SKIPPED: needs setpriv and prlimit (util-linux)"; exit 77
+fi
 out=$(prlimit --rtprio=0 setpriv --inh-caps=-sys_nice --bounding-set=-sys_nice \
   "$ctl" --bus simbus:rt --node-id 10 --params "$params" --rt-priority 50 2>&1)
 rc=$?
