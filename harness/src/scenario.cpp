@@ -413,8 +413,15 @@ std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs)
 }
 
 void check_plant_setup(const Scenario& sc, const std::vector<std::string>& extra_args) {
-  std::vector<std::string> args{"hil-plant", "--world", sc.file, "--bus", "simbus:vehicle"};
-  if (sc.buses.instrument != "vehicle") args.insert(args.end(), {"--instrument-bus", "simbus:instrument"});
+  // The run always names an instrument bus (the vehicle bus itself when they are shared): the F/T
+  // nodes exist either way.
+  std::vector<std::string> args{"hil-plant",
+                                "--world",
+                                sc.file,
+                                "--bus",
+                                "simbus:vehicle",
+                                "--instrument-bus",
+                                sc.buses.instrument == "vehicle" ? "simbus:vehicle" : "simbus:instrument"};
   const std::vector<std::string> setup = plant_setup_args(sc, false);
   args.insert(args.end(), setup.begin(), setup.end());
   args.insert(args.end(), extra_args.begin(), extra_args.end());

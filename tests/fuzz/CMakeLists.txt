@@ -33,7 +33,7 @@ function(hil_fuzz_instrument lib)
 endfunction()
 
 function(hil_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SECONDS;DICT" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_SECONDS)
     set(ARG_SECONDS 30)
   endif()
@@ -42,6 +42,7 @@ function(hil_add_fuzzer name)
   target_compile_options(${tgt} PRIVATE -fsanitize=fuzzer ${HIL_FUZZ_FLAGS})
   target_link_options(${tgt} PRIVATE -fsanitize=fuzzer ${HIL_FUZZ_FLAGS})
   target_link_libraries(${tgt} PRIVATE ${ARG_LIBS})
+  target_compile_definitions(${tgt} PRIVATE HIL_FUZZ_FILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files")
   hil_project_target(${tgt})
   foreach(lib IN LISTS ARG_LIBS)
     hil_fuzz_instrument(${lib})
@@ -50,7 +51,7 @@ function(hil_add_fuzzer name)
   add_test(NAME ${tgt}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:${tgt}>
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_BINARY_DIR}/scratch/${name}
-                   ${ARG_SECONDS})
+                   ${ARG_SECONDS} ${ARG_DICT})
   math(EXPR timeout "${ARG_SECONDS} + 120")
   set_tests_properties(${tgt} PROPERTIES LABELS "fuzz" TIMEOUT ${timeout})
 endfunction()
@@ -63,8 +64,11 @@ endfunction()
 hil_add_fuzzer(dronecan SOURCES fuzz_dronecan.cpp LIBS hil_dronecan SECONDS 30)
 # candump logs: every line through parse_candump_line (round trip), the whole input through CandumpReader.
 hil_add_fuzzer(candump SOURCES fuzz_candump.cpp LIBS hil_bus SECONDS 15)
-# The loaders: scenario files (harness), world files (plant), parameter files (controller), fault schedules.
-hil_add_fuzzer(scenario SOURCES fuzz_scenario.cpp LIBS hil_harness_core SECONDS 15)
-hil_add_fuzzer(world SOURCES fuzz_world.cpp LIBS hil_plant_world SECONDS 15)
-hil_add_fuzzer(params SOURCES fuzz_params.cpp LIBS hil_control_params SECONDS 15)
-hil_add_fuzzer(faults SOURCES fuzz_faults.cpp LIBS hil_plant_faults SECONDS 15)
+# The loaders: scenario files (harness), world files (plant), parameter files (controller), fault
+# schedules. Their mutator changes the YAML structure too (yaml_mutator.hpp: flow style, anchors,
+# documents, numbers), with the YAML dictionary (yaml.dict; `./hil fuzz` passes it as well).
+set(HIL_YAML_DICT ${CMAKE_CURRENT_SOURCE_DIR}/yaml.dict)
+hil_add_fuzzer(scenario SOURCES fuzz_scenario.cpp LIBS hil_harness_core SECONDS 15 DICT ${HIL_YAML_DICT})
+hil_add_fuzzer(world SOURCES fuzz_world.cpp LIBS hil_plant_world SECONDS 15 DICT ${HIL_YAML_DICT})
+hil_add_fuzzer(params SOURCES fuzz_params.cpp LIBS hil_control_params SECONDS 15 DICT ${HIL_YAML_DICT})
+hil_add_fuzzer(faults SOURCES fuzz_faults.cpp LIBS hil_plant_faults SECONDS 15 DICT ${HIL_YAML_DICT})

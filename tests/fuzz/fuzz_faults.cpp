@@ -6,6 +6,9 @@
 
 #include "fuzz_loaders.hpp"
 #include "hil/plant_app/fault_spec.hpp"
+#include "yaml_mutator.hpp"
+
+HIL_FUZZ_YAML_MUTATOR()
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string text = hil::fuzz::as_text(data, size);

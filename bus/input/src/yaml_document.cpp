@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <algorithm>
 #include <sstream>
+#include <string_view>
 
 namespace hil::input {
 namespace {
@@ -24,15 +26,6 @@ class DocumentStarts : public YAML::EventHandler {
   YAML::Mark start;
 };
 
-YAML::Mark second_document_start(const std::string& text) {
-  std::istringstream in(text);
-  YAML::Parser parser(in);
-  DocumentStarts h;
-  (void)parser.HandleNextDocument(h);
-  if (!parser.HandleNextDocument(h)) return YAML::Mark::null_mark();
-  return h.start;
-}
-
 }  // namespace
 
 YamlDocumentError::YamlDocumentError(const std::string& file, int line, int column,
@@ -43,29 +36,53 @@ YamlDocumentError::YamlDocumentError(const std::string& file, int line, int colu
       message_(message) {}
 
 YAML::Node load_yaml_document(const std::string& text, const std::string& file) {
-  std::vector<YAML::Node> docs;
+  // Never YAML::LoadAll: yaml-cpp 0.7 loops forever (allocating a null document per turn) on a
+  // token it cannot start a node with, such as a stray ',' at the top level. The parser is asked
+  // for at most two documents instead: the first, and whether anything follows it.
   try {
-    docs = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts h;
+    if (!parser.HandleNextDocument(h)) return YAML::Node(YAML::NodeType::Null);  // empty, or comments only
+    const YAML::Mark first = h.start;
+    if (parser.HandleNextDocument(h)) {
+      const YAML::Mark m = h.start;
+      const int line = m.line < 0 ? 1 : m.line + 1;
+      const int column = m.column < 0 ? 1 : m.column + 1;
+      // The text of the line the parser stopped on (marks count lines and characters, not bytes).
+      std::size_t at = 0;
+      for (int l = 0; l < m.line && at != std::string::npos; ++l) {
+        at = text.find('\n', at);
+        if (at != std::string::npos) ++at;
+      }
+      const std::string_view rest = at == std::string::npos
+                                        ? std::string_view()
+                                        : std::string_view(text).substr(at, text.find('\n', at) - at);
+      const bool marker = m.column == 0 && (rest.substr(0, 3) == "---" || rest.substr(0, 3) == "..." ||
+                                            (!rest.empty() && rest.front() == '%'));
+      // The parser did not move (a token no node can start with), or stopped at one after the
+      // document: a syntax error there. A "---" (or "...", a directive) starts a second document.
+      if (!mark_before(first, m) || !marker) {
+        const std::size_t c = static_cast<std::size_t>(std::max(m.column, 0));
+        std::string what = "text";
+        if (c < rest.size() && static_cast<unsigned char>(rest[c]) >= 0x20) {
+          what = "'";
+          what += rest[c];
+          what += '\'';
+        }
+        throw YamlDocumentError(file, line, column,
+                                "YAML syntax error: unexpected " + what + " (it starts no value here)");
+      }
+      throw YamlDocumentError(
+          file, line, column,
+          "a second YAML document: this file holds one document (remove the '---' and what "
+          "follows, or put it in a file of its own)");
+    }
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     // ParserException, and DeepRecursion (nesting beyond yaml-cpp's limit), carry a mark.
     throw YamlDocumentError(file, e.mark.line + 1, e.mark.column + 1, "YAML syntax error: " + e.msg);
   }
-  if (docs.size() > 1) {
-    YAML::Mark m;
-    try {
-      m = second_document_start(text);
-    } catch (const YAML::Exception&) {
-      m = YAML::Mark::null_mark();
-    }
-    if (m.line < 0) m = docs[1].Mark();
-    const int line = m.line < 0 ? 1 : m.line + 1;
-    const int column = m.column < 0 ? 1 : m.column + 1;
-    throw YamlDocumentError(file, line, column,
-                            "a second YAML document: this file holds one document (remove the '---' and what "
-                            "follows, or put it in a file of its own)");
-  }
-  if (docs.empty()) return YAML::Node(YAML::NodeType::Null);
-  return docs.front();
 }
 
 bool mark_before(const YAML::Mark& a, const YAML::Mark& b) noexcept {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <future>
 #include <string>
+#include <vector>
 
 #include "hil/input/input_file.hpp"
 #include "hil/input/numbers.hpp"
@@ -178,6 +179,20 @@ TEST(YamlDocument, RefusesASecondDocumentAtItsStart) {
   EXPECT_EQ(yaml_error("a: 1\n...\n---\nb: 1\n"), "f.yaml:3:1" + msg);
   EXPECT_EQ(yaml_error("{a: 1}\n--- {b: 1}\n"), "f.yaml:2:1" + msg);
   EXPECT_EQ(yaml_error("a: [1\n").rfind("f.yaml:2:1: YAML syntax error: ", 0), 0U);
+}
+
+TEST(YamlDocument, AStrayTokenIsASyntaxErrorNotAHang) {
+  // yaml-cpp's LoadAll loops forever on these (a null document per turn, allocating); the loader
+  // asks its parser for two documents at most. Each must come back at once, as an error.
+  auto f = std::async(std::launch::async, [] {
+    return std::vector<std::string>{yaml_error(","), yaml_error(", {s\n  :\n"),
+                                    yaml_error("name: x\n, 0]\n")};
+  });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "the loader hung";
+  const auto e = f.get();
+  EXPECT_EQ(e[0], "f.yaml:1:1: YAML syntax error: unexpected ',' (it starts no value here)");
+  EXPECT_EQ(e[1], "f.yaml:1:1: YAML syntax error: unexpected ',' (it starts no value here)");
+  EXPECT_EQ(e[2].rfind("f.yaml:2:1: YAML syntax error", 0), 0U) << e[2];
 }
 
 TEST(YamlDocument, TooDeepANestingIsASyntaxErrorNotACrash) {

@@ -1,0 +1,1 @@
+{name: flow, duration_s: 2, seed: 3, walls: [{name: w, point_W_m: [0.9, 0, 0], normal_W: [-1, 0, 0], ft_sensor: {rate_hz: 500}}], controller: {vm: {x: {stiffness: 7.2}}}, ground_station: [{t_s: 0.5, arm: true, mode: hold, p_ref_W_m: [0, 0, -1]}], expect: [{metric: position_error, max: 1}]}
