@@ -3,11 +3,11 @@
 // One YAML file holds two kinds of keys at its top level:
 // - the harness's own keys: name, description, mode, buses, controller, expect, faults, harness;
 // - every key of a plant world file (seed, duration_s, physics, vehicle, initial, walls, pushes,
-//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; README "Plant"). The harness hands the
-//   whole text to the plant's own world loader, which skips the harness's keys, so an error in any
-//   of them names the scenario file, line and column; the run's hil-plant reads the same text (a
-//   copy in the run folder) with the same skipped keys. YAML is read as YAML: flow style, anchors
-//   used across keys, a byte-order mark are fine; a second document is refused.
+//   hand_ft_sensor, imu, mocap, esc, ground_station, ...; docs/plant.md, "World file keys"). The
+//   harness hands the whole text to the plant's own world loader, which skips the harness's keys, so
+//   an error in any of them names the scenario file, line and column; the run's hil-plant reads the
+//   same text (a copy in the run folder) with the same skipped keys. YAML is read as YAML: flow
+//   style, anchors used across keys, a byte-order mark are fine; a second document is refused.
 // The `controller` section overrides controller parameters (keys of `hil-controller --print-params`,
 // nested as in controller/params/pelican.yaml); it is checked against the parameter table here.
 //
