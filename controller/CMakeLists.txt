@@ -48,7 +48,7 @@ add_library(hil_controller_node STATIC
 )
 target_include_directories(hil_controller_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
 target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan
-  PRIVATE hil_control_params spdlog::spdlog CLI11::CLI11)
+  PRIVATE hil_control_params hil_input spdlog::spdlog CLI11::CLI11)
 target_compile_definitions(hil_controller_node PRIVATE HIL_VERSION="${PROJECT_VERSION}"
   HIL_VERSION_MAJOR=${PROJECT_VERSION_MAJOR} HIL_VERSION_MINOR=${PROJECT_VERSION_MINOR})
 hil_project_target(hil_controller_node)

@@ -14,5 +14,7 @@ target_include_directories(hil_input PUBLIC
 target_link_libraries(hil_input PUBLIC yaml-cpp)
 hil_project_target(hil_input)
 
-install(TARGETS hil_input ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Exported: the exported loaders (plant_world, control_params) link it.
+set_target_properties(hil_input PROPERTIES EXPORT_NAME input)
+install(TARGETS hil_input EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -115,6 +115,28 @@ bool valid_ifname(std::string_view n) {
 
 }  // namespace
 
+void check_bus_uri(std::string_view uri) {
+  if (uri.empty()) return;
+  constexpr std::string_view kSimbus = "simbus:";
+  constexpr std::string_view kSocketcan = "socketcan:";
+  if (uri.starts_with(kSimbus)) {
+    validate_simbus_name(uri.substr(kSimbus.size()));
+    return;
+  }
+  std::string_view ifname = uri;
+  if (uri.starts_with(kSocketcan)) {
+    ifname = uri.substr(kSocketcan.size());
+  } else if (uri.find(':') != std::string_view::npos) {
+    throw std::invalid_argument("bus URI '" + std::string(uri) +
+                                "': unknown scheme; use socketcan:IFNAME, an interface name (vcan0, can0) or "
+                                "simbus:NAME");
+  }
+  if (!valid_ifname(ifname))
+    throw std::invalid_argument(
+        "bus URI '" + std::string(uri) + "': '" + std::string(ifname) +
+        "' is not a network interface name (1..15 characters, no '/', ':' or spaces)");
+}
+
 std::unique_ptr<Transport> open_bus(std::string_view uri, const BusOptions& options) {
   if (uri.empty()) return open_simbus("default", options);
   constexpr std::string_view kSimbus = "simbus:";

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "hil/bus/transport.hpp"
 #include "hil/controller_node/node.hpp"
 #include "hil/input/yaml_document.hpp"
 #include "hil/plant/world_file.hpp"
@@ -91,6 +92,17 @@ void read_buses(MapReader& top, Scenario& sc) {
     if (v.empty()) b.fail(k, "must name a bus: simbus, vehicle (instrument only) or a URI such as vcan0");
   }
   if (sc.buses.vehicle == "vehicle") b.fail("vehicle", "'vehicle' may only be given for the instrument bus");
+  // The URI's form is the bus library's (open_bus) rule: a name hil run could not open is refused
+  // here, at its key, not when the run sets up its buses.
+  for (const char* k : {"vehicle", "instrument"}) {
+    const std::string v = std::string(k) == "vehicle" ? sc.buses.vehicle : sc.buses.instrument;
+    if (v == "simbus" || v == "vehicle") continue;
+    try {
+      bus::check_bus_uri(v);
+    } catch (const std::invalid_argument& e) {
+      b.fail(k, e.what());
+    }
+  }
   sc.buses.bitrate = static_cast<uint32_t>(b.optional_int("bitrate", 0, 0, 16000000));
   sc.buses.data_bitrate = static_cast<uint32_t>(b.optional_int("data_bitrate", 0, 0, 16000000));
   if (sc.buses.bitrate != 0 && sc.buses.bitrate < 10000)
@@ -508,8 +520,16 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   } catch (const plant::WorldFileError& e) {
     throw InputError(e.what());
   }
-  if (sc.world.duration_us <= 0)
-    throw InputError(where(file, root) + ": duration_s: a scenario needs a duration > 0 (duration_s)");
+  if (sc.world.duration_us <= 0) {
+    // At the key that gave it (0, or a number that rounds to 0 us), else at the top of the file.
+    for (const auto& kv : root) {
+      const std::string& k = kv.first.Scalar();
+      if ((k == "duration_s" || k == "duration_us") && kv.second.IsScalar())
+        throw InputError(where(file, input::value_mark(kv.first, kv.second)) + ": " + k +
+                         ": a scenario needs a duration > 0, got " + kv.second.Scalar());
+    }
+    throw InputError(where(file, root) + ": duration_s: missing: a scenario needs a duration > 0");
+  }
   if (overrides.seed) sc.world.seed = *overrides.seed;
   check_times_in_duration(root, file, sc.world);
 
@@ -529,6 +549,14 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   read_buses(top, sc);
   if (overrides.vehicle_bus) sc.buses.vehicle = *overrides.vehicle_bus;
   if (overrides.instrument_bus) sc.buses.instrument = *overrides.instrument_bus;
+  for (const auto& o : {overrides.vehicle_bus, overrides.instrument_bus}) {
+    if (!o || *o == "simbus" || *o == "vehicle") continue;
+    try {
+      bus::check_bus_uri(*o);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--bus: ") + e.what());
+    }
+  }
   read_harness(top, sc);
   std::map<std::string, YAML::Mark> param_marks;
   const YAML::Mark controller_at = top.has("controller") ? top.value_mark("controller") : root.Mark();

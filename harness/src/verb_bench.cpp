@@ -16,6 +16,7 @@
 
 #include "bench/stack_bench.hpp"
 #include "hil/dronecan/bus_load.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "json_writer.hpp"
 #include "verbs.hpp"
 
@@ -301,6 +302,7 @@ int verb_bench(int argc, char** argv) {
       "NAME;key=value;... (keys hil-exe, plant-exe, controller-exe, plant-arg, controller-arg, run-arg; "
       "repeatable: variants alternate run by run)");
   app.add_flag("-q,--quiet", quiet, "no progress lines");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
     for (const auto& s : variants) o.variants.push_back(parse_variant(s));

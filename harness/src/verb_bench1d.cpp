@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bench1d/bench1d.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
 #include "verbs.hpp"
@@ -118,6 +119,7 @@ int verb_bench1d(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (created)")->capture_default_str();
   app.add_flag("--no-plot", no_plot, "write the CSVs and the summary only (no gnuplot)");
 
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

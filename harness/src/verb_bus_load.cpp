@@ -4,6 +4,7 @@
 #include <string>
 
 #include "hil/dronecan/bus_load.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
@@ -21,7 +22,12 @@ int verb_bus_load(int argc, char** argv) {
   app.add_option("--data-bitrate", data_bitrate,
                  "CAN FD data-phase bit rate [bit/s] (default: the nominal rate)")
       ->check(CLI::Range(10'000U, 8'000'000U));
-  CLI11_PARSE(app, argc, argv);
+  hil::input::require_decimal_numbers(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // bad flags: exit 2, as every verb
+  }
   if (data_bitrate != 0 && !fd) {
     std::fprintf(stderr, "hil bus-load: --data-bitrate needs --fd\n");
     return 2;

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "hil/input/cli_numbers.hpp"
 #include "scenario.hpp"
 #include "verbs.hpp"
 
@@ -14,6 +15,7 @@ int verb_check(int argc, char** argv) {
   bool quiet = false;
   app.add_option("FILE", files, "scenario files")->required();
   app.add_flag("-q,--quiet", quiet, "print nothing when the files are valid");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -23,11 +25,12 @@ int verb_check(int argc, char** argv) {
     try {
       const Scenario sc = load_scenario(f);
       if (!quiet)
-        std::printf("%s: ok: %s, %.3f s, %s, seed %llu, %zu walls, %zu pushes, %zu commands, %zu expectations\n",
-                    f.c_str(), sc.name.c_str(), static_cast<double>(sc.duration_us()) / 1e6,
-                    sc.mode == RunMode::kLockstep ? "lockstep" : "realtime",
-                    static_cast<unsigned long long>(sc.world.seed), sc.world.walls.size(), sc.world.pushes.size(),
-                    sc.world.ground_station.size(), sc.expect.size());
+        std::printf(
+            "%s: ok: %s, %.3f s, %s, seed %llu, %zu walls, %zu pushes, %zu commands, %zu expectations\n",
+            f.c_str(), sc.name.c_str(), static_cast<double>(sc.duration_us()) / 1e6,
+            sc.mode == RunMode::kLockstep ? "lockstep" : "realtime",
+            static_cast<unsigned long long>(sc.world.seed), sc.world.walls.size(), sc.world.pushes.size(),
+            sc.world.ground_station.size(), sc.expect.size());
     } catch (const InputError& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;

@@ -14,6 +14,7 @@
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/format.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
@@ -165,7 +166,12 @@ int verb_decode(int argc, char** argv) {
   app.add_option("LOG", path, "candump log file (candump -L format)")->required();
   app.add_flag("--json", json, "one JSON object per line");
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
-  CLI11_PARSE(app, argc, argv);
+  hil::input::require_decimal_numbers(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // bad flags: exit 2, as every verb
+  }
 
   std::unique_ptr<bus::CandumpReader> in;
   try {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/input/cli_numbers.hpp"
 #include "vehicle/gcs.hpp"
 #include "verbs.hpp"
 
@@ -55,6 +56,7 @@ int verb_gcs(int argc, char** argv) {
   }
   std::vector<char*> own_argv;
   for (auto& s : own) own_argv.push_back(s.data());
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(static_cast<int>(own_argv.size()), own_argv.data());
   } catch (const CLI::ParseError& e) {

@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "hil/control/params_yaml.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "vehicle/preflight.hpp"
 #include "verbs.hpp"
 
@@ -45,6 +46,7 @@ int verb_preflight(int argc, char** argv) {
   app.add_option("--esc-base", esc, "node ID of ESC 0 (ESC i = base + i)")->check(CLI::Range(1, 124));
   app.add_option("--node-id", own, "preflight's own node ID (for its GetNodeInfo requests)")
       ->check(CLI::Range(1, 127));
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

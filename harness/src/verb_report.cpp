@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "hil/input/cli_numbers.hpp"
 #include "sweep/summary.hpp"
 #include "verbs.hpp"
 #include "yaml_reader.hpp"
@@ -19,6 +20,7 @@ int verb_report(int argc, char** argv) {
   app.add_option("DIR", dirs, "run folders, sweep output folders, shards' folders")->required();
   app.add_option("--out", out, "summary folder (default: report/)");
   app.add_flag("--no-plots", no_plots, "no overlay plots");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

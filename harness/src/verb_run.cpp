@@ -10,6 +10,7 @@
 
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "hil/input/numbers.hpp"
 #include "report.hpp"
 #include "run.hpp"
@@ -92,6 +93,7 @@ int verb_run(int argc, char** argv) {
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
   app.add_option("--controller-arg", ctl_args, "one more argument for hil-controller (repeatable)");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

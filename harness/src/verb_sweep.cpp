@@ -12,6 +12,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "hil/input/cli_numbers.hpp"
 #include "process.hpp"
 #include "run.hpp"
 #include "sweep/expand.hpp"
@@ -106,6 +107,7 @@ int verb_sweep(int argc, char** argv) {
                "report; exit as it does");
   app.add_flag("--scripts-only", so_submit.scripts_only,
                "with --submit: write the job scripts and the sweep's files into --out, submit nothing");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -84,12 +84,14 @@ class Loader {
       if (const YAML::Node* n = get(us)) {
         *out = l_.as_int(*n, join(us));
         l_.marks_[join(s)] = l_.at(*n, join(us));
+        l_.spelled_[join(s)] = join(us);
       } else if (const YAML::Node* n2 = get(s)) {
         const double sec = l_.as_double(*n2, join(s));
         if (!std::isfinite(sec) || std::abs(sec) > 1e9)
           l_.fail(l_.at(*n2, join(s)), join(s), "must be a finite time");
         *out = static_cast<int64_t>(std::llround(sec * 1e6));
         l_.marks_[join(us)] = l_.at(*n2, join(s));
+        l_.spelled_[join(us)] = join(s);
       }
     }
     const std::string& path() const { return path_; }
@@ -224,6 +226,9 @@ class Loader {
   std::string base_dir_;
   std::vector<std::string_view> foreign_;
   std::map<std::string, YAML::Mark> marks_;
+  // A time given as NAME_s is known to the rules as NAME_us too (and the other way round): the key
+  // as the file spells it, for messages.
+  std::map<std::string, std::string> spelled_;
   std::map<std::string, YAML::Mark> context_;  // key path -> where its value is reported
 };
 
@@ -645,7 +650,8 @@ World Loader::load(const std::string& text) {
   try {
     validate_world(w);
   } catch (const WorldError& e) {
-    fail(mark_for(e.field()), e.field(), e.message());
+    const auto sp = spelled_.find(e.field());
+    fail(mark_for(e.field()), sp == spelled_.end() ? e.field() : sp->second, e.message());
   }
   return w;
 }

@@ -35,7 +35,6 @@ namespace {
 const std::set<std::string> kPendingPages = {
     "docs/can-bus.md",
     "docs/board-in-the-loop.md",
-    "docs/bad-input.md",
 };
 
 struct Link {

@@ -7,7 +7,8 @@
 #    50 MB scenario and a candump log naming 100000 interfaces get their size-limit errors, never
 #    std::bad_alloc;
 #  - a FIFO or /dev/zero as a scenario, a push CSV or a log is refused at once;
-#  - seeds out of range or not decimal are refused, never wrapped;
+#  - seeds out of range or not decimal are refused, never wrapped; a malformed --bus too;
+#  - hil report refuses a result.json that is a FIFO instead of waiting on it;
 #  - a CAN FD log decoded without --fd fails with the reason;
 #  - a push CSV beside the run folder under a similar name is not touched by the run; an existing
 #    folder that is not a run folder is not taken over;
@@ -56,11 +57,38 @@ printf 'name: zero_push\nduration_s: 1\npushes:\n  - {profile: csv, csv: /dev/ze
 expect 2 "/dev/zero: not a regular file (a character device)" "$hil" check "$scratch/zero_push.yaml"
 expect 2 "not a regular file (a FIFO)" "$plant" --world "$scratch/fifo" --bus simbus:x
 
+# hil report reads result.json and sweep_run.json files found below its folders: a FIFO there
+# (beside a sweep_run.json, which makes the folder a run) is refused at once, never waited on.
+mkdir -p "$scratch/rep/r1"
+printf '{"format": "hil-sweep-run 1", "sweep": "s", "fingerprint": "f", "id": "r1", "index": 0, "seed": 1, "parameters": []}\n' > "$scratch/rep/r1/sweep_run.json"
+mkfifo "$scratch/rep/r1/result.json"
+expect 2 "result.json: not a regular file (a FIFO)" "$hil" report "$scratch/rep" --out "$scratch/rep-out" --no-plots
+
+# hil report --out: a folder holding a runs.csv of someone else's is not written into.
+mkdir -p "$scratch/rep2/r" "$scratch/rep2/mine"; echo mine > "$scratch/rep2/mine/runs.csv"
+printf '{"format": "hil-sweep-run 1", "sweep": "s", "fingerprint": "f", "id": "r", "index": 0, "seed": 1, "parameters": []}\n' > "$scratch/rep2/r/sweep_run.json"
+expect 2 "holds runs.csv but is not a summary folder" "$hil" report "$scratch/rep2/r" --out "$scratch/rep2/mine" --no-plots
+[ "$(ls -A "$scratch/rep2/mine")" = runs.csv ] && [ "$(cat "$scratch/rep2/mine/runs.csv")" = mine ] ||
+  { echo "FAIL: hil report wrote into a folder holding a runs.csv of someone else's"; fail=1; }
+
+# A bus name hil run could not open is refused before anything is created, flag or file.
+expect 2 "--bus: simbus name 'a/b' is invalid" "$hil" run "$good" --bus simbus:a/b --out "$scratch/bus-run"
+expect 2 "--bus: bus URI 'tcp:x': unknown scheme" "$hil" run "$good" --bus tcp:x --out "$scratch/bus-run"
+[ ! -e "$scratch/bus-run" ] || { echo "FAIL: a refused --bus created its run folder"; fail=1; }
+
 # Numbers.
 expect 2 "--seed: '-1' is out of range" "$hil" run "$good" --seed -1 --out "$scratch/s1"
 expect 2 "--seed: '18446744073709551616' is out of range" "$hil" run "$good" --seed 18446744073709551616 --out "$scratch/s2"
 expect 2 "--seed: expected a seed" "$hil" run "$good" --seed 0x10 --out "$scratch/s3"
 expect 2 "--seed: '-1' is out of range" "$plant" --world "$good" --world-skip-key name --seed -1
+# Every numeric flag is decimal (strtoll/strtold would take 0x10, 010 as octal, 0x1p1, nan) and bad
+# flags of any verb are exit 2.
+ctrl=$(dirname "$plant")/../controller/hil-controller
+expect 2 "--node-id: expected an integer, got '0x10' (decimal numbers only)" "$ctrl" --node-id 0x10 --print-params
+expect 2 "--state-rate: expected a number, got 'nan'" "$ctrl" --state-rate nan --print-params
+expect 2 "--stall-timeout: expected a number, got '0x1p1'" "$plant" --world "$good" --world-skip-key name --stall-timeout 0x1p1
+expect 2 "--bitrate: expected a non-negative integer, got '0x186A0'" "$hil" bus-load --bitrate 0x186A0
+expect 2 "LOG is required" "$hil" decode
 for d in s1 s2 s3; do [ ! -e "$scratch/$d" ] || { echo "FAIL: a refused --seed created $d"; fail=1; }; done
 
 # CAN FD logs.

@@ -102,7 +102,7 @@ TEST(PlantWorldFile, OutOfRangeValuesNameTheKey) {
             "w.yaml:2:12: imu.rate_hz: the period 1e6/rate = 3003.003003 us must be a whole multiple of "
             "physics.dt_us = 1000");
   EXPECT_EQ(error_of("esc:\n  timeout_s: -1\n"),
-            "w.yaml:2:14: esc.timeout_us: must be in [0, 10 s] (0 disables)");
+            "w.yaml:2:14: esc.timeout_s: must be in [0, 10 s] (0 disables)");  // the key as written
   EXPECT_EQ(error_of("seed: -3\n"), "w.yaml:1:7: seed: '-3' is out of range (0 .. 18446744073709551615)");
   EXPECT_EQ(error_of("ground_station:\n  - t_s: 2\n  - t_s: 1\n"),
             "w.yaml:3:10: ground_station[1].t_s: times must be non-decreasing");

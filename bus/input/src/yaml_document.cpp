@@ -58,8 +58,26 @@ YAML::Node load_yaml_document(const std::string& text, const std::string& file) 
       const std::string_view rest = at == std::string::npos
                                         ? std::string_view()
                                         : std::string_view(text).substr(at, text.find('\n', at) - at);
-      const bool marker = m.column == 0 && (rest.substr(0, 3) == "---" || rest.substr(0, 3) == "..." ||
-                                            (!rest.empty() && rest.front() == '%'));
+      // After a "..." (the end of a document) a bare document may start without "---".
+      bool after_end = false;
+      if (at != std::string::npos && at > 0) {
+        std::size_t e = at - 1;  // the '\n' ending the previous line
+        while (e > 0) {
+          const std::size_t b = text.rfind('\n', e - 1);
+          const std::size_t from = b == std::string::npos ? 0 : b + 1;
+          const std::string_view l = std::string_view(text).substr(from, e - from);
+          const std::size_t nb = l.find_first_not_of(" \t\r");
+          if (nb != std::string_view::npos && l[nb] != '#') {
+            after_end = l.substr(0, 3) == "...";
+            break;
+          }
+          if (b == std::string::npos) break;
+          e = b;
+        }
+      }
+      const bool marker =
+          after_end || (m.column == 0 && (rest.substr(0, 3) == "---" || rest.substr(0, 3) == "..." ||
+                                          (!rest.empty() && rest.front() == '%')));
       // The parser did not move (a token no node can start with), or stopped at one after the
       // document: a syntax error there. A "---" (or "...", a directive) starts a second document.
       if (!mark_before(first, m) || !marker) {

@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "hil/input/cli_numbers.hpp"
+
 namespace hil::controller_node {
 
 CliResult parse_cli(int argc, char** argv) {
@@ -37,6 +39,7 @@ CliResult parse_cli(int argc, char** argv) {
                "mlockall(MCL_CURRENT | MCL_FUTURE); a warning if RLIMIT_MEMLOCK forbids it");
   app.add_flag("--print-params", o.print_params,
                "print the parameter table (key, unit, default, range, meaning) and exit");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hil/input/input_file.hpp"
 #include "text_file.hpp"
 #include "yaml_reader.hpp"
 
@@ -49,12 +50,10 @@ fs::path common_folder(const std::vector<fs::path>& files) {
   return root;
 }
 
+// A file of the sweep (the sweep file, the base scenario, a data file it names): a regular file
+// within the largest input limit (a push CSV's).
 std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return input::read_input_file(path, input::kCsvFileMaxBytes, "sweep data file");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "hil/input/input_file.hpp"
 #include "json_writer.hpp"
 #include "yaml_reader.hpp"
 
@@ -19,8 +20,14 @@ std::string q(std::string_view s) {
 }
 
 YAML::Node load_json(const std::string& path) {
+  std::string text;
   try {
-    return YAML::LoadFile(path);
+    text = input::read_input_file(path, input::kReportFileMaxBytes, "JSON report");
+  } catch (const input::InputFileError& e) {
+    throw InputError(e.what());
+  }
+  try {
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(path + ": not readable as JSON: " + e.what());
   }

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "hil/input/input_file.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
 #include "yaml_reader.hpp"
@@ -64,9 +65,15 @@ std::string group_of(const RunRecord& r) {
 /// 1-based column numbers of a CSV header by name.
 std::map<std::string, int> csv_columns(const std::string& path) {
   std::map<std::string, int> cols;
+  // Only a regular file is plotted (a FIFO there would block gnuplot and this read alike), and
+  // only its first line is read, up to 64 KiB.
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return cols;
   std::ifstream in(path);
   std::string header;
-  if (!std::getline(in, header)) return cols;
+  char c = 0;
+  while (header.size() < (64u << 10) && in.get(c) && c != '\n') header += c;
+  if (header.empty()) return cols;
   std::size_t p = 0;
   int k = 1;
   while (p <= header.size()) {
@@ -414,8 +421,14 @@ RunRecord read_run_folder(const std::string& folder, const std::string& plain_id
     return r;
   }
   const std::string path = result.string();
+  std::string text;
   try {
-    const YAML::Node n = YAML::LoadFile(path);
+    text = input::read_input_file(path, input::kReportFileMaxBytes, "result.json");
+  } catch (const input::InputFileError& e) {
+    throw InputError(e.what());
+  }
+  try {
+    const YAML::Node n = YAML::Load(text);
     if (!n.IsMap() || !n["outcome"] || !n["pass"]) throw InputError(path + ": not a result.json of hil run");
     r.scenario = scalar_or(n["scenario"], "");
     if (!r.seed && n["seed"]) r.seed = n["seed"].as<uint64_t>();
@@ -506,7 +519,21 @@ Collection collect(const std::vector<std::string>& dirs) {
 
 Summary write_summary(const Collection& c, const SummaryOptions& opt) {
   Summary s;
-  fs::create_directories(opt.out_dir);
+  {
+    // A summary folder of an earlier summary (the marker) is rewritten; any other folder only if
+    // none of the summary's files is there: a summary never overwrites a file it did not create.
+    std::error_code ec;
+    const fs::path d(opt.out_dir);
+    constexpr const char* kMarker = ".hil-summary";
+    if (fs::exists(d, ec) && !fs::exists(d / kMarker, ec))
+      for (const char* n : {"runs.csv", "junit.xml", "checks.csv", "timing.csv"})
+        if (fs::exists(d / n, ec))
+          throw InputError("--out " + opt.out_dir + ": holds " + n + " but is not a summary folder (no " +
+                           kMarker +
+                           "); a summary does not overwrite files it did not create: give a new folder");
+    fs::create_directories(d);
+    write_file_atomically((d / kMarker).string(), "a summary folder of hil report / hil sweep\n");
+  }
   s.runs = c.runs.size();
   for (const auto& r : c.runs)
     if (!r.pass) ++s.failed_runs;

@@ -10,6 +10,7 @@
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/dronecan/standard_types.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "hil/input/numbers.hpp"
 #include "hil/plant/world_file.hpp"
 #include "hil/plant_app/faults.hpp"
@@ -108,6 +109,7 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_flag(
       "--latency-from-stamps", o.latency_from_stamps,
       "a RawCommand acts from its bus stamp when that is later than t_k + latency (simbus bitrate model)");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

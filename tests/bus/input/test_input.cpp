@@ -179,6 +179,9 @@ TEST(YamlDocument, RefusesASecondDocumentAtItsStart) {
   EXPECT_EQ(yaml_error("a: 1\n...\n---\nb: 1\n"), "f.yaml:3:1" + msg);
   EXPECT_EQ(yaml_error("{a: 1}\n--- {b: 1}\n"), "f.yaml:2:1" + msg);
   EXPECT_EQ(yaml_error("a: [1\n").rfind("f.yaml:2:1: YAML syntax error: ", 0), 0U);
+  // After "..." a document may start bare (no "---"): still a second document, at its first line.
+  EXPECT_EQ(yaml_error("a: 1\n...\nb: 1\n"), "f.yaml:3:1" + msg);
+  EXPECT_EQ(yaml_error("a: 1\n...\n\n# c\n  b: 1\n"), "f.yaml:5:3" + msg);
 }
 
 TEST(YamlDocument, AStrayTokenIsASyntaxErrorNotAHang) {

@@ -303,4 +303,9 @@ class Transport {
 /// without CAN support, a missing interface).
 [[nodiscard]] std::unique_ptr<Transport> open_bus(std::string_view uri, const BusOptions& options = {});
 
+/// The URI rules of open_bus without opening anything: throws std::invalid_argument, with open_bus's
+/// message, for a URI open_bus would refuse as malformed (an unknown scheme, a bad interface or
+/// simbus name). A bus that is well named but absent is found only by opening it.
+void check_bus_uri(std::string_view uri);
+
 }  // namespace hil::bus

@@ -19,6 +19,7 @@ namespace hil::input {
 /// Size limits [bytes] of the project's input files.
 inline constexpr std::size_t kYamlFileMaxBytes = 1u << 20;  ///< scenario, world, parameters, faults, sweep
 inline constexpr std::size_t kCsvFileMaxBytes = 4u << 20;   ///< a push profile CSV
+inline constexpr std::size_t kReportFileMaxBytes = 16u << 20;  ///< a run's result.json, sweep.json (hil report)
 
 /// A file that cannot be read as input. what() is the whole message, e.g.
 ///   "pushes.csv: not a regular file (a FIFO): the push CSV must be a regular file"
