@@ -150,15 +150,21 @@ int verb_run(int argc, char** argv) {
   opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
+  // A run that cannot set up leaves nothing behind: a folder it created goes again (its processes'
+  // messages are on stderr); an earlier run's folder is left as the failed set-up found it.
+  std::error_code out_ec;
+  const bool out_existed = std::filesystem::exists(opt.out_dir, out_ec);
   RunOutcome run;
   try {
     run = execute_run(sc, opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
   if (run.end == RunEnd::kSetupFailed) {
     std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
 

@@ -76,6 +76,11 @@ expect 2 "--bus: simbus name 'a/b' is invalid" "$hil" run "$good" --bus simbus:a
 expect 2 "--bus: bus URI 'tcp:x': unknown scheme" "$hil" run "$good" --bus tcp:x --out "$scratch/bus-run"
 [ ! -e "$scratch/bus-run" ] || { echo "FAIL: a refused --bus created its run folder"; fail=1; }
 
+# A bus that is well named but cannot be opened (absent here, in the VM and in CI): exit 2 at
+# set-up, and the run folder it created is gone again.
+expect 2 "hil run: setup failed: cannot open the buses" "$hil" run "$good" --bus socketcan:hilnosuch0 --out "$scratch/absent-bus"
+[ ! -e "$scratch/absent-bus" ] || { echo "FAIL: a run that could not set up left $(ls -A "$scratch/absent-bus" | tr '\n' ' ')"; fail=1; }
+
 # Numbers.
 expect 2 "--seed: '-1' is out of range" "$hil" run "$good" --seed -1 --out "$scratch/s1"
 expect 2 "--seed: '18446744073709551616' is out of range" "$hil" run "$good" --seed 18446744073709551616 --out "$scratch/s2"
