@@ -20,3 +20,4 @@ install(TARGETS hil_bus EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LI
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(dronecan)
+add_subdirectory(input)

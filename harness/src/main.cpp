@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <string_view>
 #include <vector>
 
@@ -47,8 +49,19 @@ int main(int argc, char** argv) {
     print_usage(stdout);
     return 0;
   }
-  for (const auto& v : hil::harness::verbs())
-    if (v.name == verb) return v.run(argc - 1, argv + 1);
+  for (const auto& v : hil::harness::verbs()) {
+    if (v.name != verb) continue;
+    try {
+      return v.run(argc - 1, argv + 1);
+    } catch (const std::bad_alloc&) {
+      // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
+      std::fprintf(stderr, "hil %s: out of memory\n", argv[1]);
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil %s: %s\n", argv[1], e.what());
+      return 2;
+    }
+  }
   // The nearest verb within two edits (or one the typed word starts), if any.
   std::string_view best;
   std::size_t best_d = 3;

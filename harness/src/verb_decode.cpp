@@ -7,7 +7,6 @@
 // Reassembly is per interface, in monitor mode (services to every node are accepted).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -15,6 +14,7 @@
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/format.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
@@ -22,6 +22,9 @@ namespace hil::harness {
 namespace {
 
 using namespace hil::dronecan;
+
+/// Interfaces one log may name: each has its own reassembler (256 pending transfers).
+constexpr std::size_t kMaxInterfaces = 64;
 
 std::string time_text(int64_t us) {
   char buf[40];
@@ -163,15 +166,18 @@ int verb_decode(int argc, char** argv) {
   app.add_option("LOG", path, "candump log file (candump -L format)")->required();
   app.add_flag("--json", json, "one JSON object per line");
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; bad usage: 2, as every verb
+    return app.exit(e) == 0 ? 0 : 2;  // bad flags: exit 2, as every verb
   }
 
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "hil decode: cannot read %s\n", path.c_str());
+  std::unique_ptr<bus::CandumpReader> in;
+  try {
+    in = std::make_unique<bus::CandumpReader>(path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil decode: %s\n", e.what());
     return 2;
   }
   const DataTypeIds ids;
@@ -180,25 +186,24 @@ int verb_decode(int argc, char** argv) {
   std::map<std::string, uint64_t, std::less<>> abandoned_seen;
   std::vector<std::string> iface_order;
   Printer out(json);
-  std::string text;
-  uint64_t line_no = 0;
-  int64_t time_base_us = -1;  // decided at the first good line
-  while (std::getline(in, text)) {
-    ++line_no;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;
-    bus::CandumpRecord rec;
-    const bus::CandumpError e = bus::parse_candump_line(text, rec);
-    rec.line = line_no;
+  uint64_t frames = 0, fd_frames_refused = 0;
+  bus::CandumpRecord rec;
+  bus::CandumpError e = bus::CandumpError::kNone;
+  for (;;) {
+    try {
+      if (!in->next_line_record(rec, e)) break;
+    } catch (const std::exception& x) {
+      std::fprintf(stderr, "hil decode: %s\n", x.what());
+      return 2;
+    }
+    const uint64_t line_no = in->line();
     if (e != bus::CandumpError::kNone) {
       out.bad_line(path, line_no, e);
       continue;
     }
-    // A log in simulated time is printed in simulated time (bus/candump.hpp), as CandumpReader reads it.
-    if (time_base_us < 0)
-      time_base_us = bus::in_simulated_epoch(rec.frame.timestamp_us) ? bus::kSimulatedEpochUs : 0;
-    rec.frame.timestamp_us -= time_base_us;
+    ++frames;
     const bus::CanFrame& f = rec.frame;
+    if (f.fd() && !fd) ++fd_frames_refused;
     if (f.error()) {
       out.rejected(rec, "error_frame", "CAN error frame");
       continue;
@@ -209,6 +214,15 @@ int verb_decode(int argc, char** argv) {
     }
     auto it = receivers.find(rec.iface());
     if (it == receivers.end()) {
+      if (receivers.size() >= kMaxInterfaces) {
+        std::fflush(stdout);
+        std::fprintf(stderr,
+                     "hil decode: %s:%llu: interface '%.*s' is one more than the %zu interfaces a log may "
+                     "name (each has its own transfer reassembly; docs/bad-input.md)\n",
+                     path.c_str(), static_cast<unsigned long long>(line_no),
+                     static_cast<int>(rec.iface().size()), rec.iface().data(), kMaxInterfaces);
+        return 2;
+      }
       it = receivers
                .emplace(std::string(rec.iface()),
                         std::make_unique<Receiver>(Receiver::Config{0, transport, ids, 256}))
@@ -227,14 +241,19 @@ int verb_decode(int argc, char** argv) {
     else if (is_rejection(ev.rx))
       out.rejected(rec, "rejected", to_string(ev.rx), &ids);
   }
-  if (in.bad()) {
-    std::fprintf(stderr, "hil decode: read error in %s\n", path.c_str());
-    return 2;
-  }
   for (const auto& iface : iface_order)
     for (const RxPending& p : receivers.find(iface)->second->reassembler().pending())
       out.pending(iface, p, ids);
   std::fflush(stdout);
+  if (fd_frames_refused > 0) {
+    // Every CAN FD frame was refused as classic CAN: the log is of an FD bus.
+    std::fprintf(stderr,
+                 "hil decode: %s: %llu of %llu frames are CAN FD frames, which a classic CAN decode rejects: "
+                 "this is a log of a CAN FD bus; decode it with --fd\n",
+                 path.c_str(), static_cast<unsigned long long>(fd_frames_refused),
+                 static_cast<unsigned long long>(frames));
+    return 2;
+  }
   return 0;
 }
 

@@ -10,6 +10,8 @@
 
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "hil/input/cli_numbers.hpp"
+#include "hil/input/numbers.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -43,12 +45,11 @@ void add_derived(const Scenario& sc, SeriesTable& decoded) {
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
                "hil run"};
-  std::string file, out, bus_override, plant_exe, ctl_exe;
-  std::optional<uint64_t> seed;
+  std::string file, out, bus_override, plant_exe, ctl_exe, seed_text;
   bool realtime = false, lockstep = false, quiet = false, gcs_script = false;
   app.add_option("SCENARIO", file, "scenario file (YAML)")->required();
   app.add_option("--out", out, "run folder (default runs/<scenario>-<time>/)");
-  app.add_option("--seed", seed, "override the scenario's seed");
+  app.add_option("--seed", seed_text, "override the scenario's seed (0..18446744073709551615)");
   app.add_option("--bus", bus_override,
                  "override the buses: VEHICLE[,INSTRUMENT], e.g. vcan0,vcan1 (simbus = a private simbus)");
   app.add_flag("--realtime", realtime, "run in real time (override the scenario's mode)");
@@ -92,6 +93,7 @@ int verb_run(int argc, char** argv) {
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
   app.add_option("--controller-arg", ctl_args, "one more argument for hil-controller (repeatable)");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -103,7 +105,14 @@ int verb_run(int argc, char** argv) {
     return 2;
   }
   ScenarioOverrides ov;
-  ov.seed = seed;
+  if (app.count("--seed") > 0) {
+    try {
+      ov.seed = input::parse_seed(seed_text, "--seed");
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "hil run: %s\n", e.what());
+      return 2;
+    }
+  }
   if (realtime && lockstep) {
     std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
     return 2;
@@ -119,6 +128,8 @@ int verb_run(int argc, char** argv) {
   Scenario sc;
   try {
     sc = load_scenario(file, ov);
+    // hil-plant's set-up checks once more with the arguments given here (--plant-arg).
+    if (!plant_args.empty()) check_plant_setup(sc, plant_args);
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
@@ -139,15 +150,21 @@ int verb_run(int argc, char** argv) {
   opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
+  // A run that cannot set up leaves nothing behind: a folder it created goes again (its processes'
+  // messages are on stderr); an earlier run's folder is left as the failed set-up found it.
+  std::error_code out_ec;
+  const bool out_existed = std::filesystem::exists(opt.out_dir, out_ec);
   RunOutcome run;
   try {
     run = execute_run(sc, opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
   if (run.end == RunEnd::kSetupFailed) {
     std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
 
