@@ -2,6 +2,7 @@
 # message catalog. No dependency on controller/ or plant/.
 add_library(hil_bus STATIC
   src/can_frame.cpp
+  src/can_link.cpp
   src/candump.cpp
   src/cpu_affinity.cpp
   src/error_event.cpp

@@ -27,6 +27,8 @@ void count_error_event(const ErrorEvent& e, TransportStats& s) noexcept {
     s.add(Counter::kErrController);
     if (e.error_warning()) s.add(Counter::kErrWarning);
     if (e.error_passive()) s.add(Counter::kErrPassive);
+    if ((e.controller & kCtrlRxOverflow) != 0) s.add(Counter::kErrRxOverflow);
+    if ((e.controller & kCtrlTxOverflow) != 0) s.add(Counter::kErrTxOverflow);
   }
   if (e.has(kErrClassProtocol)) s.add(Counter::kErrProtocol);
   if (e.has(kErrClassTransceiver)) s.add(Counter::kErrTransceiver);

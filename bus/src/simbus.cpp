@@ -308,6 +308,7 @@ class Simbus final : public Transport {
  public:
   Simbus(std::string_view name, const BusOptions& options, Segment seg)
       : Transport("simbus:" + std::string(name), std::string(name), options), seg_(seg) {
+    if (options_.fd_if_available) options_.fd = true;  // every simbus carries FD frames
     try {
       if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
       set_filters(options.filters);

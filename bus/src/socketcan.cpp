@@ -14,12 +14,14 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/error_event.hpp"
 #include "sys_error.hpp"
 
@@ -41,6 +43,23 @@ int64_t monotonic_us() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+// Error classes every endpoint listens for, asked or not: the controller's own reports of its state
+// (bus-off, restarted, controller problems such as an RX FIFO overrun). Counted; delivered only to
+// endpoints that asked for error frames.
+constexpr can_err_mask_t kStateErrors = CAN_ERR_BUSOFF | CAN_ERR_RESTARTED | CAN_ERR_CRTL;
+// While the controller is bus-off, how often send() looks at the interface's carrier, in case the
+// restarted report was missed (the driver drops the carrier while bus-off).
+constexpr int64_t kCarrierCheckUs = 20'000;
+// Sleeps while the queue below the socket is full (ENOBUFS: poll cannot tell when it has room).
+constexpr int64_t kFirstBackoffUs = 20;
+constexpr int64_t kMaxBackoffUs = 500;
+
+void sleep_us(int64_t us) noexcept {
+  timespec ts{static_cast<time_t>(us / 1000000), static_cast<long>((us % 1000000) * 1000)};
+  while (nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+  }
 }
 
 class SocketCan final : public Transport {
@@ -69,38 +88,25 @@ class SocketCan final : public Transport {
   ~SocketCan() override { close(fd_); }
 
   Status send(const CanFrame& f) noexcept override {
-    if (f.error() || validate(f) != FrameError::kNone)
-      return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
-    if (f.fd() && !options_.fd) return reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
-    canfd_frame k{};
-    k.can_id = f.id | (f.extended() ? CAN_EFF_FLAG : 0U) | (f.rtr() ? CAN_RTR_FLAG : 0U);
-    k.len = f.len;
-    std::size_t size = CAN_MTU;
-    if (f.fd()) {
-      size = CANFD_MTU;
-      k.flags = static_cast<uint8_t>(((f.flags & CanFrame::kBrs) ? CANFD_BRS : 0) |
-                                     ((f.flags & CanFrame::kEsi) ? CANFD_ESI : 0));
+    TxWait w;
+    return send_one(f, w);
+  }
+
+  Status send_burst(std::span<const CanFrame> frames, std::size_t& sent) noexcept override {
+    sent = 0;
+    TxWait w;  // one wait budget for the whole burst: the cycle's
+    for (const CanFrame& f : frames) {
+      const Status s = send_one(f, w);
+      if (s != Status::kOk) return s;
+      ++sent;
     }
-    std::memcpy(k.data, f.data.data(), f.len);
-    for (;;) {
-      const ssize_t n = ::send(fd_, &k, size, MSG_DONTWAIT);
-      if (n == static_cast<ssize_t>(size)) {
-        stats_.add(Counter::kTxFrames);
-        return Status::kOk;
-      }
-      if (n >= 0) {  // a raw CAN socket writes whole frames or nothing
-        last_errno_ = EIO;
-        return reject(Counter::kTxIoError, Status::kIoError);
-      }
-      const int err = errno;
-      if (err == EINTR) continue;
-      last_errno_ = err;
-      if (err == ENOBUFS || err == EAGAIN) return reject(Counter::kTxBufferFull, Status::kTxBufferFull);
-      if (err == ENETDOWN || err == ENODEV || err == ENXIO)
-        return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
-      if (err == EINVAL) return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
-      return reject(Counter::kTxIoError, Status::kIoError);
-    }
+    return Status::kOk;
+  }
+
+  bool link(CanLinkInfo& out) noexcept override {
+    if (!query_) return false;
+    int err = 0;
+    return query_->read(ifindex_, ifname_, out, err);
   }
 
   Status receive(CanFrame& out, int64_t timeout_us) noexcept override {
@@ -162,8 +168,15 @@ class SocketCan final : public Transport {
         out.flags = CanFrame::kError;
         out.len = static_cast<uint8_t>(k.len <= CAN_MAX_DLEN ? k.len : CAN_MAX_DLEN);
         std::memcpy(out.data.data(), k.data, out.len);
+        const ErrorEvent e = to_error_event(out);
+        count_error_event(e, stats_);
+        if (e.bus_off()) {
+          bus_off_ = true;
+          next_carrier_check_us_ = monotonic_us() + kCarrierCheckUs;
+        }
+        if (e.has(kErrClassRestarted)) bus_off_ = false;
+        if (!options_.error_frames) continue;  // the controller's report, not asked for: counted only
         stats_.add(Counter::kRxErrorFrames);
-        count_error_event(to_error_event(out), stats_);
         return Status::kErrorFrame;
       }
       const bool ext = (k.can_id & CAN_EFF_FLAG) != 0;
@@ -209,6 +222,95 @@ class SocketCan final : public Transport {
     return s;
   }
 
+  // The wait budget of one send() or send_burst() call.
+  struct TxWait {
+    int64_t deadline_us = 0;  // 0: no wait yet
+    int64_t backoff_us = kFirstBackoffUs;
+  };
+
+  Status send_one(const CanFrame& f, TxWait& w) noexcept {
+    if (f.error() || validate(f) != FrameError::kNone)
+      return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
+    if (f.fd() && !options_.fd) return reject(Counter::kTxFdNotEnabled, Status::kFdNotEnabled);
+    if (bus_off_ && still_bus_off()) {
+      last_errno_ = ENETDOWN;
+      return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
+    }
+    canfd_frame k{};
+    k.can_id = f.id | (f.extended() ? CAN_EFF_FLAG : 0U) | (f.rtr() ? CAN_RTR_FLAG : 0U);
+    k.len = f.len;
+    std::size_t size = CAN_MTU;
+    if (f.fd()) {
+      size = CANFD_MTU;
+      k.flags = static_cast<uint8_t>(((f.flags & CanFrame::kBrs) ? CANFD_BRS : 0) |
+                                     ((f.flags & CanFrame::kEsi) ? CANFD_ESI : 0));
+    }
+    std::memcpy(k.data, f.data.data(), f.len);
+    for (;;) {
+      const ssize_t n = ::send(fd_, &k, size, MSG_DONTWAIT);
+      if (n == static_cast<ssize_t>(size)) {
+        stats_.add(Counter::kTxFrames);
+        return Status::kOk;
+      }
+      if (n >= 0) {  // a raw CAN socket writes whole frames or nothing
+        last_errno_ = EIO;
+        return reject(Counter::kTxIoError, Status::kIoError);
+      }
+      const int err = errno;
+      if (err == EINTR) continue;
+      last_errno_ = err;
+      if (err == ENOBUFS || err == EAGAIN) {
+        if (wait_for_room(w, err == EAGAIN)) continue;
+        return reject(Counter::kTxBufferFull, Status::kTxBufferFull);
+      }
+      if (err == ENETDOWN || err == ENODEV || err == ENXIO)
+        return reject(Counter::kTxNetworkDown, Status::kNetworkDown);
+      if (err == EINVAL) return reject(Counter::kTxInvalidFrame, Status::kInvalidFrame);
+      return reject(Counter::kTxIoError, Status::kIoError);
+    }
+  }
+
+  // A full transmit queue: waits for room within the call's budget; false once it is spent.
+  // EAGAIN: this socket's own send buffer is full, and POLLOUT says when a frame has left. ENOBUFS:
+  // the interface's queue (txqueuelen) is full below the socket, which poll cannot see: short
+  // sleeps, doubling up to kMaxBackoffUs.
+  bool wait_for_room(TxWait& w, bool socket_full) noexcept {
+    if (options_.tx_wait_us <= 0) return false;
+    const int64_t now = monotonic_us();
+    if (w.deadline_us == 0) {
+      w.deadline_us = now + options_.tx_wait_us;
+      stats_.add(Counter::kTxQueueWaits);
+    }
+    const int64_t left = w.deadline_us - now;
+    if (left <= 0) return false;
+    if (socket_full) {
+      pollfd p{fd_, POLLOUT, 0};
+      const timespec rel{static_cast<time_t>(left / 1000000), static_cast<long>((left % 1000000) * 1000)};
+      (void)ppoll(&p, 1, &rel, nullptr);
+    } else {
+      sleep_us(std::min(w.backoff_us, left));
+      w.backoff_us = std::min(w.backoff_us * 2, kMaxBackoffUs);
+    }
+    stats_.add(Counter::kTxQueueWaitUs, static_cast<uint64_t>(monotonic_us() - now));
+    return true;
+  }
+
+  // Bus-off was reported: still so unless the restart report came (receive() clears bus_off_) or the
+  // carrier is back (a restart whose report this endpoint did not read), checked every
+  // kCarrierCheckUs.
+  bool still_bus_off() noexcept {
+    const int64_t now = monotonic_us();
+    if (now < next_carrier_check_us_) return true;
+    next_carrier_check_us_ = now + kCarrierCheckUs;
+    ifreq ifr{};
+    std::memcpy(ifr.ifr_name, ifname_.c_str(), std::min(ifname_.size() + 1, sizeof ifr.ifr_name));
+    if (ioctl(fd_, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_RUNNING) != 0) {
+      bus_off_ = false;
+      return false;
+    }
+    return true;
+  }
+
   Status wait_readable(int64_t timeout_us, int64_t& deadline) noexcept {
     if (timeout_us == 0) return Status::kTimeout;
     timespec rel{};
@@ -247,19 +349,52 @@ class SocketCan final : public Transport {
       throw std::runtime_error(uri_ + ": ioctl(SIOCGIFINDEX): " + errno_text(err));
     }
     const int ifindex = ifr.ifr_ifindex;
+    ifindex_ = ifindex;
     if (ioctl(fd_, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN)
       throw std::runtime_error(uri_ + ": interface '" + name + "' is not a CAN interface (hardware type " +
                                std::to_string(ifr.ifr_hwaddr.sa_family) + ")");
+    // The driver's facts (kind, bit rate, what the controller can do), for the messages below and
+    // for link(). Best effort: without an answer the checks fall back to the ioctls.
+    CanLinkInfo info;
+    bool have_info = false;
+    try {
+      query_ = std::make_unique<CanLinkQuery>();
+      int err = 0;
+      have_info = query_->read(ifindex, name, info, err);
+    } catch (const std::exception&) {
+      query_.reset();
+    }
+    const bool controller = have_info && info.controller();
     if (ioctl(fd_, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) == 0)
-      throw std::runtime_error(uri_ + ": interface '" + name + "' is down; as root: ip link set up " + name);
+      throw std::runtime_error(uri_ + ": interface '" + name + "' is down; as root: " +
+                               (controller
+                                    ? "ip link set " + name + " type can bitrate 1000000 restart-ms 100 && "
+                                    : std::string()) +
+                               "ip link set up " + name);
+    const int mtu = ioctl(fd_, SIOCGIFMTU, &ifr) == 0 ? ifr.ifr_mtu : -1;
+    if (!options_.fd && options_.fd_if_available && mtu == static_cast<int>(CANFD_MTU)) options_.fd = true;
     if (options_.fd) {
-      if (ioctl(fd_, SIOCGIFMTU, &ifr) == 0 && ifr.ifr_mtu != static_cast<int>(CANFD_MTU))
-        throw std::runtime_error(uri_ + ": interface '" + name + "' does not carry CAN FD frames (mtu " +
-                                 std::to_string(ifr.ifr_mtu) + "); as root: ip link set " + name + " mtu 72");
+      if (mtu >= 0 && mtu != static_cast<int>(CANFD_MTU)) {
+        std::string way;
+        if (controller && info.has_ctrlmode_supported &&
+            (info.ctrlmode_supported & CanLinkInfo::kCtrlModeFd) == 0)
+          way = "this controller cannot do CAN FD: run without FD (classic CAN, the default)";
+        else if (controller)
+          way =
+              "run without FD (classic CAN, the default), or switch the controller to CAN FD as root: ip "
+              "link "
+              "set " +
+              name + " down && ip link set " + name +
+              " type can bitrate 1000000 dbitrate 4000000 fd on && ip link set " + name + " up";
+        else
+          way = "run without FD (classic CAN, the default), or as root: ip link set " + name + " mtu 72";
+        throw std::runtime_error(uri_ + ": CAN FD was asked for, but interface '" + name +
+                                 "' carries classic CAN only (mtu " + std::to_string(mtu) + "); " + way);
+      }
       setopt(SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1, "CAN_RAW_FD_FRAMES");
     }
     setopt(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, options_.receive_own ? 1 : 0, "CAN_RAW_RECV_OWN_MSGS");
-    const can_err_mask_t err_mask = options_.error_frames ? CAN_ERR_MASK : 0;
+    const can_err_mask_t err_mask = options_.error_frames ? CAN_ERR_MASK : kStateErrors;
     if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) != 0)
       throw std::runtime_error(uri_ + ": setsockopt(CAN_RAW_ERR_FILTER): " + errno_text(errno));
     set_filters(options_.filters);
@@ -281,7 +416,11 @@ class SocketCan final : public Transport {
   }
 
   int fd_ = -1;
+  int ifindex_ = 0;
   uint32_t drops_seen_ = 0;
+  bool bus_off_ = false;  // the controller reported bus-off and no restart since
+  int64_t next_carrier_check_us_ = 0;
+  std::unique_ptr<CanLinkQuery> query_;  // link(): the driver's facts by rtnetlink
 };
 
 }  // namespace

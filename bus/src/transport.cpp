@@ -72,6 +72,10 @@ const char* to_string(Counter c) noexcept {
     case Counter::kTxWakeups: return "tx_wakeups";
     case Counter::kTxHeld: return "tx_held";
     case Counter::kTxHoldTimeouts: return "tx_hold_timeouts";
+    case Counter::kTxQueueWaits: return "tx_queue_waits";
+    case Counter::kTxQueueWaitUs: return "tx_queue_wait_us";
+    case Counter::kErrRxOverflow: return "err_rx_overflow";
+    case Counter::kErrTxOverflow: return "err_tx_overflow";
     case Counter::kCount: break;
   }
   return "unknown_counter";

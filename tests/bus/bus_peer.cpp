@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   try {
     const std::string mode = argv[2];
     hil::bus::BusOptions opt;
-    opt.fd = true;
+    opt.fd_if_available = true;  // classic-only controllers (mtu 16) too
     auto bus = hil::bus::open_bus(argv[1], opt);
     say("ready");
     CanFrame f;

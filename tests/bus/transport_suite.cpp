@@ -11,6 +11,7 @@
 #include <map>
 #include <thread>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/candump.hpp"
 #include "hil/bus/simbus.hpp"
 #include "peer_process.hpp"
@@ -63,15 +64,34 @@ void TransportSuite::SetUp() {
     }
     return;
   }
+  const char* spec = std::getenv("HIL_SOCKETCAN_BUSES");
+  std::string text = spec != nullptr && *spec != 0 ? spec : "vcan0,vcan1";
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    std::vector<std::string> ifs;
+    const std::string one = text.substr(start, comma - start);
+    for (std::size_t a = 0; a <= one.size();) {
+      const std::size_t plus = std::min(one.find('+', a), one.size());
+      ifs.push_back(one.substr(a, plus - a));
+      a = plus + 1;
+    }
+    buses_.push_back(ifs);
+    start = comma + 1;
+  }
+  ASSERT_EQ(buses_.size(), 2U) << "HIL_SOCKETCAN_BUSES must name two buses: " << text;
   try {
-    BusOptions o;
-    o.fd = true;
-    (void)open_bus("vcan0", o);
-    (void)open_bus("vcan1", o);
+    for (const auto& b : buses_)
+      for (const std::string& i : b) {
+        (void)open_bus(i);  // classic: every CAN interface carries it
+        CanLinkInfo l;
+        std::string why;
+        ASSERT_TRUE(netlink_can_link_reader().read(i, l, why)) << why;
+        fd_capable_ = fd_capable_ && l.mtu == 72;
+        controllers_ = controllers_ || l.controller();
+      }
   } catch (const std::exception& e) {
-    if (std::getenv("HIL_REQUIRE_VCAN") != nullptr)
-      FAIL() << "vcan0/vcan1 required but unusable: " << e.what();
-    GTEST_SKIP() << "no usable vcan0/vcan1 here (the VM tier runs these cases): " << e.what();
+    if (std::getenv("HIL_REQUIRE_VCAN") != nullptr) FAIL() << text << " required but unusable: " << e.what();
+    GTEST_SKIP() << "no usable " << text << " here (the VM tiers run these cases): " << e.what();
   }
 }
 
@@ -81,11 +101,14 @@ void TransportSuite::TearDown() {
 
 std::string TransportSuite::uri(int bus) const {
   if (simbus()) return "simbus:" + simbus_names_.at(static_cast<std::size_t>(bus));
-  return bus == 0 ? "vcan0" : "vcan1";
+  return interfaces(bus).front();
 }
 
 std::unique_ptr<Transport> TransportSuite::open(int bus, BusOptions options) const {
-  return open_bus(uri(bus), options);
+  if (simbus()) return open_bus(uri(bus), options);
+  const auto& ifs = interfaces(bus);
+  std::size_t& k = next_.at(static_cast<std::size_t>(bus));
+  return open_bus(ifs[k++ % ifs.size()], options);
 }
 
 namespace {
@@ -278,7 +301,47 @@ TEST_P(TransportSuite, FiltersStandardExtendedMasksRtrAndInverted) {
   EXPECT_EQ(f, marker);
 }
 
-TEST_P(TransportSuite, FdFramesKeepTheirExactBytes) {
+// On a classic-only bus (a real SJA1000: mtu 16) FD is refused at open, naming the interface and its
+// MTU, and the classic frames of the case keep their exact bytes across the controllers.
+TEST_P(TransportSuite, FdFramesKeepTheirExactBytesOrFdIsRefusedOnClassicCan) {
+  if (!fd_capable()) {
+    const std::string ifname = interfaces(0).front();
+    try {
+      (void)open_bus(ifname, fd_options());
+      ADD_FAILURE() << "CAN FD opened on the classic-only " << ifname;
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(
+          m.find("CAN FD was asked for, but interface '" + ifname + "' carries classic CAN only (mtu 16)"),
+          std::string::npos)
+          << m;
+      EXPECT_NE(m.find("run without FD"), std::string::npos) << m;
+    }
+    BusOptions any;
+    any.fd_if_available = true;
+    auto listener = open(0, any);
+    EXPECT_FALSE(listener->options().fd) << "fd_if_available on a classic-only interface: classic";
+    auto a = open(), b = open();
+    const CanFrame c8 = CanFrame::make_ext(0x10, std::array<uint8_t, 8>{1, 2, 3, 4, 5, 6, 7, 0xFF});
+    const CanFrame c0 = CanFrame::make_ext(0x11, {});
+    CanFrame c3;
+    c3.id = 0x7FF;
+    c3.len = 3;
+    c3.data = {0xA5, 0x00, 0x5A};
+    for (const CanFrame& f : std::vector<CanFrame>{c8, c0, c3}) ASSERT_EQ(a->send(f), Status::kOk);
+    const auto got = receive_n(*b, 3);
+    ASSERT_EQ(got.size(), 3U);
+    EXPECT_EQ(got[0], c8);
+    EXPECT_EQ(got[1], c0);
+    EXPECT_EQ(got[2], c3);
+    EXPECT_EQ(receive_n(*listener, 3).size(), 3U);
+    CanFrame fd12;
+    fd12.id = 0x42;
+    fd12.flags = CanFrame::kFd;
+    fd12.len = 12;
+    EXPECT_EQ(a->send(fd12), Status::kFdNotEnabled);
+    return;
+  }
   auto a = open(0, fd_options()), b = open(0, fd_options()), classic = open();
   CanFrame fd64;
   fd64.id = 0x1ABCDE;
@@ -315,7 +378,7 @@ TEST_P(TransportSuite, FdFramesKeepTheirExactBytes) {
 }
 
 TEST_P(TransportSuite, InvalidFramesAreRejectedAndCounted) {
-  auto a = open(0, fd_options());
+  auto a = open(0, fd_capable() ? fd_options() : BusOptions{});  // validity comes first either way
   CanFrame f;
   f.id = 0x800;  // base id out of range
   EXPECT_EQ(a->send(f), Status::kInvalidFrame);
@@ -345,10 +408,29 @@ TEST_P(TransportSuite, ManyEndpointsAllSeeOneOrder) {
   for (int i = 0; i < kEndpoints; ++i) {
     const auto got = receive_n(*eps[i], kEndpoints - 1);
     ASSERT_EQ(got.size(), static_cast<std::size_t>(kEndpoints - 1)) << "endpoint " << i;
-    std::size_t k = 0;
-    for (int j = 0; j < kEndpoints; ++j) {
-      if (j == i) continue;
-      EXPECT_EQ(got[k++], numbered(0x200 + j, j)) << "endpoint " << i;
+    if (!controllers()) {
+      std::size_t k = 0;
+      for (int j = 0; j < kEndpoints; ++j) {
+        if (j == i) continue;
+        EXPECT_EQ(got[k++], numbered(0x200 + j, j)) << "endpoint " << i;
+      }
+    } else {
+      // Two controllers on one wire: each transmits its own queue, so frames of different
+      // controllers may interleave otherwise than they were sent (and a driver may hand an echo and
+      // a received frame up in either order); every frame arrives once, and the frames sent through
+      // one interface keep their order.
+      std::map<std::size_t, int> last;  // interface -> newest index seen
+      std::vector<bool> seen(kEndpoints, false);
+      for (const CanFrame& g : got) {
+        const int j = static_cast<int>(g.id - 0x200);
+        ASSERT_TRUE(j >= 0 && j < kEndpoints && j != i && !seen[static_cast<std::size_t>(j)]) << to_string(g);
+        seen[static_cast<std::size_t>(j)] = true;
+        const std::size_t via = static_cast<std::size_t>(j) % interfaces(0).size();
+        if (last.count(via) > 0) {
+          EXPECT_GT(j, last[via]) << "endpoint " << i << ": order of interface " << via;
+        }
+        last[via] = j;
+      }
     }
     CanFrame f;
     EXPECT_EQ(eps[i]->receive(f, 0), Status::kTimeout);

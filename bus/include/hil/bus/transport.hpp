@@ -16,7 +16,18 @@
 //   reason (Counter); nothing is dropped silently.
 //
 // Real-time rules: send(), receive(), set_bus_time_us() and stats() never allocate, never throw,
-// never log. Construction (open_bus) and configuration (set_filters) validate and throw.
+// never log. Construction (open_bus) and configuration (set_filters) validate and throw. send()
+// never blocks, but for a bounded wait on a full transmit queue (BusOptions::tx_wait_us: a real
+// CAN controller queues 10 frames by default) or a holding reader (BusOptions::hold_senders).
+//
+// A real CAN controller (SocketCAN link kind "can", e.g. an SJA1000, MCP2515 or MCP251xFD) also
+// has a state. Every SocketCAN endpoint listens for the controller's own reports (error frames of
+// class bus-off, restarted and controller problems, whether or not it asked for error frames) and
+// counts them (kErrBusOff, kErrRestarted, kErrRxOverflow, ...). While its controller is bus-off,
+// send() refuses frames at once (kNetworkDown, counted kTxNetworkDown) instead of handing them to a
+// kernel that would drop them without a word; after the driver restarts the controller (restart-ms,
+// or `ip link set canX type can restart`), sending works again. link() reads the driver's facts
+// (state, error counters, bit rate, restart-ms, RX overruns) by rtnetlink (can_link.hpp).
 //
 // Time: CanFrame::timestamp_us of a received frame is
 // - SocketCAN: the kernel's receive time (SO_TIMESTAMPNS, CLOCK_REALTIME) in µs since the epoch;
@@ -38,6 +49,8 @@
 
 namespace hil::bus {
 
+struct CanLinkInfo;
+
 /// Result of a transport call. Everything but kOk and kErrorFrame is also counted in the stats.
 enum class Status : uint8_t {
   kOk = 0,        ///< frame sent / data frame received
@@ -46,8 +59,9 @@ enum class Status : uint8_t {
   kInterrupted,   ///< receive: a signal interrupted the wait (EINTR); nothing was consumed
   kInvalidFrame,  ///< send: validate(frame) failed, or an error frame was given to send
   kFdNotEnabled,  ///< send: FD frame on an endpoint opened without `fd`
-  kTxBufferFull,  ///< send: the interface's transmit queue is full (ENOBUFS/EAGAIN); not sent
-  kNetworkDown,   ///< send/receive: the interface is down (ENETDOWN) or gone (ENODEV)
+  kTxBufferFull,  ///< send: the transmit queue stayed full (ENOBUFS/EAGAIN) past tx_wait_us; not sent
+  kNetworkDown,   ///< send/receive: the interface is down (ENETDOWN) or gone (ENODEV); send: the
+                  ///< controller is bus-off
   kBusBroken,     ///< simbus: the bus lock is unrecoverable (a process died while repairing it)
   kUnsupported,   ///< the call has no meaning on this transport (e.g. bus time on SocketCAN)
   kIoError,       ///< any other OS error; last_errno() has the errno
@@ -61,8 +75,8 @@ enum class Counter : uint8_t {
   kRxErrorFrames,   ///< error frames received (returned with kErrorFrame)
   kTxInvalidFrame,  ///< send rejected: invalid frame (validate()) or an error frame
   kTxFdNotEnabled,  ///< send rejected: FD frame, endpoint without `fd`
-  kTxBufferFull,    ///< send rejected: transmit queue full
-  kTxNetworkDown,   ///< send rejected: interface down
+  kTxBufferFull,    ///< send rejected: the transmit queue stayed full past the wait (tx_wait_us)
+  kTxNetworkDown,   ///< send rejected: interface down, or its controller bus-off
   kTxIoError,       ///< send failed: other OS error
   kRxOverrun,       ///< frames lost because this endpoint read too slowly (socket rx queue
                     ///< overflow, SO_RXQ_OVFL; or simbus ring overrun): counts frames, not events
@@ -94,6 +108,12 @@ enum class Counter : uint8_t {
   // simbus hold (BusOptions::hold_senders), per send or burst.
   kTxHeld,          ///< sends that waited for the bus's holding reader to make room
   kTxHoldTimeouts,  ///< holds given up after kSimbusHoldTimeoutUs (the hold is then released)
+  // SocketCAN: a full transmit queue (ENOBUFS/EAGAIN) waited out (BusOptions::tx_wait_us).
+  kTxQueueWaits,   ///< send()/send_burst() calls that found the queue full and waited for room
+  kTxQueueWaitUs,  ///< time those calls waited in all [µs]
+  // Controller problems by kind (of kErrController), per error frame.
+  kErrRxOverflow,  ///< CAN_ERR_CRTL_RX_OVERFLOW: the controller's receive FIFO overran (frames lost)
+  kErrTxOverflow,  ///< CAN_ERR_CRTL_TX_OVERFLOW
   kCount
 };
 inline constexpr std::size_t kCounterCount = static_cast<std::size_t>(Counter::kCount);
@@ -155,6 +175,10 @@ inline constexpr std::size_t kMaxFilters = 512;
 /// endpoints are pinned to different cores (round trip 0.6 µs instead of 2 µs).
 inline constexpr int32_t kDefaultSpinUs = 0;
 
+/// SocketCAN: default bound on waiting for room in a full transmit queue per send()/send_burst()
+/// call [µs]: one control period at 500 Hz, the budget of the cycle whose frames these are.
+inline constexpr int32_t kDefaultTxWaitUs = 2000;
+
 /// simbus: how BusOptions::spin_us is used when receive() finds nothing to read.
 enum class SpinPolicy : uint8_t {
   /// Spin up to spin_us, then sleep on the futex.
@@ -170,8 +194,12 @@ enum class SpinPolicy : uint8_t {
 };
 
 struct BusOptions {
-  bool receive_own = false;   ///< own frames come back to this endpoint (CAN_RAW_RECV_OWN_MSGS)
-  bool fd = false;            ///< endpoint sends and receives CAN FD frames (CAN_RAW_FD_FRAMES)
+  bool receive_own = false;  ///< own frames come back to this endpoint (CAN_RAW_RECV_OWN_MSGS)
+  bool fd = false;           ///< endpoint sends and receives CAN FD frames (CAN_RAW_FD_FRAMES);
+                             ///< SocketCAN refuses it at open on a classic-only interface (mtu 16)
+  /// Like `fd` where the interface carries FD frames (mtu 72; simbus always), classic CAN without
+  /// an error where it does not (mtu 16): for listeners such as a recorder. options().fd says which.
+  bool fd_if_available = false;
   bool error_frames = false;  ///< deliver error frames (CAN_RAW_ERR_FILTER = CAN_ERR_MASK)
   /// simbus: busy-wait this long in receive() before sleeping on the futex [µs]; 0 = sleep at
   /// once. Spinning buys latency with CPU, and only when sender and receiver run on different
@@ -183,6 +211,11 @@ struct BusOptions {
   /// that must not lose frames while it is descheduled asks for megabytes. Ignored by simbus.
   int32_t rx_buffer_bytes = 0;
   SpinPolicy spin_policy = SpinPolicy::kFixed;  ///< simbus: see SpinPolicy
+  /// SocketCAN: when the interface's transmit queue is full (ENOBUFS, or EAGAIN), wait for room
+  /// (POLLOUT; short sleeps where the queue below the socket is full and poll cannot tell) up to
+  /// this long per send() or send_burst() call, then give up with kTxBufferFull. 0: give up at
+  /// once. Counted: kTxQueueWaits, kTxQueueWaitUs. Ignored by simbus (its ring never refuses).
+  int32_t tx_wait_us = kDefaultTxWaitUs;
   /// simbus: this endpoint loses no frame. A sender whose frames would overrun it (the ring nearly
   /// full of frames it has not read) waits until it has read, or until kSimbusHoldTimeoutUs have
   /// passed (then the hold is released for good and overruns are counted as usual). For the
@@ -202,8 +235,9 @@ class Transport {
   Transport(const Transport&) = delete;
   Transport& operator=(const Transport&) = delete;
 
-  /// Puts `frame` on the bus (never blocks, except for a holding reader: BusOptions::hold_senders).
-  /// frame.timestamp_us is ignored.
+  /// Puts `frame` on the bus (never blocks, except for a holding reader: BusOptions::hold_senders,
+  /// and a full SocketCAN transmit queue: at most BusOptions::tx_wait_us). frame.timestamp_us is
+  /// ignored.
   /// Returns kOk, or kInvalidFrame / kFdNotEnabled / kTxBufferFull / kNetworkDown / kBusBroken /
   /// kIoError (each counted).
   [[nodiscard]] virtual Status send(const CanFrame& frame) noexcept = 0;
@@ -271,6 +305,14 @@ class Transport {
   /// rings on a helper thread during its set-up). Best effort: false when nothing was mapped
   /// (kernels before 5.14 do not have it, and the pages fault in as before; SocketCAN has no ring).
   virtual bool prefault() noexcept { return false; }
+
+  /// SocketCAN: the driver's facts about this endpoint's interface, read now by rtnetlink
+  /// (can_link.hpp: kind, controller state, error counters, bit rate, restart-ms, RX errors and
+  /// overruns). False on simbus, or when the kernel did not answer. Never allocates (a system call).
+  virtual bool link(CanLinkInfo& out) noexcept {
+    (void)out;
+    return false;
+  }
 
   /// This endpoint's counters.
   [[nodiscard]] const TransportStats& stats() const noexcept { return stats_; }
