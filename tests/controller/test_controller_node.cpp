@@ -155,6 +155,68 @@ TEST(ControllerNode, CycleOrderAndSensorTimeSchedules) {
   EXPECT_EQ(h.node.count(NodeCounter::kRawCommandsSent), 1001u);
 }
 
+// Lockstep recovery: hil-plant retransmits a sample (the same frames, the same transfer ID) whose
+// answer it did not get. The node answers the duplicate with its last RawCommand, frame for frame:
+// a receiver that had it drops it as a duplicate, one that lost it takes it. A sample whose first
+// copy arrived only in part runs its cycle once, from the retransmission. A new transfer with an old
+// timestamp is not a duplicate: the library rejects the sample and a new RawCommand answers it.
+TEST(ControllerNode, ADuplicateOfTheAnsweredSampleGetsTheSameAnswerFrameForFrame) {
+  NodeHarness h;
+  for (int64_t t = 0; t < 20'000; t += 2000) (void)h.step(t);
+  auto feed = [&](const std::vector<CanFrame>& fs) {
+    std::vector<CanFrame> out;
+    for (const CanFrame& f : fs) {
+      const auto o = h.node.on_frame(f);
+      out.insert(out.end(), o.begin(), o.end());
+    }
+    return out;
+  };
+  const std::vector<CanFrame> sample = h.frames(NodeHarness::hover_imu(20'000), 30);
+  ASSERT_EQ(sample.size(), 3U);
+  const std::vector<CanFrame> first = feed(sample);
+  ASSERT_FALSE(first.empty());
+  const CanFrame answer = first.back();  // the RawCommand, last
+  const uint64_t cycles = h.node.count(NodeCounter::kImuCycles);
+  const uint64_t raws = h.node.count(NodeCounter::kRawCommandsSent);
+
+  const std::vector<CanFrame> again = feed(sample);
+  ASSERT_EQ(again.size(), 1U) << "only the RawCommand, once";
+  EXPECT_EQ(again[0], answer);
+  EXPECT_EQ(again[0].data[again[0].len - 1], answer.data[answer.len - 1])
+      << "same tail byte: same transfer ID";
+  EXPECT_EQ(h.node.count(NodeCounter::kImuResendsAnswered), 1U);
+  EXPECT_EQ(h.node.count(NodeCounter::kImuCycles), cycles) << "no second cycle";
+  EXPECT_EQ(h.node.count(NodeCounter::kRawCommandsSent), raws);
+  // What the two copies mean to a receiver that got the first and to one that lost it.
+  dc::Receiver had({.local_node_id = 0, .transport = dc::Transport::kClassic, .ids = {}});
+  (void)had.on_frame(answer, 0);
+  EXPECT_EQ(had.on_frame(again[0], 0).rx, dc::RxStatus::kDuplicate);
+  dc::Receiver lost({.local_node_id = 0, .transport = dc::Transport::kClassic, .ids = {}});
+  const auto& ev = lost.on_frame(again[0], 0);
+  ASSERT_EQ(ev.rx, dc::RxStatus::kComplete);
+  EXPECT_TRUE(std::holds_alternative<dc::RawCommand>(ev.message));
+
+  // The next sample: its first frame arrives, the other two are lost; the retransmission completes
+  // it and its cycle runs once.
+  const std::vector<CanFrame> next = h.frames(NodeHarness::hover_imu(22'000), 30);
+  EXPECT_TRUE(feed({next[0]}).empty());
+  const std::vector<CanFrame> completed = feed(next);
+  ASSERT_FALSE(completed.empty());
+  EXPECT_EQ(h.node.count(NodeCounter::kImuCycles), cycles + 1);
+  EXPECT_NE(completed.back(), answer);
+  EXPECT_EQ(h.node.count(NodeCounter::kImuResendsAnswered), 1U);
+
+  // A new transfer with the timestamp of the last sample: rejected by the library, answered anew.
+  const std::vector<CanFrame> stale = h.frames(NodeHarness::hover_imu(22'000), 30);
+  const std::vector<CanFrame> reply = feed(stale);
+  ASSERT_FALSE(reply.empty());
+  EXPECT_NE(reply.back().data[reply.back().len - 1], completed.back().data[completed.back().len - 1])
+      << "a new RawCommand transfer";
+  EXPECT_EQ(h.node.controller().counters()[static_cast<std::size_t>(control::Counter::kImuTimeNotIncreasing)],
+            1U);
+  EXPECT_EQ(h.node.count(NodeCounter::kImuResendsAnswered), 1U);
+}
+
 TEST(ControllerNode, StateOnEveryChangeAndNodeStatusUptimeNeverGoesBack) {
   cn::NodeOptions o;
   o.state_period_us = 0;  // on changes only

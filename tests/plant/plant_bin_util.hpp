@@ -208,6 +208,13 @@ struct ControllerScript {
   int64_t probe_wait_us = 2000;
   int32_t spin_us = 0;  ///< BusOptions::spin_us of the controller's endpoint
   int cpu = -1;         ///< pin the controller's thread to this CPU (-1: no)
+  /// Loss on the wire, as a real bus has it: a received frame this returns true for never reaches
+  /// the controller's receiver (`n`: the frame's number since the start).
+  std::function<bool(const bus::CanFrame&, uint64_t n)> lose_frame;
+  /// The answer to this sample is encoded (its transfer ID used) but never reaches the bus.
+  std::function<bool(const dronecan::ImuSample&)> lose_reply;
+  /// Wait this long [µs] before answering this sample (0: at once).
+  std::function<int64_t(const dronecan::ImuSample&)> reply_delay_us;
 };
 
 class ScriptedController {
@@ -240,6 +247,9 @@ class ScriptedController {
   uint64_t probe_violations = 0;
   uint64_t status_sent = 0;
   uint64_t wall_heartbeats = 0;
+  uint64_t frames_lost = 0;          ///< by lose_frame
+  uint64_t replies_lost = 0;         ///< by lose_reply
+  uint64_t duplicates_answered = 0;  ///< duplicate samples answered with the last answer's frames
   std::atomic<uint64_t> samples{0};
 
  private:
@@ -274,7 +284,20 @@ class ScriptedController {
         }
         continue;
       }
+      if (script_.lose_frame && script_.lose_frame(f, frame_no_++)) {
+        ++frames_lost;
+        continue;
+      }
       const auto& ev = rx_.on_frame(f, f.timestamp_us);
+      if (ev.rx == dronecan::RxStatus::kDuplicate && f.extended() && last_answer_frames_ > 0 &&
+          dronecan::parse_can_id(f.id).data_type_id == ImuDtid() &&
+          dronecan::parse_can_id(f.id).source_node_id == 30) {
+        // The plant retransmitted a sample we answered: the same answer, frame for frame (what
+        // hil-controller does).
+        for (std::size_t i = 0; i < last_answer_frames_; ++i) (void)bus_->send(last_answer_[i]);
+        ++duplicates_answered;
+        continue;
+      }
       const auto* imu = std::get_if<dronecan::ImuSample>(&ev.message);
       if (imu == nullptr || ev.transfer.can_id.source_node_id != 30) continue;
       last_activity = mono_us();
@@ -300,14 +323,25 @@ class ScriptedController {
       dronecan::RawCommand rc;
       rc.count = 4;
       for (int i = 0; i < 4; ++i) rc.cmd[static_cast<std::size_t>(i)] = (*cmd)[static_cast<std::size_t>(i)];
-      std::array<bus::CanFrame, dronecan::Publisher<dronecan::RawCommand>::kMaxFrames> fr;
-      const auto r = cmd_pub_.publish(rc, fr);
-      for (std::size_t i = 0; i < r.frames; ++i) (void)bus_->send(fr[i]);
+      const auto r = cmd_pub_.publish(rc, last_answer_);
+      last_answer_frames_ = r.frames;
+      if (script_.reply_delay_us)
+        if (const int64_t d = script_.reply_delay_us(*imu); d > 0) ::usleep(static_cast<useconds_t>(d));
+      if (script_.lose_reply && script_.lose_reply(*imu)) {
+        ++replies_lost;
+        continue;
+      }
+      for (std::size_t i = 0; i < r.frames; ++i) (void)bus_->send(last_answer_[i]);
       ++replies;
     }
   }
 
+  static uint16_t ImuDtid() { return dronecan::dtid_of<dronecan::ImuSample>(dronecan::DataTypeIds{}); }
+
   ControllerScript script_;
+  uint64_t frame_no_ = 0;
+  std::array<bus::CanFrame, dronecan::Publisher<dronecan::RawCommand>::kMaxFrames> last_answer_{};
+  std::size_t last_answer_frames_ = 0;
   std::unique_ptr<bus::Transport> bus_;
   dronecan::Receiver rx_;
   dronecan::Publisher<dronecan::NodeStatus> status_pub_;

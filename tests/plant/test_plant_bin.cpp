@@ -172,6 +172,122 @@ TEST(PlantBin, MissingReplyEndsAsStallWithExit3) {
   EXPECT_DOUBLE_EQ(csv.at(75, "t_s"), 0.3);
 }
 
+// Frames lost on a real bus, in lockstep: the sample of 302 ms loses its middle frame on the way to
+// the controller, or the controller's answer to it is lost, or the answer comes late. Each time the
+// plant retransmits the sample after its reply timeout (counted), the controller answers exactly
+// once per sample, and the physics is that of the lossless run (the same truth, byte for byte).
+struct LossRun {
+  YAML::Node report;
+  std::string truth;
+  std::vector<int64_t> sample_times;
+  uint64_t frames_lost = 0, replies_lost = 0, duplicates_answered = 0;
+  int64_t wall_ms = 0;
+};
+
+LossRun run_with_loss(const std::function<void(ControllerScript&)>& lossy, const std::string& reply_timeout) {
+  Rig rig;
+  write_text(rig.world, WorldText{}.text());
+  ControllerScript s;
+  const int32_t h = pelican_hover_command();
+  // An answer that depends on the sample: a command applied to the wrong sample changes the truth.
+  s.answer = [h](const ImuSample& m) {
+    const int32_t d = static_cast<int32_t>((m.timestamp_us / 2000) % 5) - 2;
+    return std::optional<Cmd>(Cmd{h + d, h - d, h + d, h - d});
+  };
+  lossy(s);
+  std::unique_ptr<ScriptedController> ctl;
+  std::vector<std::string> extra;
+  if (!reply_timeout.empty()) extra = {"--reply-timeout", reply_timeout};
+  const RunOut r = run(rig, rig.args(extra), s, nullptr, &ctl);
+  EXPECT_EQ(r.code, std::optional<int>(0)) << r.err;
+  LossRun out;
+  out.report = rig.load_report();
+  out.truth = read_text(rig.telemetry);
+  out.sample_times = ctl->sample_times;
+  out.frames_lost = ctl->frames_lost;
+  out.replies_lost = ctl->replies_lost;
+  out.duplicates_answered = ctl->duplicates_answered;
+  out.wall_ms = r.wall_ms;
+  return out;
+}
+
+void expect_every_sample_answered_once(const LossRun& r) {
+  ASSERT_EQ(r.sample_times.size(), 1000u);
+  for (std::size_t k = 0; k < r.sample_times.size(); ++k) ASSERT_EQ(r.sample_times[k], int64_t(2000 * k));
+  EXPECT_EQ(r.report["raw_commands"]["applied"].as<uint64_t>(), 1000u);
+  EXPECT_EQ(r.report["raw_commands"]["unsolicited"].as<uint64_t>(), 0u);
+  EXPECT_EQ(r.report["imu_samples_sent"].as<uint64_t>(), 1000u);
+}
+
+TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
+  // A loaded machine may delay an answer past the timeout (a resend that changes nothing): the
+  // counts below are lower bounds, the flight and the answers are exact.
+  const LossRun clean = run_with_loss([](ControllerScript&) {}, "0.2");
+  expect_every_sample_answered_once(clean);
+  EXPECT_EQ(clean.report["reply_timeout_us"].as<int64_t>(), 200'000);
+
+  // The middle frame of the sample of 302 ms (the controller's first 3 frames are the sample of 0).
+  const LossRun frame = run_with_loss(
+      [](ControllerScript& s) {
+        // Sample k (at 2k ms) is the k-th IMU transfer; each has one middle frame: k = 151.
+        s.lose_frame = [middles = 0](const bus::CanFrame& f, uint64_t) mutable {
+          const auto tail = dronecan::parse_tail_byte(f.data[f.len - 1]);
+          if (dronecan::parse_can_id(f.id).source_node_id != 30 || tail.start_of_transfer ||
+              tail.end_of_transfer)
+            return false;
+          return middles++ == 151;
+        };
+      },
+      "0.2");
+  EXPECT_EQ(frame.frames_lost, 1u);
+  expect_every_sample_answered_once(frame);
+  EXPECT_GE(frame.report["imu_resends"].as<uint64_t>(), 1u);
+  EXPECT_EQ(frame.truth, clean.truth) << "the lost frame changed the physics";
+
+  const LossRun reply = run_with_loss(
+      [](ControllerScript& s) {
+        s.lose_reply = [](const ImuSample& m) { return m.timestamp_us == 302'000; };
+      },
+      "0.2");
+  EXPECT_EQ(reply.replies_lost, 1u);
+  EXPECT_GE(reply.duplicates_answered, 1u);
+  expect_every_sample_answered_once(reply);
+  EXPECT_GE(reply.report["imu_resends"].as<uint64_t>(), 1u);
+  EXPECT_EQ(reply.truth, clean.truth) << "the lost answer changed the physics";
+
+  // Late, not lost: the first answer comes after the resends; every further copy is a duplicate.
+  const LossRun late = run_with_loss(
+      [](ControllerScript& s) {
+        s.reply_delay_us = [](const ImuSample& m) -> int64_t {
+          return m.timestamp_us == 302'000 ? 500'000 : 0;
+        };
+      },
+      "0.2");
+  expect_every_sample_answered_once(late);
+  EXPECT_GE(late.report["imu_resends"].as<uint64_t>(), 2u) << "500 ms late against a 200 ms reply timeout";
+  EXPECT_EQ(late.duplicates_answered, late.report["imu_resends"].as<uint64_t>());
+  EXPECT_EQ(late.report["buses"]["vehicle"]["dronecan_rx"]["duplicate"].as<uint64_t>(),
+            late.report["imu_resends"].as<uint64_t>())
+      << "each extra answer dropped as a duplicate, none applied twice";
+  EXPECT_EQ(late.truth, clean.truth);
+}
+
+// Without a reply timeout (simbus, which loses nothing) a lost answer is waited for until the stall
+// bound, as before; the plant never resends.
+TEST(PlantBin, WithoutAReplyTimeoutALostAnswerIsAStall) {
+  Rig rig;
+  write_text(rig.world, WorldText{}.text());
+  ControllerScript s = hover_script();
+  s.lose_reply = [](const ImuSample& m) { return m.timestamp_us == 302'000; };
+  std::unique_ptr<ScriptedController> ctl;
+  const RunOut r = run(rig, rig.args({"--stall-timeout", "0.5"}), s, nullptr, &ctl);
+  ASSERT_EQ(r.code, std::optional<int>(3)) << r.err;
+  const YAML::Node rep = rig.load_report();
+  EXPECT_EQ(rep["reply_timeout_us"].as<int64_t>(), 0);
+  EXPECT_EQ(rep["imu_resends"].as<uint64_t>(), 0u);
+  EXPECT_EQ(ctl->duplicates_answered, 0u);
+}
+
 TEST(PlantBin, HoversOnTheHoverCommand) {
   Rig rig;
   WorldText w;

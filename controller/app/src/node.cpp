@@ -31,6 +31,7 @@ std::string_view counter_name(NodeCounter c) noexcept {
     case NodeCounter::kIgnoredMessage: return "ignored_message";
     case NodeCounter::kWatchdogDisarm: return "watchdog_disarm";
     case NodeCounter::kEncodeFailed: return "encode_failed";
+    case NodeCounter::kImuResendsAnswered: return "imu_resends_answered";
     case NodeCounter::kCount: break;
   }
   return "unknown";
@@ -70,6 +71,7 @@ bool is_rejection(bus::Counter c) noexcept {
     case bus::Counter::kRxFdOnClassic:
     case bus::Counter::kRxInvalidFrame:
     case bus::Counter::kRxIoError:
+    case bus::Counter::kErrRxOverflow:  // the controller's RX FIFO overran: frames lost in hardware
     case bus::Counter::kBusBroken: return true;
     default: return false;
   }
@@ -211,6 +213,18 @@ std::span<const CanFrame> ControllerNode::on_frame(const CanFrame& frame) noexce
   cycle_ran_ = false;
   const dc::Receiver::Event& ev = rx_.on_frame(frame, frame.timestamp_us);
   transfer_completed_ = ev.rx == dc::RxStatus::kComplete;
+  if (ev.rx == dc::RxStatus::kDuplicate && have_answer_ && frame.extended()) {
+    // A repeated transfer: if it is the IMU's sample just answered, the same answer (see node.hpp).
+    const dc::CanId id = dc::parse_can_id(frame.id);
+    if (id.kind == dc::TransferKind::kMessage && id.source_node_id == ctl_.config().nodes.imu &&
+        id.data_type_id == dc::dtid_of<dc::ImuSample>(opt_.ids)) {
+      std::copy_n(answer_.begin(), answer_frames_, out_.begin());
+      n_out_ = answer_frames_;
+      bump(NodeCounter::kImuResendsAnswered);
+      cycle_ran_ = true;
+      return output();
+    }
+  }
   if (!transfer_completed_ || ev.decode != dc::DecodeStatus::kOk) return {};
   const uint8_t src = ev.transfer.can_id.source_node_id;
   const auto& nodes = ctl_.config().nodes;
@@ -311,6 +325,7 @@ void ControllerNode::emit_node_status(uint32_t uptime_s, bool sensor_time) noexc
 }
 
 void ControllerNode::emit_raw_command(const std::array<int16_t, 4>& cmd) noexcept {
+  have_answer_ = false;  // run_cycle keeps it as the answer; any other RawCommand supersedes it
   append(raw_pub_.publish(to_raw_command(cmd), room()));
   bump(NodeCounter::kRawCommandsSent);
 }
@@ -343,7 +358,14 @@ void ControllerNode::run_cycle(const dc::ImuSample& sample) noexcept {
     next_status_due_us_ += opt_.status_period_us;
     if (next_status_due_us_ <= t) next_status_due_us_ = t + opt_.status_period_us;
   }
+  const std::size_t first = n_out_;
   emit_raw_command(out.esc_cmd);
+  if (n_out_ > first && n_out_ - first <= answer_.size()) {
+    std::copy(out_.begin() + static_cast<std::ptrdiff_t>(first),
+              out_.begin() + static_cast<std::ptrdiff_t>(n_out_), answer_.begin());
+    answer_frames_ = n_out_ - first;
+    have_answer_ = true;
+  }
   cycle_ran_ = true;
 }
 

@@ -150,6 +150,22 @@ std::string report_json(const ControllerNode& node, const bus::TransportStats& t
       .raw("dronecan_decode", dec.done())
       .raw("transport", tr.done());
   if (info.timing != nullptr) top.raw("timing", timing.done());
+  top.raw("link", info.link_start
+                      ? bus::can_link_json(*info.link_start, info.link_end ? &*info.link_end : nullptr, 2)
+                      : "null");
+  if (info.link_monitor != nullptr) {
+    const bus::CanLinkMonitor::Stats& m = info.link_monitor->stats();
+    Obj ev(2);
+    ev.num("polls", m.polls)
+        .num("bus_off_entries", m.bus_off_entries)
+        .num("recoveries", m.recoveries)
+        .num("passive_entries", m.passive_entries)
+        .raw("bus_off_s", real(static_cast<double>(m.bus_off_us) * 1e-6))
+        .num("read_failures", m.read_failures);
+    top.raw("link_events", ev.done());
+  } else {
+    top.raw("link_events", "null");
+  }
   return top.done() + "\n";
 }
 

@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/controller_node/cli.hpp"
@@ -176,6 +177,19 @@ int run_controller(const CliOptions& o) {
     return 2;
   }
   node->attach_transport_stats(&bus->stats());
+  // A real CAN controller: its state as the driver reports it, now and whenever it changes.
+  std::optional<bus::CanLinkInfo> link_start;
+  std::unique_ptr<bus::CanLinkMonitor> link_monitor;
+  if (bus::CanLinkInfo li; bus->link(li)) {
+    link_start = li;
+    spdlog::info("link {}", bus::describe(li));
+    for (const bus::LinkFinding& f : bus::check_can_link(li, 0)) spdlog::warn("{}", f.what);
+    if (li.controller()) {
+      link_monitor =
+          std::make_unique<bus::CanLinkMonitor>(bus::netlink_can_link_reader(), std::string(li.name_view()));
+      (void)link_monitor->poll(monotonic_us());  // the state at the start (warned above)
+    }
+  }
   if (const std::string err = apply_realtime(o.realtime); !err.empty()) {
     spdlog::error("{}", err);
     return 2;
@@ -200,6 +214,14 @@ int run_controller(const CliOptions& o) {
   uint64_t logged_conflicts = 0;
   LogLimiter limiter;
   int frames_since_clock = 0;
+  // What makes the link monitor look at once: refused sends and the controller's own reports.
+  auto link_events = [&] {
+    const bus::TransportStats& t = bus->stats();
+    return t[bus::Counter::kTxNetworkDown] + t[bus::Counter::kErrBusOff] + t[bus::Counter::kErrRestarted] +
+           t[bus::Counter::kErrPassive] + t[bus::Counter::kErrWarning];
+  };
+  uint64_t link_events_seen = link_events();
+  int64_t next_link_poll_us = t0 + 1'000'000;
   CycleTiming timing;
   bus::CanFrame frame;
 
@@ -244,6 +266,12 @@ int run_controller(const CliOptions& o) {
         nanosleep(&pause, nullptr);
       }
     }
+    if (link_monitor && (now >= next_link_poll_us || link_events() != link_events_seen)) {
+      link_events_seen = link_events();
+      next_link_poll_us = now + 1'000'000;
+      if (const std::string m = link_monitor->poll(now); !m.empty() && limiter.allow(now))
+        spdlog::warn("{}", m);
+    }
     if (now - last_sample_us >= kSilenceUs && now >= next_heartbeat_us) {
       if (!silent) {
         silent = true;
@@ -265,6 +293,9 @@ int run_controller(const CliOptions& o) {
   info.exit_reason = signal_name(static_cast<int>(g_signal));
   info.wall_time_s = static_cast<double>(monotonic_us() - t0) * 1e-6;
   info.timing = &timing;
+  info.link_start = link_start;
+  if (bus::CanLinkInfo li; link_start && bus->link(li)) info.link_end = li;
+  info.link_monitor = link_monitor.get();
   spdlog::info("{}", report_summary(*node, bus->stats(), info));
   if (!o.report.empty()) {
     try {

@@ -21,6 +21,9 @@
 namespace hil::plant_app {
 namespace {
 
+// Lockstep: how long a send may wait for room in a real controller's full transmit queue [µs].
+constexpr int32_t kLockstepTxWaitUs = 100'000;
+
 void say(const std::string& s) {
   std::fprintf(stderr, "hil-plant: %s\n", s.c_str());
 }
@@ -68,12 +71,17 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
     check_output(o.telemetry_path, "--telemetry", false);
     bus::BusOptions vo;
     vo.fd = c.fd;
+    // Lockstep waits for the controller anyway: a full transmit queue of a real controller is waited
+    // out (bounded) rather than lose a frame of the boundary; real time keeps the cycle's budget.
+    const int32_t tx_wait_us = c.realtime ? bus::kDefaultTxWaitUs : kLockstepTxWaitUs;
+    vo.tx_wait_us = tx_wait_us;
     vo.spin_us = c.spin_us;
     vo.spin_policy = c.spin_adaptive ? bus::SpinPolicy::kAdaptive : bus::SpinPolicy::kFixed;
     vehicle = bus::open_bus(o.bus, vo);
     if (o.instrument_bus) {
       bus::BusOptions io;
       io.fd = c.fd;
+      io.tx_wait_us = tx_wait_us;
       instrument = bus::open_bus(*o.instrument_bus, io);
       if (instrument->uri() == vehicle->uri()) {
         instrument.reset();  // one bus for both: one endpoint
@@ -125,14 +133,20 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
   }
 
   if (prefault.joinable()) prefault.join();
+  LinkSnapshots links;
+  bus::CanLinkInfo li;
+  if (vehicle->link(li)) links.vehicle_start = li;
+  if (instrument && instrument->link(li)) links.instrument_start = li;
   RunResult r = loop->run();
+  if (links.vehicle_start && vehicle->link(li)) links.vehicle_end = li;
+  if (links.instrument_start && instrument->link(li)) links.instrument_end = li;
   if (r.reason == ExitReason::kSignal)
     r.message = std::string("stopped by ") + signal_name(r.signal) +
                 " at t=" + std::to_string(static_cast<double>(loop->plant().time_us()) * 1e-6) + " s";
   int code = exit_code_of(r);
   if (o.report_path) {
     try {
-      write_file_atomically(*o.report_path, report_json(o, c, *loop, r, code));
+      write_file_atomically(*o.report_path, report_json(o, c, *loop, r, code, links));
     } catch (const std::exception& e) {
       say(e.what());
       if (code == kExitOk) code = kExitRuntimeError;

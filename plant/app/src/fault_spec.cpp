@@ -218,9 +218,9 @@ void read_frames(const Map& m, FaultEntry& e) {
   }
   f.node = static_cast<int>(m.integer_or("node", -1, 1, 127));
   if (!m.has("action"))
-    m.fail_at("", "a frames fault needs an action: drop, delay, duplicate, reorder or corrupt");
-  f.action =
-      static_cast<FrameAction>(m.choice("action", {"drop", "delay", "duplicate", "reorder", "corrupt"}));
+    m.fail_at("", "a frames fault needs an action: drop, delay, duplicate, reorder, corrupt or lose");
+  f.action = static_cast<FrameAction>(
+      m.choice("action", {"drop", "delay", "duplicate", "reorder", "corrupt", "lose"}));
   read_trigger(m, f.trigger);
   if (f.action == FrameAction::kCorrupt) {
     f.mode = m.has("mode") ? static_cast<CorruptMode>(m.choice("mode", {"bit_flip", "tail", "dlc"}))
@@ -414,6 +414,7 @@ const char* to_string(FrameAction a) noexcept {
     case FrameAction::kDuplicate: return "duplicate";
     case FrameAction::kReorder: return "reorder";
     case FrameAction::kCorrupt: return "corrupt";
+    case FrameAction::kLose: return "lose";
   }
   return "?";
 }

@@ -470,6 +470,10 @@ FaultInjector::RxVerdict FaultInjector::on_rx(const BusPort& port, const CanFram
         note(i, 1);
         return v;
       }
+      case FrameAction::kLose:  // like a drop, but the loop is not told (v.damaged stays false)
+        v.count = 0;
+        note(i, 1);
+        return v;
       case FrameAction::kReorder: break;  // refused by the parser on rx
     }
   }
@@ -599,6 +603,10 @@ Status FaultInjector::on_send_or_queue(BusPort& port, TxKind kind, std::span<con
     if (!fires(i)) continue;
     switch (f.action) {
       case FrameAction::kDrop: note(i, frames.size()); return Status::kOk;
+      case FrameAction::kLose:
+        if (kind == TxKind::kImuSample) ++silently_lost_imu_;
+        note(i, frames.size());
+        return Status::kOk;
       case FrameAction::kDelay: return hold(port, kind, frames, now_us_ + f.delay_us, i);
       case FrameAction::kReorder: return hold(port, kind, frames, INT64_MAX, i);
       case FrameAction::kDuplicate: {

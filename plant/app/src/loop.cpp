@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "hil/bus/can_link.hpp"
+
 namespace hil::plant_app {
 namespace {
 
@@ -95,6 +97,12 @@ bool PlantLoop::fail_bus(Status st, const char* what, RunResult& r) {
   r.bus_status = st;
   r.message = std::string("bus error while ") + what + " at t=" + seconds(plant_.time_us()) +
               " s: " + bus::to_string(st);
+  // A real controller that is not ERROR-ACTIVE says why (bus-off refuses every frame).
+  for (BusPort* p : {&vehicle_port_, instrument_port_ptr()}) {
+    bus::CanLinkInfo li;
+    if (p != nullptr && p->transport().link(li) && li.controller() && li.state != bus::CanState::kErrorActive)
+      r.message += " (" + bus::describe(li) + ")";
+  }
   return false;
 }
 
@@ -198,7 +206,8 @@ uint32_t PlantLoop::emit_due(Status& worst) noexcept {
   const PlantNodes::EmitResult e = nodes_.emit_due(faults_->sensors(plant_.samples()), plant_.time_us());
   worst = e.worst;
   const uint32_t lost = faults_->take_unanswerable_imu();  // corrupted or repeated: no reply comes
-  return e.imu_count > lost ? e.imu_count - lost : 0;
+  const uint32_t out = e.imu_count + faults_->take_silently_lost_imu();  // lost unknown to the loop
+  return out > lost ? out - lost : 0;
 }
 
 bool PlantLoop::record_telemetry() noexcept {
@@ -250,6 +259,8 @@ bool PlantLoop::wait_for_reply(RunResult& r) {
   ++stats_.lockstep_waits;
   const int64_t t0 = mono_ns();
   const int64_t deadline = t0 + config_.stall_timeout_us * 1000;
+  const int64_t resend_every = config_.reply_timeout_us * 1000;
+  int64_t resend_at = resend_every > 0 ? t0 + resend_every : INT64_MAX;
   CanFrame f;
   while (outstanding_ > 0) {
     if (stop_requested(r)) return false;
@@ -258,7 +269,19 @@ bool PlantLoop::wait_for_reply(RunResult& r) {
       outstanding_ = 0;
       break;
     }
-    const int64_t now = mono_ns();
+    int64_t now = mono_ns();
+    if (now >= resend_at && now < deadline) {
+      // No answer within the reply timeout: the sample or its answer was lost (loop.hpp).
+      ++stats_.imu_resends;
+      const Status s = nodes_.resend_imu();
+      if (faults_) {  // what the fault layer did to the resend is this loop's to find out again
+        (void)faults_->take_silently_lost_imu();
+        (void)faults_->take_unanswerable_imu();
+      }
+      if (fatal(s)) return fail_bus(s, "resending a sample", r);
+      resend_at = now + resend_every;
+    }
+    now = mono_ns();
     if (now >= deadline) {
       r.reason = ExitReason::kStalled;
       r.stall = {true, false, plant_.time_us(), outstanding_t_us_, (now - t0) / 1000};
@@ -268,8 +291,9 @@ bool PlantLoop::wait_for_reply(RunResult& r) {
                   seconds(config_.stall_timeout_us) + " s";
       return false;
     }
-    const Status st =
-        vehicle_port_.transport().receive(f, std::min((deadline - now + 999) / 1000, kWaitSliceUs));
+    const int64_t until_resend_us = resend_at == INT64_MAX ? kWaitSliceUs : (resend_at - now + 999) / 1000;
+    const Status st = vehicle_port_.transport().receive(
+        f, std::min({(deadline - now + 999) / 1000, until_resend_us, kWaitSliceUs}));
     if (!handle_status(vehicle_port_, st, f, r)) return false;
   }
   stats_.wait_ns += mono_ns() - t0;

@@ -306,12 +306,22 @@ PlantNodes::EmitResult PlantNodes::emit_due(const plant::Samples& s, int64_t t) 
     m.timestamp_us = s.imu.t_us;
     m.angular_velocity_B = f3(s.imu.gyro_B_rad_s);
     m.specific_force_B = f3(s.imu.accel_B_m_s2);
-    send(*vehicle_, TxKind::kImuSample, imu_pub_.publish(m, frames_));
+    const dc::EncodeResult e = imu_pub_.publish(m, frames_);
+    if (e.ok() && e.frames <= last_imu_.size()) {
+      std::copy_n(frames_.begin(), e.frames, last_imu_.begin());
+      last_imu_frames_ = e.frames;
+    }
+    send(*vehicle_, TxKind::kImuSample, e);
   }
   if (instrument_ != nullptr && instrument_ != vehicle_) note(instrument_->flush());
   note(vehicle_->flush());
   imu_out();
   return r;
+}
+
+Status PlantNodes::resend_imu() noexcept {
+  if (last_imu_frames_ == 0 || !imu_node_->enabled) return Status::kOk;
+  return vehicle_->send(TxKind::kImuSample, std::span<const CanFrame>(last_imu_.data(), last_imu_frames_));
 }
 
 PlantNodes::RxEvent PlantNodes::on_frame(BusPort& port, const CanFrame& frame, int64_t now_us) noexcept {

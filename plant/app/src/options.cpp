@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/dronecan/standard_types.hpp"
@@ -70,6 +71,9 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
   app.add_option("--ready-fd", o.ready_fd, "write \"ready\\n\" to this descriptor once the buses are open");
   app.add_option("--controller-node", o.controller_node, "node ID of the controller (1..127)");
   app.add_option("--stall-timeout", o.stall_timeout_s, "lockstep: wall-clock bound on a reply [s]");
+  app.add_option("--reply-timeout", o.reply_timeout_s,
+                 "lockstep: resend an ImuSample unanswered this long [s] (a frame lost on a real bus); 0 = "
+                 "never; default 0.25 on SocketCAN or with a 'lose' fault, else 0");
   app.add_option("--start-timeout", o.start_timeout_s,
                  "bound on the wait for the controller's first NodeStatus [s] (default: --stall-timeout)");
   app.add_flag("--fd", o.fd, "send CAN FD frames");
@@ -194,6 +198,14 @@ RunConfig make_run_config(const Options& o) {
       throw ConfigError(std::string("--faults: ") + e.what());
     }
   }
+  // Where frames can be lost (a real bus, or a fault that loses them) a lost sample or reply is
+  // resent after the reply timeout; simbus loses nothing, so there the wait is the stall bound alone.
+  bool loses_frames = !bus::socketcan_interface(o.bus).empty();
+  for (const FaultEntry& e : c.faults.entries)
+    loses_frames = loses_frames || (e.kind == FaultKind::kFrames && e.frames.action == FrameAction::kLose);
+  c.reply_timeout_us = seconds_to_us(o.reply_timeout_s.value_or(loses_frames ? kDefaultReplyTimeoutS : 0.0),
+                                     "--reply-timeout");
+  if (c.reply_timeout_us < 0) throw ConfigError("--reply-timeout: must be >= 0");
   if (o.gs_repeat_hz > 0.0) {
     try {
       c.gs_repeat_period_us = plant::period_us_for(o.gs_repeat_hz, dt, "--gs-repeat-hz");

@@ -136,9 +136,17 @@ void latency_object(Json& j, const char* k, const LatencyStats& l) {
   j.close();
 }
 
-void port_object(Json& j, const char* k, const BusPort& p, const std::vector<uint8_t>& nodes) {
+void port_object(Json& j, const char* k, const BusPort& p, const std::vector<uint8_t>& nodes,
+                 const std::optional<bus::CanLinkInfo>& link_start,
+                 const std::optional<bus::CanLinkInfo>& link_end) {
   j.open(k);
   j.kv("uri", p.transport().uri());
+  if (link_start) {
+    j.key("link");
+    j.s += bus::can_link_json(*link_start, link_end ? &*link_end : nullptr, 4);
+  } else {
+    j.kv_null("link");
+  }
   j.kv_array("nodes", nodes.begin(), nodes.end());
   const BusPort::Counters& c = p.counters;
   j.open("tx_transfers");
@@ -191,7 +199,7 @@ int exit_code_of(const RunResult& r) noexcept {
 }
 
 std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& loop, const RunResult& r,
-                        int exit_code) {
+                        int exit_code, const LinkSnapshots& links) {
   const LoopStats& st = loop.stats();
   const plant::Plant& p = loop.plant();
   const plant::PlantCounters& pc = p.counters();
@@ -228,6 +236,8 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   j.close();
   j.kv("samples_unanswered", st.samples_unanswered);
   j.kv("replies_lost_to_faults", st.replies_lost_to_faults);
+  j.kv("reply_timeout_us", c.reply_timeout_us);
+  j.kv("imu_resends", st.imu_resends);
   j.kv("samples_after_controller_gone", st.samples_after_controller_gone);
   j.kv("command_latency_from_stamps", c.latency_from_stamps);
   j.kv_array("esc_timeouts", pc.esc_timeouts.begin(), pc.esc_timeouts.end());
@@ -258,14 +268,16 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   j.kv("write_errors", loop.telemetry() != nullptr ? loop.telemetry()->write_errors() : 0);
   j.close();
   j.open("buses");
-  port_object(j, "vehicle", loop.vehicle_port(), loop.nodes().vehicle_nodes());
+  port_object(j, "vehicle", loop.vehicle_port(), loop.nodes().vehicle_nodes(), links.vehicle_start,
+              links.vehicle_end);
   const BusPort* inst = loop.instrument_port();
   if (inst == nullptr)
     j.kv_null("instrument");
   else if (inst == &loop.vehicle_port())
     j.kv("instrument", "shared with vehicle");
   else
-    port_object(j, "instrument", *inst, loop.nodes().instrument_nodes());
+    port_object(j, "instrument", *inst, loop.nodes().instrument_nodes(), links.instrument_start,
+                links.instrument_end);
   j.close();
   if (c.latency_from_stamps)
     latency_object(j, "stamp_latency_us", st.stamp_latency_us);

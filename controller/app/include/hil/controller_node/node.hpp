@@ -28,6 +28,15 @@
 // A rejected command is evaluated again when it is repeated (e.g. "arm" sent before the ESCs were
 // heard arms once they are).
 //
+// Lockstep recovery (hil-plant retransmits a sample whose answer did not come within its reply
+// timeout, frame for frame, transfer ID included: a DroneCAN duplicate): a duplicate of the sample
+// the last RawCommand answered makes the node send that RawCommand again, frame for frame with its
+// transfer ID, and nothing else (counted `imu_resends_answered`). A receiver that got the first copy
+// drops the second as a duplicate, one that lost it takes this one. A sample the node never got
+// whole (its first copy lost) is not a duplicate: its cycle runs as usual. Either way the plant gets
+// the answer of the lossless run. (A new transfer carrying the timestamp of the last sample is
+// another matter: the library rejects it and the cycle answers with the last command, as always.)
+//
 // IMU-silence watchdog: while armed, a mocap pose captured more than fs.imu_timeout after the last
 // IMU sample disarms (VehicleController::check_imu_silence) and sends the state and one zero
 // RawCommand at once: the only RawCommand that does not answer an IMU sample.
@@ -64,6 +73,7 @@ enum class NodeCounter : uint8_t {
   kIgnoredMessage,          ///< a decoded message of a type the controller does not consume
   kWatchdogDisarm,          ///< disarmed by the IMU-silence watchdog (mocap time)
   kEncodeFailed,            ///< an outgoing transfer could not be encoded (never expected)
+  kImuResendsAnswered,      ///< a duplicate of the sample just answered (lockstep resend): answer repeated
   kCount
 };
 inline constexpr std::size_t kNodeCounterCount = static_cast<std::size_t>(NodeCounter::kCount);
@@ -173,6 +183,13 @@ class ControllerNode {
 
   bool have_last_seq_ = false;
   uint8_t last_seq_ = 0;
+
+  // The last cycle's RawCommand, for a resent sample (see the top): valid while it is the last
+  // RawCommand sent.
+  static constexpr std::size_t kMaxAnswerFrames = dronecan::Publisher<dronecan::RawCommand>::kMaxFrames;
+  std::array<bus::CanFrame, kMaxAnswerFrames> answer_{};
+  std::size_t answer_frames_ = 0;
+  bool have_answer_ = false;
 
   std::array<uint64_t, kNodeCounterCount> counters_{};
 };

@@ -19,10 +19,19 @@
 //                          extrapolated to every frame), cycle_us {sampled, mean, median, p99, max}
 //                          (a control cycle's last frame: decode, control step, encode, send),
 //                          cpu_user_s, cpu_sys_s (getrusage: compute plus waiting and spinning)}
+//   link                   SocketCAN: the interface as the driver reported it at the start and how
+//                          its counters moved until the end (bus::can_link_json: state, berr,
+//                          bitrate, restart_ms, mtu, txqueuelen, during_run {rx_errors,
+//                          rx_over_errors, bus_off, restarts, ...}); null on simbus
+//   link_events            a controller's state changes seen while running (bus::CanLinkMonitor):
+//                          {polls, bus_off_entries, recoveries, passive_entries, bus_off_s}; null
+//                          where there is no controller
 #pragma once
 
+#include <optional>
 #include <string>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/controller_node/cycle_timing.hpp"
 #include "hil/controller_node/node.hpp"
@@ -38,7 +47,9 @@ struct RunInfo {
   bool spin_adaptive = false;
   std::string exit_reason;  ///< e.g. "SIGTERM"
   double wall_time_s = 0.0;
-  const CycleTiming* timing = nullptr;  ///< the loop's sampled timing (null: not reported)
+  const CycleTiming* timing = nullptr;                   ///< the loop's sampled timing (null: not reported)
+  std::optional<bus::CanLinkInfo> link_start, link_end;  ///< SocketCAN: the driver's facts
+  const bus::CanLinkMonitor* link_monitor = nullptr;     ///< a controller's state changes
 };
 
 [[nodiscard]] std::string report_json(const ControllerNode& node, const bus::TransportStats& transport,

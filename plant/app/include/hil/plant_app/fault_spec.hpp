@@ -59,7 +59,10 @@ const char* to_string(FaultMessage m) noexcept;
 
 enum class FaultDirection : uint8_t { kTx, kRx };
 
-enum class FrameAction : uint8_t { kDrop, kDelay, kDuplicate, kReorder, kCorrupt };
+/// kLose is kDrop as a real bus does it: nothing tells the plant's loop (a drop is known to it, so a
+/// dropped sample is not waited for and a dropped reply counts as answered); in lockstep the loop
+/// must find out by itself (its reply timeout) and recover (loop.hpp).
+enum class FrameAction : uint8_t { kDrop, kDelay, kDuplicate, kReorder, kCorrupt, kLose };
 const char* to_string(FrameAction a) noexcept;
 
 /// How a corrupted transfer is damaged; always its LAST frame, so each corrupted transfer makes

@@ -106,6 +106,13 @@ class FaultInjector final : public TxFaultHook {
     unanswerable_imu_ = 0;
     return n;
   }
+  /// ImuSample transfers lost by action `lose` since the last call: the loop waits for their
+  /// answers as if they had gone out (a real bus tells nobody).
+  uint32_t take_silently_lost_imu() noexcept {
+    const uint32_t n = silently_lost_imu_;
+    silently_lost_imu_ = 0;
+    return n;
+  }
 
   /// True while the plant's endpoint on that port is bus-off.
   [[nodiscard]] bool bus_off(const BusPort& port) const noexcept;
@@ -163,6 +170,7 @@ class FaultInjector final : public TxFaultHook {
 
   std::array<bool, 2> bus_off_{};  // vehicle, instrument
   uint32_t unanswerable_imu_ = 0;
+  uint32_t silently_lost_imu_ = 0;
 
   // Sensor faults.
   plant::Samples samples_;

@@ -16,6 +16,15 @@
 //   5. format the telemetry row of t if due (while the controller computes);
 //   6. if the latency rounds to 0 steps, wait for the reply now (the command acts in this step);
 //   7. step physics over [t, t + dt].
+// Lost frames (a real bus: a controller's RX FIFO overran, the frames of one sample or of its reply
+// never arrived; never on simbus): with reply_timeout_us > 0, a wait of 1. that lasts that long
+// resends the outstanding sample (the newest), and again after each further
+// reply_timeout_us, until the stall bound: its frames exactly, transfer ID included (a DroneCAN
+// duplicate). The controller answers the duplicate of a sample it already answered with that same
+// RawCommand frame, transfer ID included (a duplicate the plant drops when the first copy did
+// arrive, only late), and a sample it never got whole with its cycle: the plant applies exactly the
+// command of the lossless run, and the run never waits for an answer that cannot come. Every resend
+// is counted (LoopStats::imu_resends): the harness's "record complete" check fails on it.
 // The wait of 1. comes at the first boundary after the sample even when the command acts later
 // (latency > one step): the controller's frames are stamped with the bus time, so letting the bus
 // time advance before they are in would make the log depend on scheduling. The controller still
@@ -72,6 +81,7 @@ struct LoopStats {
   uint64_t controller_status_seen = 0;    ///< NodeStatus frames of the controller
   uint64_t lockstep_waits = 0;            ///< boundaries where the reply was not in yet
   uint64_t replies_lost_to_faults = 0;    ///< lockstep: a reply dropped or damaged by a receive fault
+  uint64_t imu_resends = 0;  ///< lockstep: samples resent after reply_timeout_us without an answer
   uint64_t samples_after_controller_gone = 0;  ///< samples sent once told the controller is gone
   uint64_t telemetry_rows = 0;
   // Wall-clock split [ns] (informative; never feeds the simulation).

@@ -160,12 +160,17 @@ class PlantNodes {
   PlantNodes(const plant::World& world, const NodesConfig& config, BusPort& vehicle, BusPort* instrument);
 
   struct EmitResult {
-    bool imu_sent = false;                 ///< an ImuSample went out (as the last transfer)
+    bool imu_sent = false;   ///< an ImuSample went out (as the last transfer)
     uint32_t imu_count = 0;  ///< ImuSample transfers that went out (a fault may add or hold some)
     bus::Status worst = bus::Status::kOk;  ///< first failure of a send, if any
   };
   /// Sends every transfer due at step boundary t (see the order at the top). Never allocates.
   EmitResult emit_due(const plant::Samples& samples, int64_t t_us) noexcept;
+
+  /// Sends the frames of the last ImuSample again, now, exactly (the same transfer ID: a DroneCAN
+  /// duplicate): the lockstep recovery of a sample or reply lost on the bus (loop.hpp). kOk when
+  /// there is none to resend.
+  bus::Status resend_imu() noexcept;
 
   /// The outcome of one received frame for the loop.
   struct RxEvent {
@@ -210,6 +215,9 @@ class PlantNodes {
 
   std::array<dronecan::Publisher<dronecan::EscStatus>, plant::kNumRotors> esc_pub_;
   dronecan::Publisher<dronecan::ImuSample> imu_pub_;
+  std::array<bus::CanFrame, dronecan::Publisher<dronecan::ImuSample>::kMaxFrames>
+      last_imu_{};  ///< resend_imu
+  std::size_t last_imu_frames_ = 0;
   dronecan::Publisher<dronecan::MocapPose> mocap_pub_;
   dronecan::Publisher<dronecan::InteractionCommand> gs_pub_;
   std::vector<dronecan::Publisher<dronecan::Wrench>> wall_pub_;  // per wall (unused where no sensor)

@@ -2,7 +2,7 @@
 //
 //   hil-plant --bus URI [--instrument-bus URI] --world FILE [--seed N] [--realtime] [--duration S]
 //             [--telemetry FILE.csv] [--telemetry-every-us N] [--report FILE.json] [--ready-fd FD]
-//             [--controller-node ID] [--stall-timeout S] [--start-timeout S] [--fd]
+//             [--controller-node ID] [--stall-timeout S] [--reply-timeout S] [--start-timeout S] [--fd]
 //             [--latency-us N] [--bitrate BPS] [--data-bitrate BPS] [--spin-us N] [--gs-repeat-hz HZ]
 //             [--disable-node ID]... [--node-health ID=LEVEL]...
 //             [--faults FILE] [--latency-from-stamps]
@@ -46,6 +46,10 @@ struct Options {
   int ready_fd = -1;
   int controller_node = 10;
   double stall_timeout_s = 2.0;
+  /// lockstep: resend the outstanding ImuSample after this long without its RawCommand [s]; 0 =
+  /// never. Default: kDefaultReplyTimeoutS on a SocketCAN vehicle bus or with a fault that loses
+  /// frames (action lose), 0 on simbus (which loses nothing).
+  std::optional<double> reply_timeout_s;
   std::optional<double> start_timeout_s;  ///< default: stall_timeout_s
   bool fd = false;                        ///< CAN FD frames on both buses
   std::optional<int64_t> latency_us;      ///< lockstep command latency; default from the bus-load model
@@ -70,6 +74,10 @@ struct Options {
 /// of a sweep need; against a minimal scripted peer it helped (49× against 31×). Real time: 0.
 inline constexpr int32_t kDefaultLockstepSpinUs = 0;
 
+/// Default --reply-timeout where frames can be lost [s]: 100 times a lockstep round trip under
+/// emulation, so a slow peer is not taken for a lost frame, and short against the stall bound.
+inline constexpr double kDefaultReplyTimeoutS = 0.25;
+
 /// A flag or world-file error; what() is the message to print (exit 2).
 class ConfigError : public std::runtime_error {
  public:
@@ -89,6 +97,7 @@ struct RunConfig {
   int64_t latency_steps = 0;  ///< ceil(latency_us / dt_us)
   bool latency_from_bus_model = true;
   int64_t stall_timeout_us = 0;
+  int64_t reply_timeout_us = 0;  ///< lockstep: resend an unanswered sample after this long; 0 = never
   int64_t start_timeout_us = 0;
   int64_t telemetry_every_us = 0;
   int64_t gs_repeat_period_us = 0;  ///< 0: no repeats
