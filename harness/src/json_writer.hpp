@@ -24,6 +24,8 @@ class JsonWriter {
   JsonWriter& value(int v) { return value(static_cast<int64_t>(v)); }
   JsonWriter& value(bool v);
   JsonWriter& null();
+  /// A value that is already JSON text (another writer's object), inserted as it is.
+  JsonWriter& raw(std::string_view json);
   template <class T>
   JsonWriter& field(std::string_view k, const T& v) {
     key(k);

@@ -147,7 +147,7 @@ Recorder::Recorder(std::vector<RecordedBus> buses, int64_t poll_us, bool hold_se
     auto lane = std::make_unique<Lane>();
     lane->bus = b;
     bus::BusOptions opt;
-    opt.fd = true;
+    opt.fd_if_available = true;  // FD frames where the bus carries them; a classic-only can0 is fine
     opt.error_frames = true;
     opt.spin_us = 0;
     opt.rx_buffer_bytes = 32 * 1024 * 1024;  // SocketCAN: seconds of traffic while descheduled

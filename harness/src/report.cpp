@@ -64,7 +64,7 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
 }  // namespace
 
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
-                                 const std::string& expect_end) {
+                                 const std::string& expect_end, const RunAccounting* accounting) {
   std::vector<RunCheck> c;
   if (expect_end == to_string(RunEnd::kCompleted))
     c.push_back({"run completed", run.ran_to_end(),
@@ -74,11 +74,32 @@ std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus
                  std::string(to_string(run.end)) + ": " + run.message});
   uint64_t lost = 0;
   for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
-  c.push_back({"record complete", lost == 0 && bus.bad_lines == 0,
-               lost == 0 && bus.bad_lines == 0
-                   ? std::to_string(bus.frames) + " frames recorded, none lost"
-                   : std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
-                         " unreadable lines in bus.log"});
+  std::vector<std::string> problems;
+  if (lost > 0) problems.push_back(std::to_string(lost) + " frames lost by the recorder");
+  if (bus.bad_lines > 0) problems.push_back(std::to_string(bus.bad_lines) + " unreadable lines in bus.log");
+  if (accounting != nullptr)
+    for (const std::string& p : accounting->problems())
+      if (p.find("recorder") == std::string::npos) problems.push_back(p);
+  std::string detail;
+  if (problems.empty()) {
+    detail = std::to_string(bus.frames) + " frames recorded, none lost";
+    if (accounting != nullptr && accounting->computed) {
+      uint64_t plant = 0, ctl = 0;
+      bool have_plant = false, have_ctl = false;
+      for (const BusAccount& b : accounting->buses) {
+        if (b.plant_sent) plant += *b.plant_sent, have_plant = true;
+        if (b.controller_sent) ctl += *b.controller_sent, have_ctl = true;
+      }
+      if (have_plant || have_ctl)
+        detail += "; every frame sent was recorded (" +
+                  (have_plant ? "hil-plant " + std::to_string(plant) : std::string()) +
+                  (have_plant && have_ctl ? ", " : "") +
+                  (have_ctl ? "hil-controller " + std::to_string(ctl) : std::string()) + ")";
+    }
+  } else {
+    for (const std::string& p : problems) detail += (detail.empty() ? "" : "; ") + p;
+  }
+  c.push_back({"record complete", problems.empty(), detail});
   return c;
 }
 
@@ -188,7 +209,23 @@ void write_result_json(const Report& r, const std::string& path) {
         .end_object();
   }
   w.end_array();
+  // SocketCAN: the interfaces as their drivers reported them before the start and how their
+  // counters moved during the run; what the checks before the start warned about.
+  w.key("links").begin_array();
+  for (const LinkRecord& l : run.links) {
+    w.begin_object().field("role", l.role).field("interface", l.ifname);
+    if (l.have_start)
+      w.key("link").raw(bus::can_link_json(l.start, l.have_end ? &l.end : nullptr, 6));
+    else
+      w.field("error", l.error);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("link_warnings").begin_array();
+  for (const std::string& s : run.link_warnings) w.value(s);
+  w.end_array();
   w.end_object();
+  w.key("accounting").raw(r.accounting != nullptr ? accounting_json(*r.accounting, 2) : std::string("null"));
   // Every fault of the scenario; the plant's injector counts are in reports.hil-plant.faults.
   w.key("faults").begin_array();
   for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {

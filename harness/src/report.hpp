@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bus_accounting.hpp"
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
 #include "plot.hpp"
@@ -24,15 +25,19 @@ struct RunCheck {
   std::string detail;
 };
 /// "run completed" (or, when the scenario expects another end, "run ended as expected") and "record
-/// complete".
+/// complete": nothing lost by the recorder, bus.log readable; and, with `accounting`, every frame a
+/// process sent recorded, nothing lost at a receiver, no lockstep resend (what `accounting`,
+/// bus_accounting.hpp, found).
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
-                                 const std::string& expect_end = "completed");
+                                 const std::string& expect_end = "completed",
+                                 const RunAccounting* accounting = nullptr);
 
 struct Report {
   const Scenario* scenario = nullptr;
   const RunOutcome* run = nullptr;
   const BusLogSummary* bus = nullptr;
   const Judgement* judgement = nullptr;
+  const RunAccounting* accounting = nullptr;  ///< null: not accounted (result.json says so)
   std::vector<RunCheck> checks;
   std::vector<RunEvent> events;  ///< what happened when (fault_metrics.hpp), for result.json and the summary
   [[nodiscard]] bool pass() const;

@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "bus_accounting.hpp"
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
 #include "hil/plant_app/telemetry.hpp"
@@ -245,6 +247,17 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
     out.buses.push_back({label_of(instrument_uri), instrument_uri,
                          dir + "/bus-" + label_of(instrument_uri) + ".rec", is_simbus(instrument_uri)});
 
+  // A real CAN bus must be usable before anything starts (bus::check_can_link).
+  out.controller_uri = opt.controller_bus.empty() ? vehicle_uri : opt.controller_bus;
+  if (const auto refused = read_links_at_start(
+          out, {{"vehicle", vehicle_uri}, {"instrument", instrument_uri}, {"controller", out.controller_uri}},
+          sc.buses.bitrate, bus::netlink_can_link_reader());
+      !refused.empty()) {
+    out.message = "the CAN bus is not ready:";
+    for (const std::string& r : refused) out.message += "\n  " + r;
+    return out;
+  }
+
   std::unique_ptr<Recorder> recorder;
   try {
     // Lockstep: the recorder holds the senders of a simbus bus rather than lose frames to a loaded
@@ -304,6 +317,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
         msg += sep + ("truth.csv not recovered: " + err);
     }
     recorder->stop();
+    read_links_at_end(out, bus::netlink_can_link_reader());
     out.recorder = recorder->stats();
     out.sim_time_reached_us = recorder->sim_time_us();
     out.phases.stopped_s = since_start();
@@ -414,7 +428,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   SpawnSpec cs;
   cs.exe = ctl_exe;
   cs.args = {"--bus",
-             vehicle_uri,
+             out.controller_uri,
              "--node-id",
              "10",
              "--params",

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/bus/can_link.hpp"
 #include "process.hpp"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -57,6 +58,10 @@ struct RunOptions {
   /// pin_controller (no reservation). A --cpu in plant_args/controller_args wins for that process.
   enum class Pin { kAuto, kOff, kExplicit } pin = Pin::kAuto;
   int pin_plant = -1, pin_controller = -1;
+  /// SocketCAN: hil-controller's own interface on the vehicle bus ("" = the vehicle bus's): a second
+  /// CAN controller wired to the same bus, as on the vehicle (hil-plant on can0, hil-controller on
+  /// can1). The recorder listens on the vehicle bus's interface with its own socket.
+  std::string controller_bus;
   std::vector<std::string> plant_args;       ///< appended to hil-plant's command line (benchmarks)
   std::vector<std::string> controller_args;  ///< appended to hil-controller's command line
 };
@@ -82,6 +87,16 @@ struct ProcessOutcome {
   bool stopped_by_harness = false;  ///< the harness sent SIGTERM/SIGKILL (normal for the controller)
 };
 
+/// A SocketCAN interface of the run as its driver reported it before the processes started and
+/// after they stopped (bus/can_link.hpp).
+struct LinkRecord {
+  std::string role;    ///< "vehicle", "instrument" or "controller" (hil-controller's own interface)
+  std::string ifname;  ///< e.g. "can0"
+  bool have_start = false, have_end = false;
+  bus::CanLinkInfo start, end;
+  std::string error;  ///< why it could not be read
+};
+
 struct RunOutcome {
   RunEnd end = RunEnd::kSetupFailed;
   std::string message;  ///< one line: what happened, which process, when
@@ -89,6 +104,9 @@ struct RunOutcome {
   ProcessOutcome controller;
   ProcessOutcome gcs;  ///< only with RunOptions::external_gcs
   std::vector<RecordedBus> buses;
+  std::string controller_uri;     ///< the bus hil-controller was given (the vehicle bus, or --controller-bus)
+  std::vector<LinkRecord> links;  ///< every SocketCAN interface of the run
+  std::vector<std::string> link_warnings;  ///< what check_can_link warned about before the start
   std::vector<RecorderStats> recorder;
   std::string bus_log;  ///< the merged candump log of every bus
   /// bus.log's frames in memory, in its order (empty if the merge failed); frame_labels[lane] is

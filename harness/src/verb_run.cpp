@@ -8,8 +8,10 @@
 #include <ctime>
 #include <filesystem>
 
+#include "bus_accounting.hpp"
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "hil/bus/can_link.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -92,6 +94,10 @@ int verb_run(int argc, char** argv) {
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
   app.add_option("--controller-arg", ctl_args, "one more argument for hil-controller (repeatable)");
+  std::string controller_bus;
+  app.add_option("--controller-bus", controller_bus,
+                 "SocketCAN: hil-controller's own interface on the vehicle bus, a second controller wired to "
+                 "it (e.g. --bus can0,can2 --controller-bus can1); default: the vehicle bus's interface");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,7 +129,13 @@ int verb_run(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
+  if (!controller_bus.empty() && bus::socketcan_interface(sc.buses.vehicle).empty()) {
+    std::fprintf(stderr, "hil run: --controller-bus %s: the vehicle bus (%s) is not a SocketCAN interface\n",
+                 controller_bus.c_str(), sc.buses.vehicle.c_str());
+    return 2;
+  }
   RunOptions opt;
+  opt.controller_bus = controller_bus;
   opt.out_dir = out.empty() ? default_out_dir(sc.name) : out;
   opt.plant_exe = plant_exe;
   opt.controller_exe = ctl_exe;
@@ -146,6 +158,7 @@ int verb_run(int argc, char** argv) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return 2;
   }
+  for (const std::string& w : run.link_warnings) std::fprintf(stderr, "hil run: warning: %s\n", w.c_str());
   if (run.end == RunEnd::kSetupFailed) {
     std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
     return 2;
@@ -160,6 +173,7 @@ int verb_run(int argc, char** argv) {
   } catch (const std::exception& e) {
     record_note = e.what();
   }
+  const RunAccounting accounting = account_run(run, sc, 10, gcs_script ? 40 : -1);
   try {
     decoded = run.frames.empty() ? decode_bus_series(run.bus_log, bus)
                                  : decode_bus_series(run.frames, run.frame_labels, bus);
@@ -177,7 +191,8 @@ int verb_run(int argc, char** argv) {
   rep.run = &run;
   rep.bus = &bus;
   rep.judgement = &j;
-  rep.checks = run_checks(run, bus, sc.harness.expect_end);
+  rep.accounting = &accounting;
+  rep.checks = run_checks(run, bus, sc.harness.expect_end, &accounting);
   if (!sc.faults.entries.empty()) rep.events = run_events(sc, all, facts);
   if (!record_note.empty()) rep.checks.push_back({"record readable", false, record_note});
   const std::string telemetry = opt.out_dir + "/telemetry.csv";

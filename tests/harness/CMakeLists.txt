@@ -60,6 +60,13 @@ foreach(f ${HIL_SUPERVISION})
   set_tests_properties(harness.supervision.${n} PROPERTIES LABELS "harness;supervision" TIMEOUT 120)
 endforeach()
 
+# A frame lost in lockstep (a real bus's loss, injected with the fault action `lose`): resent, the
+# same flight as without the loss, "record complete" fails.
+add_test(NAME harness.lockstep_loss
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_loss.sh $<TARGET_FILE:hil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/loss/lockstep_loss.yaml ${CMAKE_CURRENT_BINARY_DIR}/lockstep-loss)
+set_tests_properties(harness.lockstep_loss PROPERTIES LABELS "harness;faults" TIMEOUT 300)
+
 # SIGINT to a running `hil run` (real time, interrupted once its frames span 2 s): both children stop,
 # the partial result and logs are written, exit 130.
 add_test(NAME harness.sigint

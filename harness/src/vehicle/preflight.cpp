@@ -133,6 +133,7 @@ PreflightResult run_preflight(const PreflightOptions& o) {
       n.esc_status_age_us = t_end - esc_at[static_cast<std::size_t>(id)];
   }
   obs.rx_overrun = bus->stats()[bus::Counter::kRxOverrun];
+  if (bus::CanLinkInfo li; bus->link(li)) obs.link = li;
   return judge_preflight(o, obs);
 }
 
@@ -200,6 +201,9 @@ PreflightResult judge_preflight(const PreflightOptions& o, const BusObservation&
   if (obs.rx_overrun > 0)
     r.problems.push_back(
         {"bus", std::to_string(obs.rx_overrun) + " frames lost by preflight's own endpoint (overrun)"});
+  if (obs.link)
+    for (const bus::LinkFinding& f : bus::check_can_link(*obs.link, o.timing.bitrate))
+      (f.refuse ? void(r.problems.push_back({"link", f.what})) : void(r.warnings.push_back(f.what)));
   return r;
 }
 
@@ -251,6 +255,8 @@ std::string preflight_report(const PreflightOptions& o, const PreflightResult& r
                 .c_str()
           : "");
   out += line;
+  if (obs.link) out += "link: " + bus::describe(*obs.link) + "\n";
+  for (const std::string& w : r.warnings) out += "warning: " + w + "\n";
   if (r.ok()) {
     out += "preflight OK: every required node is present, healthy and operational\n";
   } else {

@@ -12,7 +12,11 @@
 //     esc_status_timeout_us at the end (the controller's esc_offline rule);
 //   - the bus load (frames/s, and bits/s of worst-case stuffed frames at the bit rate, GetNodeInfo
 //     traffic excluded since preflight causes it) at most `load_budget` of the bit rate;
-//   - no error frames (SocketCAN: bus-off, error-passive/warning, protocol errors; simbus has none).
+//   - no error frames (SocketCAN: bus-off, error-passive/warning, protocol errors; simbus has none);
+//   - SocketCAN: the driver's own report of the interface, read by rtnetlink at the end of the
+//     window (bus/can_link.hpp, check_can_link): refused when it is down, BUS-OFF or ERROR-PASSIVE,
+//     or a controller whose bit rate is not the configured one (timing.bitrate, --bitrate); a
+//     warning for ERROR-WARNING and restart-ms 0.
 // Every failed check is one Problem naming the node (role and ID) or the bus.
 #pragma once
 
@@ -22,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/control/node_check.hpp"
 #include "hil/dronecan/bus_load.hpp"
 
@@ -64,7 +69,8 @@ struct BusObservation {
   bool bus_off = false, error_passive = false, error_warning = false;
   int max_tx_errors = -1, max_rx_errors = -1;  ///< -1: no counters reported
   uint64_t rx_overrun = 0;
-  std::array<NodeSeen, 128> nodes{};  ///< by node ID (index 0 unused)
+  std::array<NodeSeen, 128> nodes{};     ///< by node ID (index 0 unused)
+  std::optional<bus::CanLinkInfo> link;  ///< SocketCAN: the driver's report (none on simbus)
 };
 
 struct Problem {
@@ -75,6 +81,7 @@ struct Problem {
 struct PreflightResult {
   BusObservation obs;
   std::vector<Problem> problems;
+  std::vector<std::string> warnings;  ///< what does not fail preflight but should be known
   double frames_per_s = 0, utilisation = 0;
   [[nodiscard]] bool ok() const { return problems.empty(); }
 };

@@ -1,0 +1,312 @@
+#include "bus_accounting.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <initializer_list>
+
+#include "hil/bus/can_link.hpp"
+#include "hil/dronecan/bus_load.hpp"
+#include "hil/dronecan/can_id.hpp"
+#include "json_writer.hpp"
+
+namespace hil::harness {
+namespace {
+
+YAML::Node load_report(const std::string& path) {
+  try {
+    const YAML::Node n = YAML::LoadFile(path);
+    if (n.IsMap()) return n;
+  } catch (const std::exception&) {
+  }
+  return YAML::Node();
+}
+
+// n[k0][k1]... without yaml-cpp's exceptions: an invalid node where a key is missing (a process
+// that crashed writes no report, or one without that part).
+YAML::Node at(const YAML::Node& n, std::initializer_list<const char*> path) {
+  YAML::Node cur = n;
+  for (const char* k : path) {
+    const YAML::Node& c = cur;  // const: a missing key is not created
+    if (!c || !c.IsMap() || !c[k]) return YAML::Node(YAML::NodeType::Undefined);
+    cur.reset(c[k]);  // rebinds (operator= would write into the node shared with `n`)
+  }
+  return cur;
+}
+
+uint64_t u64(const YAML::Node& n) {
+  try {
+    return n && n.IsScalar() ? n.as<uint64_t>() : 0;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+std::optional<uint64_t> opt_u64(const YAML::Node& n) {
+  if (!n || !n.IsScalar()) return std::nullopt;
+  try {
+    return n.as<uint64_t>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// The DroneCAN source node of a frame (0: anonymous, or not an extended frame).
+int source_node(const bus::CanFrame& f) {
+  if (!f.extended()) return -1;
+  return dronecan::parse_can_id(f.id).source_node_id;
+}
+
+std::string num(double v, const char* fmt = "%.6g") {
+  char b[48];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<std::string> read_links_at_start(
+    RunOutcome& out, const std::vector<std::pair<std::string, std::string>>& role_uris,
+    uint32_t expected_bitrate, bus::CanLinkReader& reader) {
+  std::vector<std::string> refusals;
+  for (const auto& [role, uri] : role_uris) {
+    const std::string ifname = bus::socketcan_interface(uri);
+    if (ifname.empty()) continue;
+    bool seen = false;
+    for (const LinkRecord& l : out.links) seen = seen || l.ifname == ifname;
+    if (seen) continue;
+    LinkRecord rec;
+    rec.role = role;
+    rec.ifname = ifname;
+    rec.have_start = reader.read(ifname, rec.start, rec.error);
+    if (rec.have_start)
+      for (const bus::LinkFinding& f : bus::check_can_link(rec.start, expected_bitrate))
+        (f.refuse ? refusals : out.link_warnings).push_back(role + " bus: " + f.what);
+    out.links.push_back(rec);
+  }
+  return refusals;
+}
+
+void read_links_at_end(RunOutcome& out, bus::CanLinkReader& reader) {
+  for (LinkRecord& l : out.links) {
+    std::string err;
+    if (l.have_start) l.have_end = reader.read(l.ifname, l.end, err);
+  }
+}
+
+uint64_t BusAccount::missing() const {
+  uint64_t m = 0;
+  if (plant_sent && *plant_sent > from_plant) m += *plant_sent - from_plant;
+  if (controller_sent && *controller_sent > from_controller) m += *controller_sent - from_controller;
+  return m;
+}
+
+uint64_t BusAccount::lost_at_receivers() const {
+  return recorder_overrun + plant_rx_overrun + controller_rx_overrun + plant_rx_overflow +
+         controller_rx_overflow + driver_rx_over_errors;
+}
+
+uint64_t RunAccounting::missing() const {
+  uint64_t m = 0;
+  for (const auto& b : buses) m += b.missing();
+  return m;
+}
+
+uint64_t RunAccounting::lost() const {
+  uint64_t m = 0;
+  for (const auto& b : buses) m += b.lost_at_receivers();
+  return m;
+}
+
+std::vector<std::string> RunAccounting::problems() const {
+  std::vector<std::string> p;
+  if (!computed) return p;
+  for (const auto& b : buses) {
+    auto add = [&](uint64_t n, const std::string& what) {
+      if (n > 0) p.push_back(b.label + ": " + std::to_string(n) + " " + what);
+    };
+    if (b.plant_sent && *b.plant_sent > b.from_plant)
+      add(*b.plant_sent - b.from_plant, "frames sent by hil-plant are missing from bus.log (sent " +
+                                            std::to_string(*b.plant_sent) + ", recorded " +
+                                            std::to_string(b.from_plant) + ")");
+    if (b.controller_sent && *b.controller_sent > b.from_controller)
+      add(*b.controller_sent - b.from_controller,
+          "frames sent by hil-controller are missing from bus.log (sent " +
+              std::to_string(*b.controller_sent) + ", recorded " + std::to_string(b.from_controller) + ")");
+    add(b.plant_rx_overrun, "frames lost by hil-plant's socket (rx_overrun)");
+    add(b.controller_rx_overrun, "frames lost by hil-controller's socket (rx_overrun)");
+    add(b.plant_rx_overflow, "controller RX FIFO overruns reported to hil-plant (err_rx_overflow)");
+    add(b.controller_rx_overflow, "controller RX FIFO overruns reported to hil-controller (err_rx_overflow)");
+    add(b.driver_rx_over_errors, "RX overruns counted by the drivers (rx_over_errors)");
+  }
+  if (imu_resends > 0)
+    p.push_back("lockstep: " + std::to_string(imu_resends) +
+                " IMU samples resent after hil-plant's reply timeout (a sample or its RawCommand was lost; " +
+                std::to_string(imu_resends_answered) + " answered again by hil-controller)");
+  return p;
+}
+
+RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int controller_node,
+                          int external_gcs_node) {
+  RunAccounting a;
+  if (run.frames.empty() && !run.buses.empty()) {
+    a.note = "no frames in memory (bus.log could not be merged): not accounted";
+    return a;
+  }
+  a.computed = true;
+  // The simulated time the frames span: the scenario's length when the run reached its end.
+  const int64_t reached = std::max<int64_t>(run.sim_time_reached_us, 0);
+  a.sim_seconds = static_cast<double>(run.ran_to_end() ? sc.duration_us() : reached) * 1e-6;
+  const YAML::Node plant = load_report(run.plant.report_path);
+  const YAML::Node ctl = load_report(run.controller.report_path);
+  if (!plant) a.note += "no hil-plant report: its frames are not compared; ";
+  if (!ctl) a.note += "no hil-controller report: its frames are not compared; ";
+  for (std::size_t i = 0; i < run.buses.size(); ++i) {
+    BusAccount b;
+    b.label = run.buses[i].label;
+    b.uri = run.buses[i].uri;
+    const bool vehicle = i == 0;
+    const YAML::Node port = at(plant, {"buses", vehicle ? "vehicle" : "instrument"});
+    if (port && port.IsMap()) {
+      b.plant_sent = opt_u64(at(port, {"transport", "tx_frames"}));
+      b.plant_rx_overrun = u64(at(port, {"transport", "rx_overrun"}));
+      b.plant_rx_overflow = u64(at(port, {"transport", "err_rx_overflow"}));
+    }
+    if (vehicle && ctl) {
+      b.controller_sent = opt_u64(at(ctl, {"transport", "tx_frames"}));
+      b.controller_rx_overrun = u64(at(ctl, {"transport", "rx_overrun"}));
+      b.controller_rx_overflow = u64(at(ctl, {"transport", "err_rx_overflow"}));
+    }
+    if (i < run.recorder.size()) b.recorder_overrun = run.recorder[i].overrun;
+    a.buses.push_back(b);
+  }
+  // The frames: attribution and bits.
+  std::vector<dronecan::BusTiming> timing(a.buses.size());
+  for (std::size_t i = 0; i < a.buses.size(); ++i) {
+    BusAccount& b = a.buses[i];
+    const std::string ifname = bus::socketcan_interface(b.uri);
+    for (const LinkRecord& l : run.links)
+      if (l.ifname == ifname && l.have_start && l.start.controller() && l.start.bitrate > 0 &&
+          b.bitrate == 0) {
+        b.bitrate = l.start.bitrate;
+        b.bitrate_source = "driver";
+      }
+    if (b.bitrate == 0 && sc.buses.bitrate > 0) {
+      b.bitrate = sc.buses.bitrate;
+      b.bitrate_source = "scenario";
+    }
+    if (b.bitrate == 0) {
+      b.bitrate = 1'000'000;
+      b.bitrate_source = "assumed (the vehicle bus's 1 Mbit/s)";
+    }
+    timing[i].bitrate = b.bitrate;
+    b.seconds = a.sim_seconds;
+  }
+  for (const MergedFrame& m : run.frames) {
+    if (m.lane >= a.buses.size()) continue;
+    BusAccount& b = a.buses[m.lane];
+    if (m.frame.error()) {
+      ++b.error_frames;
+      continue;
+    }
+    ++b.frames;
+    b.bits += dronecan::frame_time_us(m.frame, timing[m.lane]) * 1e-6 * b.bitrate;
+    const int src = source_node(m.frame);
+    if (m.lane == 0 && src == controller_node)
+      ++b.from_controller;
+    else if (m.lane == 0 && external_gcs_node >= 0 && src == external_gcs_node)
+      ++b.from_others;
+    else
+      ++b.from_plant;
+  }
+  // The drivers' counters during the run, on every interface of each bus.
+  for (BusAccount& b : a.buses) {
+    const std::string ifname = bus::socketcan_interface(b.uri);
+    for (const LinkRecord& l : run.links) {
+      const bool on_bus = l.ifname == ifname || (&b == &a.buses.front() && l.role == "controller");
+      if (!on_bus || !l.have_start || !l.have_end) continue;
+      b.driver_rx_over_errors += l.end.counters.rx_over_errors -
+                                 std::min(l.end.counters.rx_over_errors, l.start.counters.rx_over_errors);
+      b.driver_rx_errors +=
+          l.end.counters.rx_errors - std::min(l.end.counters.rx_errors, l.start.counters.rx_errors);
+    }
+  }
+  if (!a.buses.empty()) {
+    dronecan::BusTiming t;
+    t.bitrate = a.buses[0].bitrate;
+    a.buses[0].model_utilisation =
+        dronecan::compute_load(dronecan::default_vehicle_schedule(dronecan::Transport::kClassic),
+                               dronecan::Transport::kClassic, t)
+            .utilisation;
+  }
+  if (plant) {
+    a.imu_resends = u64(at(plant, {"imu_resends"}));
+    for (const char* port : {"vehicle", "instrument"}) {
+      const YAML::Node t = at(plant, {"buses", port, "transport"});
+      if (!t || !t.IsMap()) continue;
+      a.plant_tx_queue_waits += u64(at(t, {"tx_queue_waits"}));
+      a.plant_tx_queue_wait_us += u64(at(t, {"tx_queue_wait_us"}));
+      a.plant_tx_buffer_full += u64(at(t, {"tx_buffer_full"}));
+    }
+  }
+  if (ctl) {
+    a.imu_resends_answered = u64(at(ctl, {"node", "imu_resends_answered"}));
+    a.controller_tx_queue_waits = u64(at(ctl, {"transport", "tx_queue_waits"}));
+    a.controller_tx_queue_wait_us = u64(at(ctl, {"transport", "tx_queue_wait_us"}));
+    a.controller_tx_buffer_full = u64(at(ctl, {"transport", "tx_buffer_full"}));
+  }
+  return a;
+}
+
+std::string accounting_json(const RunAccounting& a, int indent) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  if (!a.computed) return "{\"computed\": false, \"note\": \"" + JsonWriter::escape(a.note) + "\"}";
+  auto opt = [](const std::optional<uint64_t>& v) { return v ? std::to_string(*v) : std::string("null"); };
+  std::string s =
+      "{\n" + pad + "  \"computed\": true,\n" + pad + "  \"note\": \"" + JsonWriter::escape(a.note) + "\",\n";
+  s += pad + "  \"sim_seconds\": " + num(a.sim_seconds) + ",\n";
+  s += pad + "  \"frames_missing\": " + std::to_string(a.missing()) + ",\n";
+  s += pad + "  \"frames_lost_at_receivers\": " + std::to_string(a.lost()) + ",\n";
+  s += pad + "  \"lockstep\": {\"imu_resends\": " + std::to_string(a.imu_resends) +
+       ", \"imu_resends_answered\": " + std::to_string(a.imu_resends_answered) + "},\n";
+  const double sec = a.sim_seconds > 0 ? a.sim_seconds : 1.0;
+  s += pad + "  \"tx_queue_full\": {\"plant_waits\": " + std::to_string(a.plant_tx_queue_waits) +
+       ", \"plant_waits_per_sim_s\": " + num(static_cast<double>(a.plant_tx_queue_waits) / sec) +
+       ", \"plant_wait_us\": " + std::to_string(a.plant_tx_queue_wait_us) +
+       ", \"plant_gave_up\": " + std::to_string(a.plant_tx_buffer_full) +
+       ", \"controller_waits\": " + std::to_string(a.controller_tx_queue_waits) +
+       ", \"controller_waits_per_sim_s\": " + num(static_cast<double>(a.controller_tx_queue_waits) / sec) +
+       ", \"controller_wait_us\": " + std::to_string(a.controller_tx_queue_wait_us) +
+       ", \"controller_gave_up\": " + std::to_string(a.controller_tx_buffer_full) + "},\n";
+  s += pad + "  \"buses\": [";
+  for (std::size_t i = 0; i < a.buses.size(); ++i) {
+    const BusAccount& b = a.buses[i];
+    s += std::string(i == 0 ? "\n" : ",\n") + pad + "    {\"bus\": \"" + b.label + "\", \"uri\": \"" + b.uri +
+         "\", \"frames\": " + std::to_string(b.frames) +
+         ", \"error_frames\": " + std::to_string(b.error_frames) + ",\n" + pad +
+         "     \"recorded_from_plant\": " + std::to_string(b.from_plant) +
+         ", \"sent_by_plant\": " + opt(b.plant_sent) +
+         ", \"recorded_from_controller\": " + std::to_string(b.from_controller) +
+         ", \"sent_by_controller\": " + opt(b.controller_sent) +
+         ", \"recorded_from_others\": " + std::to_string(b.from_others) +
+         ", \"missing\": " + std::to_string(b.missing()) + ",\n" + pad +
+         "     \"lost\": {\"recorder_overrun\": " + std::to_string(b.recorder_overrun) +
+         ", \"plant_rx_overrun\": " + std::to_string(b.plant_rx_overrun) +
+         ", \"controller_rx_overrun\": " + std::to_string(b.controller_rx_overrun) +
+         ", \"plant_err_rx_overflow\": " + std::to_string(b.plant_rx_overflow) +
+         ", \"controller_err_rx_overflow\": " + std::to_string(b.controller_rx_overflow) +
+         ", \"driver_rx_over_errors\": " + std::to_string(b.driver_rx_over_errors) +
+         ", \"driver_rx_errors\": " + std::to_string(b.driver_rx_errors) + "},\n" + pad +
+         "     \"load\": {\"bits\": " + num(b.bits, "%.0f") +
+         ", \"bits_per_sim_s\": " + num(b.bits_per_s(), "%.0f") +
+         ", \"bitrate\": " + std::to_string(b.bitrate) + ", \"bitrate_source\": \"" + b.bitrate_source +
+         "\", \"utilisation\": " + num(b.utilisation(), "%.4f") + ", \"model_utilisation\": " +
+         (b.model_utilisation ? num(*b.model_utilisation, "%.4f") : std::string("null")) +
+         ", \"stuffing\": \"worst case\"}}";
+  }
+  s += "\n" + pad + "  ]\n" + pad + "}";
+  return s;
+}
+
+}  // namespace hil::harness
