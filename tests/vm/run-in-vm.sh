@@ -3,12 +3,18 @@
 # returns the command's output and exit status. The VM sees the host's whole file system read-only,
 # so the command can be any host binary (a test, hil-plant, hil-controller, ...).
 #
-#   tests/vm/run-in-vm.sh [--timeout S] [--cache DIR] [--env NAME=VALUE]... [--mem MB] [--smp N] -- COMMAND [ARGS...]
+#   tests/vm/run-in-vm.sh [--timeout S] [--cache DIR] [--env NAME=VALUE]... [--mem MB] [--smp N] [--realcan]
+#                         -- COMMAND [ARGS...]
 #
 # Inside the VM: Debian's linux-image-6.1.0-*-amd64 kernel (the version apt offers), vcan0 and vcan1
 # up with mtu 72 (CAN FD), lo up, proc/sys/dev/tmp//dev/shm//run mounted, the command run as root in
 # the caller's working directory (read-only; write to /tmp, or to $HIL_VM_OUT, a writable folder
 # whose files are kept on the host and whose path is printed on stderr).
+#
+# --realcan adds four emulated Kvaser PCI cards (one SJA1000 controller each, driver sja1000 +
+# kvaser_pci) on two emulated CAN buses: can0 and can1 on the first bus, can2 and can3 on the
+# second, each brought up as classic CAN at 1 Mbit/s with restart-ms 100 and the driver's default
+# txqueuelen (10). HIL_VM_REALCAN_BITRATE overrides the bit rate.
 #
 # Exit status: the command's, or 124 (timed out), or 125 (the VM could not be prepared or did not
 # boot; the reason is on stderr, on a line starting with "run-in-vm: VM unavailable:").
@@ -24,6 +30,7 @@ TIMEOUT=300
 CACHE=${HIL_VM_CACHE:-$ROOT/build/vm-cache}
 MEM=1024
 SMP=2
+REALCAN=0
 ENVS=()
 
 say() { printf 'run-in-vm: %s\n' "$*" >&2; }
@@ -39,8 +46,9 @@ while [ $# -gt 0 ]; do
     --env) ENVS+=("${2:?--env needs NAME=VALUE}"); shift 2 ;;
     --mem) MEM=${2:?--mem needs MB}; shift 2 ;;
     --smp) SMP=${2:?--smp needs a CPU count}; shift 2 ;;
+    --realcan) REALCAN=1; shift ;;
     --) shift; break ;;
-    -h | --help) sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,26p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) say "unknown option $1 (the command comes after --)"; exit 2 ;;
   esac
 done
@@ -59,14 +67,21 @@ mkdir -p "$CACHE" || unavailable "cannot create the cache folder $CACHE"
 CACHE=$(cd "$CACHE" && pwd)
 case "$CACHE" in *[[:space:]]*) unavailable "the cache path '$CACHE' contains white space" ;; esac
 
-# Modules, in the order they must be loaded (design.md section 5).
-MODULES=(can can-raw can-dev vcan virtio virtio_ring virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci
+# Modules, in the order they must be loaded (sja1000 and kvaser_pci after can-dev: the real CAN
+# controllers of --realcan; loaded in every VM, harmless without the cards).
+MODULES=(can can-raw can-dev vcan sja1000 kvaser_pci virtio virtio_ring virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci
   netfs fscache 9pnet 9pnet_virtio 9p)
 
 # ---- kernel: fetched once into the cache -----------------------------------------------------
 KDIR=$CACHE/kernel
+kernel_complete() {
+  [ -f "$KDIR/vmlinuz" ] && [ -f "$KDIR/VERSION" ] || return 1
+  local m
+  for m in "${MODULES[@]}"; do [ -f "$KDIR/modules/$m.ko" ] || return 1; done
+}
 prepare_kernel() {
-  [ -f "$KDIR/vmlinuz" ] && [ -f "$KDIR/VERSION" ] && return 0
+  kernel_complete && return 0
+  [ -f "$KDIR/vmlinuz" ] && say "the kernel cache in $KDIR lacks modules of this list: fetching it again"
   command -v apt-get >/dev/null && command -v apt-cache >/dev/null ||
     unavailable "no kernel in $KDIR and no apt-get to download one"
   local pkg=""
@@ -109,7 +124,7 @@ prepare_kernel() {
   echo "$pkg $version" >"$work/kernel/VERSION"
   rm -rf "$KDIR"
   mv "$work/kernel" "$KDIR"
-  rm -rf "$work"  # the unpacked package is ~400 MB; only the kernel and 14 modules are kept
+  rm -rf "$work"  # the unpacked package is ~400 MB; only the kernel and 16 modules are kept
 }
 
 # ---- initramfs: busybox, the modules and /init -----------------------------------------------
@@ -142,6 +157,7 @@ RUN=""
 for x in $(cat /proc/cmdline); do
   case "$x" in hil.run=*) RUN=${x#hil.run=} ;; esac
 done
+
 # The guest gets its own writable /tmp and /run; a checkout (and so $RUN) below the host's /tmp or
 # /run would be hidden by them, so its top folder there is bound back over the guest's tmpfs.
 KEEP=""
@@ -194,7 +210,7 @@ prepare_initramfs() {
   flock 9
   prepare_kernel
 ) 9>"$CACHE/.lock"
-[ -f "$KDIR/vmlinuz" ] || exit 125
+kernel_complete || exit 125
 exec 9>"$CACHE/.lock"
 flock 9
 prepare_initramfs
@@ -208,6 +224,14 @@ mkdir -p "$RUN/out"
   echo '#!/bin/sh'
   echo 'export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/tmp TMPDIR=/tmp'
   printf 'export HIL_VM=1 HIL_VM_OUT=%q\n' "$RUN/out"
+  if [ "$REALCAN" = 1 ]; then
+    # The real CAN controllers: classic CAN at the bit rate, automatic restart 100 ms after bus-off,
+    # the driver's default txqueuelen (busybox's ip cannot set bit timing: iproute2 of the host).
+    printf 'for i in can0 can1 can2 can3; do\n'
+    printf '  ip link set "$i" type can bitrate %q restart-ms 100 && ip link set "$i" up ||\n' "${HIL_VM_REALCAN_BITRATE:-1000000}"
+    printf '    { echo "run-in-vm: cannot bring up $i" >&2; exit 125; }\n'
+    printf 'done\n'
+  fi
   for e in "${ENVS[@]}"; do printf 'export %q\n' "$e"; done
   printf 'cd %q 2>/dev/null || cd /\n' "$PWD"
   printf 'exec'
@@ -215,12 +239,19 @@ mkdir -p "$RUN/out"
   printf '\n'
 } >"$RUN/cmd.sh"
 
+CANARGS=()
+if [ "$REALCAN" = 1 ]; then
+  CANARGS=(-object can-bus,id=canbus0 -object can-bus,id=canbus1
+    -device kvaser_pci,canbus=canbus0 -device kvaser_pci,canbus=canbus0
+    -device kvaser_pci,canbus=canbus1 -device kvaser_pci,canbus=canbus1)
+fi
+
 set +e
 # Multi-threaded TCG (one host thread per vCPU) and -cpu max (a TSC clocksource instead of the
 # HPET, newer instruction sets): measured 5x faster on the plant + controller in lockstep than the
 # default single-threaded qemu64.
 timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg,thread=multi -cpu max -smp "$SMP" -m "$MEM" -nodefaults -no-reboot \
-  -display none -monitor none -serial "file:$RUN/console.log" \
+  -display none -monitor none -serial "file:$RUN/console.log" "${CANARGS[@]}" \
   -kernel "$KDIR/vmlinuz" -initrd "$INITRD" \
   -append "console=ttyS0 quiet panic=-1 hil.run=$RUN" \
   -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap,id=host \
