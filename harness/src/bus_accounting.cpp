@@ -20,7 +20,7 @@ YAML::Node load_report(const std::string& path) {
     if (n.IsMap()) return n;
   } catch (const std::exception&) {
   }
-  return YAML::Node();
+  return YAML::Node(YAML::NodeType::Undefined);  // a default Node is a defined null
 }
 
 // n[k0][k1]... without yaml-cpp's exceptions: an invalid node where a key is missing (a process

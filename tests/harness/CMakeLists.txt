@@ -6,6 +6,7 @@ set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
+hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 
 # The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.

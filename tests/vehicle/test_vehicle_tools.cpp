@@ -3,6 +3,7 @@
 // bus load, error frames).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,58 @@ TEST(Preflight, EachProblemNamed) {
   EXPECT_NE(all.find("bus: load 60.0%"), std::string::npos) << all;
   EXPECT_NE(all.find("bus-off"), std::string::npos) << all;
   EXPECT_EQ(r.problems.size(), 7u) << all;
+}
+
+// The driver's report of the interface (read by rtnetlink on a real bus; here a state the emulated
+// controller cannot reach): BUS-OFF, ERROR-PASSIVE and another bit rate refuse, ERROR-WARNING and
+// restart-ms 0 only warn; the report shows the link line.
+hil::bus::CanLinkInfo can0(hil::bus::CanState state, uint32_t bitrate, uint32_t restart_ms = 100) {
+  hil::bus::CanLinkInfo l;
+  std::strcpy(l.name.data(), "can0");
+  std::strcpy(l.kind.data(), "can");
+  l.up = l.running = true;
+  l.mtu = 16;
+  l.txqueuelen = 10;
+  l.has_state = l.has_berr = l.has_restart_ms = true;
+  l.state = state;
+  l.tx_error_count = state == hil::bus::CanState::kBusOff ? 255 : 0;
+  l.bitrate = bitrate;
+  l.sample_point_permille = 875;
+  l.restart_ms = restart_ms;
+  return l;
+}
+
+TEST(Preflight, TheDriversLinkStateAndBitRateAreJudged) {
+  PreflightOptions opt;  // configured: 1 Mbit/s
+  BusObservation o = complete_bus();
+  o.link = can0(hil::bus::CanState::kErrorActive, 1000000);
+  PreflightResult r = judge_preflight(opt, o);
+  EXPECT_TRUE(r.ok()) << preflight_report(opt, r);
+  EXPECT_NE(preflight_report(opt, r).find("link: can0 (can): ERROR-ACTIVE (berr tx 0 rx 0), bitrate 1000000"),
+            std::string::npos)
+      << preflight_report(opt, r);
+
+  auto refused = [&](const hil::bus::CanLinkInfo& l, const std::string& what) {
+    BusObservation x = complete_bus();
+    x.link = l;
+    const PreflightResult res = judge_preflight(opt, x);
+    std::string all;
+    for (const Problem& p : res.problems) all += p.subject + ": " + p.what + "\n";
+    EXPECT_FALSE(res.ok()) << what;
+    EXPECT_NE(all.find("link: " + what), std::string::npos) << all;
+  };
+  refused(can0(hil::bus::CanState::kBusOff, 1000000), "can0 is BUS-OFF (berr tx 255 rx 0)");
+  refused(can0(hil::bus::CanState::kErrorPassive, 1000000), "can0 is ERROR-PASSIVE");
+  refused(can0(hil::bus::CanState::kErrorActive, 500000),
+          "can0 runs at 500000 bit/s, the configuration says 1000000");
+
+  o.link = can0(hil::bus::CanState::kErrorWarning, 1000000, 0);
+  r = judge_preflight(opt, o);
+  EXPECT_TRUE(r.ok()) << preflight_report(opt, r);
+  ASSERT_EQ(r.warnings.size(), 2u);
+  const std::string report = preflight_report(opt, r);
+  EXPECT_NE(report.find("warning: can0 is ERROR-WARNING"), std::string::npos) << report;
+  EXPECT_NE(report.find("warning: can0: restart-ms 0"), std::string::npos) << report;
 }
 
 }  // namespace

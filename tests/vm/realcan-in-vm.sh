@@ -40,6 +40,23 @@ grep -q '^  link:' "$out/preflight.txt" && fail "preflight refused a healthy can
 cat "$out/preflight-500k.txt"
 grep -q '^  link: can0 runs at 1000000 bit/s, the configuration says 500000 bit/s' "$out/preflight-500k.txt" ||
   fail "preflight did not refuse a bit rate the controller does not run at"
+
+# 2b. hil run refuses a link that is down before anything starts, and a process asked for CAN FD
+# refuses the classic-only controller, naming it and its MTU.
+ip link set can3 down
+"$hil" run "$1" --bus can0,can2 --controller-bus can3 --out "$out/refused-down" >"$out/refused-down.txt" 2>&1
+s=$?
+cat "$out/refused-down.txt"
+ip link set can3 up
+[ $s -eq 2 ] || fail "hil run on a controller that is down exited $s, not 2"
+grep -q 'the CAN bus is not ready:' "$out/refused-down.txt" && grep -q 'controller bus: can3 is down; as root: ip link set can3 type can bitrate 1000000 restart-ms 100 && ip link set can3 up' "$out/refused-down.txt" ||
+  fail "hil run did not name the link that is down"
+"$hil" run "$1" --bus can0,can2 --controller-bus can1 --plant-arg=--fd --out "$out/refused-fd" >"$out/refused-fd.txt" 2>&1
+s=$?
+cat "$out/refused-fd.txt"
+[ $s -eq 2 ] || fail "hil-plant --fd on a classic-only can0: hil run exited $s, not 2"
+grep -q "CAN FD was asked for, but interface 'can0' carries classic CAN only (mtu 16)" "$out/refused-fd.txt" ||
+  fail "the FD refusal does not name the interface and its MTU"
 fi
 
 # 3. The scenarios over the real drivers.

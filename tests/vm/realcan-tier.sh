@@ -18,6 +18,7 @@
 # A second, short boot with 2 vCPUs runs the transmit-queue case alone (HIL_EXPECT_TX_QUEUE_FULL=1):
 # there the queue of 10 frames really fills, so the wait that saves the frames is exercised.
 #
+# HIL_REALCAN_SMP sets the vCPUs of the first boot (default 1; 2 loses frames: docs/can-bus.md).
 # --scenarios-only runs 3. alone (the longer tier: fig9). HIL_REALCAN_COMPARE=1 also runs each scenario on vcan0/vcan1 in the same VM, for the real-time
 # factor of real drivers against vcan (printed, not judged).
 #
@@ -62,7 +63,7 @@ vm() {
 }
 
 t0=$(date +%s.%N)
-vm 1 1500 "$HERE/realcan-in-vm.sh" "$HIL" "$SUITE" "${SCENARIOS[@]}"
+vm "${HIL_REALCAN_SMP:-1}" 1500 "$HERE/realcan-in-vm.sh" "$HIL" "$SUITE" "${SCENARIOS[@]}"
 rc=$r
 t1=$(date +%s.%N)
 [ $ONLY = 1 ] && { [ $rc -eq 0 ] && echo "realcan-tier: PASSED" >&2; exit $rc; }
@@ -74,6 +75,6 @@ if [ $r -ne 0 ] || ! grep -q '^\[  PASSED  \] 1 test' "$out"; then
 fi
 t2=$(date +%s.%N)
 awk -v a="$t0" -v b="$t1" -v c="$t2" \
-  'BEGIN { printf "realcan-tier: boot with 1 vCPU %.1f s, boot with 2 vCPUs %.1f s, total %.1f s\n", b - a, c - b, c - a }' >&2
+  'BEGIN { printf "realcan-tier: first boot %.1f s, boot with 2 vCPUs %.1f s, total %.1f s\n", b - a, c - b, c - a }' >&2
 [ $rc -eq 0 ] && echo "realcan-tier: PASSED" >&2
 exit $rc

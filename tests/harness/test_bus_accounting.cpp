@@ -1,0 +1,165 @@
+// The bus accounting of a run (bus_accounting.hpp) on a run built here: frames in memory by bus and
+// source node, the processes' reports as files, the drivers' link snapshots. The load is checked
+// against the worst-case frame length written here from the CAN 2.0B frame layout.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "bus_accounting.hpp"
+#include "hil/dronecan/can_id.hpp"
+#include "report.hpp"
+
+namespace hil::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Worst-case bits of an extended data frame with n data bytes: 67 + 8n bits of frame (SOF, 29-bit
+// identifier with SRR/IDE/RTR, r1 r0, DLC, data, CRC 15, delimiters, ACK, EOF 7, IFS 3) plus one
+// stuff bit per 4 bits of the 54 + 8n stuffable bits after the first.
+double worst_case_bits(std::size_t n) {
+  return static_cast<double>(67 + 8 * n + (54 + 8 * n - 1) / 4);
+}
+
+bus::CanFrame from(uint8_t source, std::size_t len) {
+  dronecan::CanId id;
+  id.priority = 16;
+  id.kind = dronecan::TransferKind::kMessage;
+  id.data_type_id = 1030;
+  id.source_node_id = source;
+  bus::CanFrame f;
+  f.id = dronecan::compose_can_id(id);
+  f.flags = bus::CanFrame::kExtended;
+  f.len = static_cast<uint8_t>(len);
+  return f;
+}
+
+struct Fixture {
+  fs::path dir = fs::temp_directory_path() / ("hil-accounting-" + std::to_string(::getpid()));
+  RunOutcome run;
+  Scenario sc;
+  Fixture() {
+    fs::create_directories(dir);
+    run.end = RunEnd::kCompleted;
+    run.sim_time_reached_us = 2'000'000;
+    run.buses = {{"can0", "can0", "", false}, {"can2", "can2", "", false}};
+    run.recorder.resize(2);
+    run.plant.report_path = (dir / "plant.json").string();
+    run.controller.report_path = (dir / "controller.json").string();
+    sc.world.duration_us = 2'000'000;
+    // can0: 30 frames of the plant's nodes (30, 31, 20), 10 of the controller (10); can2: 5 of node 50.
+    for (int i = 0; i < 30; ++i)
+      run.frames.push_back({from(static_cast<uint8_t>(i % 3 == 0 ? 30 : 20 + i % 3), 8), 0});
+    for (int i = 0; i < 10; ++i) run.frames.push_back({from(10, 8), 0});
+    for (int i = 0; i < 5; ++i) run.frames.push_back({from(50, 3), 1});
+    bus::CanFrame err;
+    err.flags = bus::CanFrame::kError;
+    err.len = 8;
+    run.frames.push_back({err, 0});
+  }
+  ~Fixture() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  void reports(int plant_vehicle_tx, int controller_tx, int resends = 0, int answered = 0,
+               int rx_overflow = 0) {
+    std::ofstream(dir / "plant.json")
+        << "{\"imu_resends\": " << resends << ", \"buses\": {\"vehicle\": {\"transport\": "
+        << "{\"tx_frames\": " << plant_vehicle_tx << ", \"rx_overrun\": 0, "
+        << "\"err_rx_overflow\": " << rx_overflow << ", \"tx_queue_waits\": 4, "
+        << "\"tx_queue_wait_us\": 120}}, \"instrument\": {\"transport\": "
+        << "{\"tx_frames\": 5}}}}\n";
+    std::ofstream(dir / "controller.json") << "{\"node\": {\"imu_resends_answered\": " << answered
+                                           << "}, \"transport\": {\"tx_frames\": " << controller_tx
+                                           << ", \"tx_queue_waits\": 2, \"tx_queue_wait_us\": 30}}\n";
+  }
+};
+
+TEST(BusAccounting, EveryFrameSentIsRecordedAndTheLoadIsTheFramesBits) {
+  Fixture f;
+  f.reports(30, 10);
+  const RunAccounting a = account_run(f.run, f.sc, 10, -1);
+  ASSERT_TRUE(a.computed) << a.note;
+  ASSERT_EQ(a.buses.size(), 2U);
+  const BusAccount& v = a.buses[0];
+  EXPECT_EQ(v.frames, 40U);
+  EXPECT_EQ(v.error_frames, 1U);
+  EXPECT_EQ(v.from_plant, 30U);
+  EXPECT_EQ(v.from_controller, 10U);
+  EXPECT_EQ(v.plant_sent, std::optional<uint64_t>(30));
+  EXPECT_EQ(v.controller_sent, std::optional<uint64_t>(10));
+  EXPECT_EQ(a.buses[1].from_plant, 5U);
+  EXPECT_EQ(a.missing(), 0U);
+  EXPECT_EQ(a.lost(), 0U);
+  EXPECT_TRUE(a.problems().empty());
+  EXPECT_DOUBLE_EQ(a.sim_seconds, 2.0);
+  EXPECT_DOUBLE_EQ(v.bits, 40 * worst_case_bits(8));
+  EXPECT_DOUBLE_EQ(a.buses[1].bits, 5 * worst_case_bits(3));
+  EXPECT_DOUBLE_EQ(v.bits_per_s(), 40 * worst_case_bits(8) / 2.0);
+  EXPECT_EQ(v.bitrate, 1'000'000U) << "no driver, no scenario bit rate: the vehicle bus's 1 Mbit/s";
+  ASSERT_TRUE(v.model_utilisation.has_value());
+  EXPECT_NEAR(*v.model_utilisation, 0.465, 0.001) << "hil bus-load's figure of the default schedule";
+  EXPECT_EQ(a.plant_tx_queue_waits, 4U);
+  EXPECT_EQ(a.controller_tx_queue_wait_us, 30U);
+  const std::string j = accounting_json(a, 2);
+  EXPECT_NE(j.find("\"sent_by_controller\": 10"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"plant_waits_per_sim_s\": 2"), std::string::npos) << j;
+}
+
+TEST(BusAccounting, MissingFramesLossesAndResendsFailRecordComplete) {
+  Fixture f;
+  f.reports(33, 12, 2, 1, 3);  // 3 plant and 2 controller frames never reached bus.log
+  // The driver of can0 counted 4 RX FIFO overruns during the run.
+  LinkRecord l;
+  l.role = "vehicle";
+  l.ifname = "can0";
+  l.have_start = l.have_end = true;
+  std::strcpy(l.start.kind.data(), "can");
+  l.start.bitrate = 500000;
+  l.end = l.start;
+  l.start.counters.rx_over_errors = 1;
+  l.end.counters.rx_over_errors = 5;
+  f.run.links.push_back(l);
+  const RunAccounting a = account_run(f.run, f.sc, 10, -1);
+  EXPECT_EQ(a.buses[0].missing(), 5U);
+  EXPECT_EQ(a.buses[0].driver_rx_over_errors, 4U);
+  EXPECT_EQ(a.buses[0].bitrate, 500000U) << "the driver's bit rate";
+  EXPECT_EQ(a.buses[0].bitrate_source, "driver");
+  EXPECT_EQ(a.imu_resends, 2U);
+  EXPECT_EQ(a.imu_resends_answered, 1U);
+  const auto p = a.problems();
+  auto has = [&](const std::string& s) {
+    for (const auto& x : p)
+      if (x.find(s) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has("can0: 3 frames sent by hil-plant are missing from bus.log (sent 33, recorded 30)"));
+  EXPECT_TRUE(has("can0: 2 frames sent by hil-controller are missing from bus.log (sent 12, recorded 10)"));
+  EXPECT_TRUE(has("can0: 3 controller RX FIFO overruns reported to hil-plant"));
+  EXPECT_TRUE(has("can0: 4 RX overruns counted by the drivers"));
+  EXPECT_TRUE(has("lockstep: 2 IMU samples resent"));
+  BusLogSummary bus;
+  bus.frames = 46;
+  const auto checks = run_checks(f.run, bus, "completed", &a);
+  ASSERT_EQ(checks.size(), 2U);
+  EXPECT_TRUE(checks[0].pass);
+  EXPECT_FALSE(checks[1].pass);
+  EXPECT_NE(checks[1].detail.find("lockstep: 2 IMU samples resent"), std::string::npos) << checks[1].detail;
+}
+
+TEST(BusAccounting, AProcessWithoutAReportIsNotCompared) {
+  Fixture f;
+  std::ofstream(f.dir / "plant.json") << "{\"buses\": {\"vehicle\": {\"transport\": {\"tx_frames\": 30}}}}\n";
+  const RunAccounting a = account_run(f.run, f.sc, 10, -1);
+  EXPECT_FALSE(a.buses[0].controller_sent.has_value());
+  EXPECT_NE(a.note.find("no hil-controller report"), std::string::npos);
+  EXPECT_EQ(a.missing(), 0U);
+  f.run.frames.clear();
+  EXPECT_FALSE(account_run(f.run, f.sc, 10, -1).computed);
+}
+
+}  // namespace
+}  // namespace hil::harness
