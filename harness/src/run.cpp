@@ -251,7 +251,7 @@ RunOutcome execute_run(const Scenario& sc, const RunOptions& opt) {
   out.controller_uri = opt.controller_bus.empty() ? vehicle_uri : opt.controller_bus;
   if (const auto refused = read_links_at_start(
           out, {{"vehicle", vehicle_uri}, {"instrument", instrument_uri}, {"controller", out.controller_uri}},
-          sc.buses.bitrate, bus::netlink_can_link_reader());
+          sc.buses.bitrate != 0 ? sc.buses.bitrate : opt.bitrate, bus::netlink_can_link_reader());
       !refused.empty()) {
     out.message = "the CAN bus is not ready:";
     for (const std::string& r : refused) out.message += "\n  " + r;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hil/bus/can_link.hpp"
+#include "hil/dronecan/bus_load.hpp"
 #include "process.hpp"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -62,6 +63,10 @@ struct RunOptions {
   /// CAN controller wired to the same bus, as on the vehicle (hil-plant on can0, hil-controller on
   /// can1). The recorder listens on the vehicle bus's interface with its own socket.
   std::string controller_bus;
+  /// SocketCAN: the bit rate every CAN controller of the run must run at (hil run --bitrate), or the
+  /// run is refused before it starts; 0 = any. Default: the vehicle bus's nominal bit rate, the one
+  /// the bus schedule was sized for (dronecan::BusTiming).
+  uint32_t bitrate = dronecan::BusTiming{}.bitrate;
   std::vector<std::string> plant_args;       ///< appended to hil-plant's command line (benchmarks)
   std::vector<std::string> controller_args;  ///< appended to hil-controller's command line
 };

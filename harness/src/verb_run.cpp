@@ -98,6 +98,12 @@ int verb_run(int argc, char** argv) {
   app.add_option("--controller-bus", controller_bus,
                  "SocketCAN: hil-controller's own interface on the vehicle bus, a second controller wired to "
                  "it (e.g. --bus can0,can2 --controller-bus can1); default: the vehicle bus's interface");
+  uint32_t bitrate = RunOptions{}.bitrate;
+  app.add_option("--bitrate", bitrate,
+                 "SocketCAN: the bit rate every CAN controller of the run must run at, else the run is "
+                 "refused before it starts [bit/s]; 0 = any")
+      ->default_val(bitrate)
+      ->check(CLI::Range(0U, 1'000'000U));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -136,6 +142,7 @@ int verb_run(int argc, char** argv) {
   }
   RunOptions opt;
   opt.controller_bus = controller_bus;
+  opt.bitrate = bitrate;
   opt.out_dir = out.empty() ? default_out_dir(sc.name) : out;
   opt.plant_exe = plant_exe;
   opt.controller_exe = ctl_exe;

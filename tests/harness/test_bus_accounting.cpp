@@ -7,6 +7,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string_view>
 
 #include "bus_accounting.hpp"
 #include "hil/dronecan/can_id.hpp"
@@ -159,6 +161,90 @@ TEST(BusAccounting, AProcessWithoutAReportIsNotCompared) {
   EXPECT_EQ(a.missing(), 0U);
   f.run.frames.clear();
   EXPECT_FALSE(account_run(f.run, f.sc, 10, -1).computed);
+}
+
+// The links before the start, from a reader that answers with links built here (the states an
+// emulated controller cannot reach): each SocketCAN interface read once, simbus skipped, vcan
+// accepted without a bit rate, and hil run's refusals named by role.
+class Links : public bus::CanLinkReader {
+ public:
+  std::map<std::string, bus::CanLinkInfo, std::less<>> by_name;
+  int reads = 0;
+  bool read(std::string_view ifname, bus::CanLinkInfo& out, std::string& error) override {
+    ++reads;
+    const auto it = by_name.find(ifname);
+    if (it == by_name.end()) {
+      error = "no such interface";
+      return false;
+    }
+    out = it->second;
+    return true;
+  }
+  void add(const char* name, const char* kind, uint32_t bitrate, bus::CanState state, bool up = true) {
+    bus::CanLinkInfo l;
+    std::strcpy(l.name.data(), name);
+    std::strcpy(l.kind.data(), kind);
+    l.up = l.running = up;
+    l.mtu = 16;
+    l.txqueuelen = 10;
+    if (std::strcmp(kind, "can") == 0) {
+      l.has_state = l.has_berr = l.has_restart_ms = true;
+      l.state = state;
+      l.bitrate = bitrate;
+      l.restart_ms = 100;
+    }
+    by_name[name] = l;
+  }
+};
+
+TEST(BusAccounting, LinksAtTheStartAreReadOnceAndJudgedAgainstTheRunsBitRate) {
+  Links links;
+  links.add("can0", "can", 1000000, bus::CanState::kErrorActive);
+  links.add("can1", "can", 500000, bus::CanState::kErrorActive);
+  links.add("can2", "can", 1000000, bus::CanState::kBusOff);
+  links.add("can3", "can", 1000000, bus::CanState::kErrorActive, false);
+  links.add("vcan0", "vcan", 0, bus::CanState::kErrorActive);
+
+  RunOutcome ok;
+  EXPECT_TRUE(
+      read_links_at_start(
+          ok, {{"vehicle", "can0"}, {"instrument", "simbus:instrument"}, {"controller", "socketcan:can0"}},
+          1000000, links)
+          .empty());
+  ASSERT_EQ(ok.links.size(), 1U) << "can0 once, simbus not at all";
+  EXPECT_EQ(links.reads, 1);
+  EXPECT_EQ(ok.links[0].role, "vehicle");
+  EXPECT_TRUE(ok.links[0].have_start);
+
+  RunOutcome v;
+  EXPECT_TRUE(read_links_at_start(v, {{"vehicle", "vcan0"}}, 1000000, links).empty())
+      << "vcan has no bit rate";
+
+  RunOutcome bad;
+  const auto refused = read_links_at_start(
+      bad, {{"vehicle", "can0"}, {"instrument", "can2"}, {"controller", "can1"}}, 1000000, links);
+  ASSERT_EQ(refused.size(), 2U);
+  EXPECT_NE(refused[0].find("instrument bus: can2 is BUS-OFF"), std::string::npos) << refused[0];
+  EXPECT_EQ(
+      refused[1].rfind("controller bus: can1 runs at 500000 bit/s, the configuration says 1000000 bit/s", 0),
+      0U)
+      << refused[1];
+  RunOutcome any;
+  EXPECT_TRUE(read_links_at_start(any, {{"controller", "can1"}}, 0, links).empty()) << "0: any bit rate";
+
+  RunOutcome down;
+  const auto d = read_links_at_start(down, {{"controller", "can3"}}, 1000000, links);
+  ASSERT_EQ(d.size(), 1U);
+  EXPECT_EQ(
+      d[0],
+      "controller bus: can3 is down; as root: ip link set can3 type can bitrate 1000000 restart-ms 100 && "
+      "ip link set can3 up");
+  RunOutcome gone;
+  EXPECT_TRUE(read_links_at_start(gone, {{"vehicle", "can9"}}, 1000000, links).empty())
+      << "an interface that cannot be read is left to the processes (they name it)";
+  ASSERT_EQ(gone.links.size(), 1U);
+  EXPECT_FALSE(gone.links[0].have_start);
+  EXPECT_EQ(gone.links[0].error, "no such interface");
 }
 
 }  // namespace
