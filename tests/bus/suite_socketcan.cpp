@@ -90,9 +90,10 @@ TEST_P(SocketCanOnly, LinkReportsTheDriversFacts) {
 
 // A burst larger than the interface's transmit queue (10 frames on a real controller) is waited out,
 // not lost: every frame goes out in order (a socket on the same interface sees each one through the
-// driver's echo, after it left the controller). Where the queue really fills (a real controller in a
-// VM with 2 vCPUs: HIL_EXPECT_TX_QUEUE_FULL=1) the waits are counted, and the same burst without a
-// wait budget loses frames with kTxBufferFull — what the wait saves.
+// driver's echo, after it left the controller). Where the queue is made to fill
+// (HIL_EXPECT_TX_QUEUE_FULL=1: a real controller whose interrupt thread ranks below the sender, the
+// realcan tier's threadirqs boot) the waits are counted, and the same burst without a wait budget
+// loses frames with kTxBufferFull — what the wait saves.
 TEST_P(SocketCanOnly, FullTransmitQueueIsWaitedOutNotLost) {
   constexpr std::size_t kFrames = 300;
   const bool expect_full = std::getenv("HIL_EXPECT_TX_QUEUE_FULL") != nullptr;

@@ -41,8 +41,8 @@ cat "$out/preflight-500k.txt"
 grep -q '^  link: can0 runs at 1000000 bit/s, the configuration says 500000 bit/s' "$out/preflight-500k.txt" ||
   fail "preflight did not refuse a bit rate the controller does not run at"
 
-# 2b. hil run refuses a link that is down before anything starts, and a process asked for CAN FD
-# refuses the classic-only controller, naming it and its MTU.
+# 2b. hil run refuses a link that is down, or at another bit rate than --bitrate, before anything
+# starts, and a process asked for CAN FD refuses the classic-only controller, naming it and its MTU.
 ip link set can3 down
 "$hil" run "$1" --bus can0,can2 --controller-bus can3 --out "$out/refused-down" >"$out/refused-down.txt" 2>&1
 s=$?
@@ -51,6 +51,14 @@ ip link set can3 up
 [ $s -eq 2 ] || fail "hil run on a controller that is down exited $s, not 2"
 grep -q 'the CAN bus is not ready:' "$out/refused-down.txt" && grep -q 'controller bus: can3 is down; as root: ip link set can3 type can bitrate 1000000 restart-ms 100 && ip link set can3 up' "$out/refused-down.txt" ||
   fail "hil run did not name the link that is down"
+"$hil" run "$1" --bus can0,can2 --controller-bus can1 --bitrate 500000 --out "$out/refused-500k" >"$out/refused-500k.txt" 2>&1
+s=$?
+cat "$out/refused-500k.txt"
+[ $s -eq 2 ] || fail "hil run --bitrate 500000 on controllers at 1 Mbit/s exited $s, not 2"
+grep -q '^  vehicle bus: can0 runs at 1000000 bit/s, the configuration says 500000 bit/s' "$out/refused-500k.txt" &&
+  grep -q '^  controller bus: can1 runs at 1000000 bit/s' "$out/refused-500k.txt" ||
+  fail "hil run did not refuse controllers at another bit rate than --bitrate"
+[ -e "$out/refused-500k/bus.log" ] && fail "hil run refused the bus but left a bus.log"
 "$hil" run "$1" --bus can0,can2 --controller-bus can1 --plant-arg=--fd --out "$out/refused-fd" >"$out/refused-fd.txt" 2>&1
 s=$?
 cat "$out/refused-fd.txt"

@@ -15,8 +15,11 @@
 #      hil-controller on can1, the recorder on its own sockets on can0 and can2; every expectation
 #      must pass, and result.json's accounting must show every frame sent by each process in bus.log,
 #      none lost at a receiver, no lockstep resend.
-# A second, short boot with 2 vCPUs runs the transmit-queue case alone (HIL_EXPECT_TX_QUEUE_FULL=1):
-# there the queue of 10 frames really fills, so the wait that saves the frames is exercised.
+# A second, short boot runs the transmit-queue case alone (HIL_EXPECT_TX_QUEUE_FULL=1) with the
+# interrupt handlers in threads (kernel parameter threadirqs: SCHED_FIFO 50) and the test at SCHED_FIFO
+# 60 (chrt): the driver cannot complete a frame while the sender runs, so the queue of 10 frames fills
+# on every run (the emulated bus has no bit timing: without this it drains as fast as it is filled),
+# and the wait that saves the frames is exercised.
 #
 # HIL_REALCAN_SMP sets the vCPUs of the first boot (default 1; 2 loses frames: docs/can-bus.md).
 # --scenarios-only runs 3. alone (the longer tier: fig9). HIL_REALCAN_COMPARE=1 also runs each scenario on vcan0/vcan1 in the same VM, for the real-time
@@ -41,11 +44,13 @@ SCENARIOS=("$@")
 
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-# vm SMP TIMEOUT ARGS...: one boot; sets r; exits 77/1 when the VM is unavailable.
+# vm SMP TIMEOUT [KERNEL_ARG] -- ARGS...: one boot; sets r; exits 77/1 when the VM is unavailable.
 vm() {
-  local smp=$1 timeout=$2
+  local smp=$1 timeout=$2 karg=()
   shift 2
-  "$HERE/run-in-vm.sh" --realcan --smp "$smp" --timeout "$timeout" --env HIL_REQUIRE_VCAN=1 \
+  [ "$1" != -- ] && { karg=(--kernel-arg "$1"); shift; }
+  shift
+  "$HERE/run-in-vm.sh" --realcan --smp "$smp" --timeout "$timeout" "${karg[@]}" --env HIL_REQUIRE_VCAN=1 \
     --env HIL_REALCAN_SCENARIOS_ONLY=$ONLY ${HIL_REALCAN_COMPARE:+--env HIL_REALCAN_COMPARE=$HIL_REALCAN_COMPARE} \
     -- "$@" >"$out" 2>&1
   r=$?
@@ -63,18 +68,18 @@ vm() {
 }
 
 t0=$(date +%s.%N)
-vm "${HIL_REALCAN_SMP:-1}" 1500 "$HERE/realcan-in-vm.sh" "$HIL" "$SUITE" "${SCENARIOS[@]}"
+vm "${HIL_REALCAN_SMP:-1}" 1500 -- "$HERE/realcan-in-vm.sh" "$HIL" "$SUITE" "${SCENARIOS[@]}"
 rc=$r
 t1=$(date +%s.%N)
 [ $ONLY = 1 ] && { [ $rc -eq 0 ] && echo "realcan-tier: PASSED" >&2; exit $rc; }
-vm 2 300 env HIL_EXPECT_TX_QUEUE_FULL=1 HIL_SOCKETCAN_BUSES=can0+can1,can2+can3 "$SUITE" \
+vm 1 300 threadirqs -- chrt -f 60 env HIL_EXPECT_TX_QUEUE_FULL=1 HIL_SOCKETCAN_BUSES=can0+can1,can2+can3 "$SUITE" \
   --gtest_filter='*FullTransmitQueueIsWaitedOutNotLost*'
 if [ $r -ne 0 ] || ! grep -q '^\[  PASSED  \] 1 test' "$out"; then
-  echo "realcan-tier: FAILED: the transmit-queue case with 2 vCPUs" >&2
+  echo "realcan-tier: FAILED: the transmit-queue case (threadirqs, SCHED_FIFO 60)" >&2
   rc=1
 fi
 t2=$(date +%s.%N)
 awk -v a="$t0" -v b="$t1" -v c="$t2" \
-  'BEGIN { printf "realcan-tier: first boot %.1f s, boot with 2 vCPUs %.1f s, total %.1f s\n", b - a, c - b, c - a }' >&2
+  'BEGIN { printf "realcan-tier: first boot %.1f s, transmit-queue boot %.1f s, total %.1f s\n", b - a, c - b, c - a }' >&2
 [ $rc -eq 0 ] && echo "realcan-tier: PASSED" >&2
 exit $rc

@@ -4,7 +4,7 @@
 # so the command can be any host binary (a test, hil-plant, hil-controller, ...).
 #
 #   tests/vm/run-in-vm.sh [--timeout S] [--cache DIR] [--env NAME=VALUE]... [--mem MB] [--smp N] [--realcan]
-#                         -- COMMAND [ARGS...]
+#                         [--kernel-arg ARG]... -- COMMAND [ARGS...]
 #
 # Inside the VM: Debian's linux-image-6.1.0-*-amd64 kernel (the version apt offers), vcan0 and vcan1
 # up with mtu 72 (CAN FD), lo up, proc/sys/dev/tmp//dev/shm//run mounted, the command run as root in
@@ -15,6 +15,9 @@
 # kvaser_pci) on two emulated CAN buses: can0 and can1 on the first bus, can2 and can3 on the
 # second, each brought up as classic CAN at 1 Mbit/s with restart-ms 100 and the driver's default
 # txqueuelen (10). HIL_VM_REALCAN_BITRATE overrides the bit rate.
+#
+# --kernel-arg adds a parameter to the guest kernel's command line (e.g. threadirqs: interrupt
+# handlers in SCHED_FIFO threads, so a sender of higher priority can keep a driver from running).
 #
 # Exit status: the command's, or 124 (timed out), or 125 (the VM could not be prepared or did not
 # boot; the reason is on stderr, on a line starting with "run-in-vm: VM unavailable:").
@@ -31,6 +34,7 @@ CACHE=${HIL_VM_CACHE:-$ROOT/build/vm-cache}
 MEM=1024
 SMP=2
 REALCAN=0
+KARGS=""
 ENVS=()
 
 say() { printf 'run-in-vm: %s\n' "$*" >&2; }
@@ -47,8 +51,9 @@ while [ $# -gt 0 ]; do
     --mem) MEM=${2:?--mem needs MB}; shift 2 ;;
     --smp) SMP=${2:?--smp needs a CPU count}; shift 2 ;;
     --realcan) REALCAN=1; shift ;;
+    --kernel-arg) KARGS="$KARGS ${2:?--kernel-arg needs a parameter}"; shift 2 ;;
     --) shift; break ;;
-    -h | --help) sed -n '2,26p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) say "unknown option $1 (the command comes after --)"; exit 2 ;;
   esac
 done
@@ -253,7 +258,7 @@ set +e
 timeout -k 10 "$TIMEOUT" qemu-system-x86_64 -accel tcg,thread=multi -cpu max -smp "$SMP" -m "$MEM" -nodefaults -no-reboot \
   -display none -monitor none -serial "file:$RUN/console.log" "${CANARGS[@]}" \
   -kernel "$KDIR/vmlinuz" -initrd "$INITRD" \
-  -append "console=ttyS0 quiet panic=-1 hil.run=$RUN" \
+  -append "console=ttyS0 quiet panic=-1 hil.run=$RUN$KARGS" \
   -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap,id=host \
   -virtfs "local,path=$RUN,mount_tag=out,security_model=none,id=out" 2>"$RUN/qemu.log"
 QRC=$?
