@@ -140,10 +140,12 @@ std::vector<std::string> RunAccounting::problems() const {
     add(b.controller_rx_overflow, "controller RX FIFO overruns reported to hil-controller (err_rx_overflow)");
     add(b.driver_rx_over_errors, "RX overruns counted by the drivers (rx_over_errors)");
   }
-  if (imu_resends > 0)
-    p.push_back("lockstep: " + std::to_string(imu_resends) +
+  if (imu_resends > imu_resends_late)
+    p.push_back("lockstep: " + std::to_string(imu_resends - imu_resends_late) +
                 " IMU samples resent after hil-plant's reply timeout (a sample or its RawCommand was lost; " +
-                std::to_string(imu_resends_answered) + " answered again by hil-controller)");
+                std::to_string(imu_resends_answered) + " answered again by hil-controller" +
+                (imu_resends_late > 0 ? ", " + std::to_string(imu_resends_late) + " more only late" : "") +
+                ")");
   return p;
 }
 
@@ -252,6 +254,15 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
   }
   if (ctl) {
     a.imu_resends_answered = u64(at(ctl, {"node", "imu_resends_answered"}));
+    // Late, not lost: both answers reached the plant. Only the controller sends the plant duplicate
+    // transfers on the vehicle bus (its answers to resent samples), unless a fault duplicates frames.
+    bool duplicating_fault = false;
+    for (const plant_app::FaultEntry& f : sc.faults.entries)
+      duplicating_fault = duplicating_fault || (f.kind == plant_app::FaultKind::kFrames &&
+                                                f.frames.action == plant_app::FrameAction::kDuplicate);
+    if (plant && !duplicating_fault)
+      a.imu_resends_late = std::min({a.imu_resends, a.imu_resends_answered,
+                                     u64(at(plant, {"buses", "vehicle", "dronecan_rx", "duplicate"}))});
     a.controller_tx_queue_waits = u64(at(ctl, {"transport", "tx_queue_waits"}));
     a.controller_tx_queue_wait_us = u64(at(ctl, {"transport", "tx_queue_wait_us"}));
     a.controller_tx_buffer_full = u64(at(ctl, {"transport", "tx_buffer_full"}));
@@ -269,7 +280,8 @@ std::string accounting_json(const RunAccounting& a, int indent) {
   s += pad + "  \"frames_missing\": " + std::to_string(a.missing()) + ",\n";
   s += pad + "  \"frames_lost_at_receivers\": " + std::to_string(a.lost()) + ",\n";
   s += pad + "  \"lockstep\": {\"imu_resends\": " + std::to_string(a.imu_resends) +
-       ", \"imu_resends_answered\": " + std::to_string(a.imu_resends_answered) + "},\n";
+       ", \"imu_resends_answered\": " + std::to_string(a.imu_resends_answered) +
+       ", \"imu_resends_late\": " + std::to_string(a.imu_resends_late) + "},\n";
   const double sec = a.sim_seconds > 0 ? a.sim_seconds : 1.0;
   s += pad + "  \"tx_queue_full\": {\"plant_waits\": " + std::to_string(a.plant_tx_queue_waits) +
        ", \"plant_waits_per_sim_s\": " + num(static_cast<double>(a.plant_tx_queue_waits) / sec) +

@@ -60,6 +60,11 @@ struct RunAccounting {
   std::vector<BusAccount> buses;
   uint64_t imu_resends = 0;           ///< hil-plant
   uint64_t imu_resends_answered = 0;  ///< hil-controller
+  /// Of the resends, those whose first answer came after all: the controller answered the duplicate
+  /// of a sample it had, and hil-plant received both answers (the second one dropped as a DroneCAN
+  /// duplicate). Nothing was lost, the controller was only later than the reply timeout (a loaded
+  /// machine); "record complete" fails on the others. 0 when a scenario fault duplicates frames.
+  uint64_t imu_resends_late = 0;
   uint64_t plant_tx_queue_waits = 0, controller_tx_queue_waits = 0;
   uint64_t plant_tx_queue_wait_us = 0, controller_tx_queue_wait_us = 0;
   uint64_t plant_tx_buffer_full = 0, controller_tx_buffer_full = 0;

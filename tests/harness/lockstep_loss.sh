@@ -25,7 +25,7 @@ if "lockstep: 2 IMU samples resent" not in rc["detail"] or "1 answered again by 
 for e in r["expectations"]:
     if not e["pass"]: bad.append("expectation failed: %s: %s" % (e["name"], e["detail"]))
 a = r["accounting"]
-if a["lockstep"] != {"imu_resends": 2, "imu_resends_answered": 1}: bad.append("lockstep counters %s" % a["lockstep"])
+if a["lockstep"] != {"imu_resends": 2, "imu_resends_answered": 1, "imu_resends_late": 0}: bad.append("lockstep counters %s" % a["lockstep"])
 if a["frames_missing"] != 0: bad.append("%d frames missing from bus.log" % a["frames_missing"])
 p = r["reports"]["hil-plant"]
 if p["imu_resends"] != 2 or p["reply_timeout_us"] != 250000: bad.append("plant: resends %s, reply timeout %s" % (p["imu_resends"], p["reply_timeout_us"]))

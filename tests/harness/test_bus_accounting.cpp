@@ -67,12 +67,13 @@ struct Fixture {
     fs::remove_all(dir, ec);
   }
   void reports(int plant_vehicle_tx, int controller_tx, int resends = 0, int answered = 0,
-               int rx_overflow = 0) {
+               int rx_overflow = 0, int duplicates_at_plant = 0) {
     std::ofstream(dir / "plant.json")
         << "{\"imu_resends\": " << resends << ", \"buses\": {\"vehicle\": {\"transport\": "
         << "{\"tx_frames\": " << plant_vehicle_tx << ", \"rx_overrun\": 0, "
         << "\"err_rx_overflow\": " << rx_overflow << ", \"tx_queue_waits\": 4, "
-        << "\"tx_queue_wait_us\": 120}}, \"instrument\": {\"transport\": "
+        << "\"tx_queue_wait_us\": 120}, \"dronecan_rx\": {\"duplicate\": " << duplicates_at_plant
+        << "}}, \"instrument\": {\"transport\": "
         << "{\"tx_frames\": 5}}}}\n";
     std::ofstream(dir / "controller.json") << "{\"node\": {\"imu_resends_answered\": " << answered
                                            << "}, \"transport\": {\"tx_frames\": " << controller_tx
@@ -150,6 +151,37 @@ TEST(BusAccounting, MissingFramesLossesAndResendsFailRecordComplete) {
   EXPECT_TRUE(checks[0].pass);
   EXPECT_FALSE(checks[1].pass);
   EXPECT_NE(checks[1].detail.find("lockstep: 2 IMU samples resent"), std::string::npos) << checks[1].detail;
+}
+
+// A resend whose first answer came after all (the plant got both answers: one dropped as a DroneCAN
+// duplicate) lost nothing: the controller was late. Only the rest fail "record complete"; a fault
+// that duplicates frames makes the duplicates no evidence.
+TEST(BusAccounting, AResendAnsweredTwiceWasLateNotLost) {
+  Fixture f;
+  f.reports(30, 10, 2, 2, 0, 2);
+  RunAccounting a = account_run(f.run, f.sc, 10, -1);
+  EXPECT_EQ(a.imu_resends_late, 2U);
+  EXPECT_TRUE(a.problems().empty()) << a.problems().front();
+  EXPECT_NE(accounting_json(a, 0).find("\"imu_resends_late\": 2"), std::string::npos);
+
+  f.reports(30, 10, 3, 2, 0,
+            1);  // one late; one reply lost (answered again, one copy arrived); one sample lost
+  a = account_run(f.run, f.sc, 10, -1);
+  EXPECT_EQ(a.imu_resends_late, 1U);
+  ASSERT_EQ(a.problems().size(), 1U);
+  EXPECT_EQ(a.problems()[0],
+            "lockstep: 2 IMU samples resent after hil-plant's reply timeout (a sample or its RawCommand was "
+            "lost; 2 "
+            "answered again by hil-controller, 1 more only late)");
+
+  plant_app::FaultEntry dup;
+  dup.kind = plant_app::FaultKind::kFrames;
+  dup.frames.action = plant_app::FrameAction::kDuplicate;
+  f.sc.faults.entries.push_back(dup);
+  f.reports(30, 10, 2, 2, 0, 2);
+  a = account_run(f.run, f.sc, 10, -1);
+  EXPECT_EQ(a.imu_resends_late, 0U);
+  EXPECT_EQ(a.problems().size(), 1U);
 }
 
 TEST(BusAccounting, AProcessWithoutAReportIsNotCompared) {

@@ -103,7 +103,9 @@ for b in a["buses"]:
              "can0: hil-controller sent %s frames, bus.log has %s" % (b["sent_by_controller"], b["recorded_from_controller"]))
     need(all(v == 0 for v in b["lost"].values()), "%s: frames lost at a receiver: %s" % (b["bus"], b["lost"]))
 need(a["frames_missing"] == 0 and a["frames_lost_at_receivers"] == 0, "frames missing or lost")
-need(a["lockstep"]["imu_resends"] == 0, "lockstep resent %d samples" % a["lockstep"]["imu_resends"])
+# A resend answered twice was only late (the emulated machine on a loaded host), not a lost frame.
+lost_resends = a["lockstep"]["imu_resends"] - a["lockstep"]["imu_resends_late"]
+need(lost_resends == 0, "lockstep resent %d samples whose sample or answer was lost" % lost_resends)
 links = {l["interface"]: l.get("link", {}) for l in r["bus"]["links"]}
 for i in ("can0", "can1", "can2"):
     l = links.get(i, {})
@@ -116,13 +118,14 @@ q = a["tx_queue_full"]
 v = a["buses"][0]["load"]
 print("realcan: %s: %.2f s simulated in %s s wall (rtf %.3f); frames: can0 plant %d controller %d, can2 plant %d; "
       "missing %d, lost %d; TX queue full: plant %d waits (%.3f per sim s, %d us), controller %d waits (%.3f per sim s, "
-      "%d us); vehicle load %.1f%% of %d bit/s measured (model %.1f%%)" % (
+      "%d us); lockstep resends %d (%d only late); vehicle load %.1f%% of %d bit/s measured (model %.1f%%)" % (
       r["scenario"], r["duration_s"], sys.argv[2], r["duration_s"] / float(sys.argv[2]),
       a["buses"][0]["recorded_from_plant"], a["buses"][0]["recorded_from_controller"],
       a["buses"][1]["recorded_from_plant"] if len(a["buses"]) > 1 else 0,
       a["frames_missing"], a["frames_lost_at_receivers"],
       q["plant_waits"], q["plant_waits_per_sim_s"], q["plant_wait_us"],
       q["controller_waits"], q["controller_waits_per_sim_s"], q["controller_wait_us"],
+      a["lockstep"]["imu_resends"], a["lockstep"]["imu_resends_late"],
       100 * v["utilisation"], v["bitrate"], 100 * v["model_utilisation"]))
 sys.exit(0 if ok else 1)
 PY
