@@ -7,21 +7,12 @@ set_tests_properties(vm_socketcan PROPERTIES
 
 # The real-CAN tier: the stack over real CAN controller drivers (emulated SJA1000s: can0 + can1 on
 # the vehicle bus, can2 + can3 on the instrument bus; classic CAN at 1 Mbit/s, txqueuelen 10): the
-# SocketCAN transport suite on them, hil preflight against the driver, and fig8 with hil-plant on
-# can0/can2, hil-controller on can1, every frame accounted for (tests/vm/realcan-tier.sh).
+# SocketCAN transport suite on them, hil preflight and hil run's refusals against the driver, and
+# fig8 and fig9 with hil-plant on can0/can2, hil-controller on can1, every frame accounted for
+# (tests/vm/realcan-tier.sh; its time: docs/can-bus.md). No RESOURCE_LOCK: its VM has its own
+# interfaces and never touches the host's vcan, so it may overlap the other VM tiers.
 add_test(NAME vm_realcan
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/realcan-tier.sh $<TARGET_FILE:hil> $<TARGET_FILE:test_bus_socketcan>
-          ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml)
+          ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
 set_tests_properties(vm_realcan PROPERTIES
-  LABELS "vm;realcan;socketcan" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1800)
-
-# The longer real-CAN tier (not in CI: cmake -DHIL_LONG_TIERS=ON, then ctest -L realcan-long): fig9
-# over the real drivers, in a boot of its own (docs/can-bus.md has its time).
-option(HIL_LONG_TIERS "register the longer test tiers (fig9 over real CAN drivers in the VM)" OFF)
-if(HIL_LONG_TIERS)
-  add_test(NAME vm_realcan_fig9
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/realcan-tier.sh --scenarios-only $<TARGET_FILE:hil>
-            $<TARGET_FILE:test_bus_socketcan> ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
-  set_tests_properties(vm_realcan_fig9 PROPERTIES
-    LABELS "vm;realcan-long;socketcan" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 3600)
-endif()
+  LABELS "vm;realcan;socketcan" SKIP_RETURN_CODE 77 TIMEOUT 1800)

@@ -11,7 +11,7 @@
 #      (HIL_SOCKETCAN_BUSES=can0+can1,can2+can3); no case may be skipped;
 #   2. hil preflight on can0 (no node is there: it must fail on the nodes, show the driver's state
 #      and bit rate, and refuse a configured bit rate the controller does not run at);
-#   3. each SCENARIO (default: fig8) with hil-plant on can0 (vehicle) and can2 (instrument),
+#   3. each SCENARIO (default: fig8 and fig9) with hil-plant on can0 (vehicle) and can2 (instrument),
 #      hil-controller on can1, the recorder on its own sockets on can0 and can2; every expectation
 #      must pass, and result.json's accounting must show every frame sent by each process in bus.log,
 #      none lost at a receiver, no lockstep resend.
@@ -22,8 +22,9 @@
 # and the wait that saves the frames is exercised.
 #
 # HIL_REALCAN_SMP sets the vCPUs of the first boot (default 1; 2 loses frames: docs/can-bus.md).
-# --scenarios-only runs 3. alone (the longer tier: fig9). HIL_REALCAN_COMPARE=1 also runs each scenario on vcan0/vcan1 in the same VM, for the real-time
-# factor of real drivers against vcan (printed, not judged).
+# --scenarios-only runs 3. alone, in one boot. HIL_REALCAN_COMPARE=1 also runs each scenario on
+# vcan0/vcan1 in the same VM, for the real-time factor of real drivers against vcan (printed, not
+# judged).
 #
 # Exit status: 0 all passed; 1 a check failed; 77 the VM could not start (ctest skip), except with
 # HIL_CI=1 (CI), where that is a failure too.
@@ -40,7 +41,7 @@ HIL=$1
 SUITE=$2
 shift 2
 SCENARIOS=("$@")
-[ ${#SCENARIOS[@]} -gt 0 ] || SCENARIOS=("$ROOT/scenarios/fig8_wall_contact.yaml")
+[ ${#SCENARIOS[@]} -gt 0 ] || SCENARIOS=("$ROOT/scenarios/fig8_wall_contact.yaml" "$ROOT/scenarios/fig9_human_push.yaml")
 
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
