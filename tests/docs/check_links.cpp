@@ -33,7 +33,6 @@ namespace {
 // them: a link to one of these passes while the file does not exist, and is checked like any other
 // (file and anchor) as soon as it does. Remove an entry once its page is in.
 const std::set<std::string> kPendingPages = {
-    "docs/can-bus.md",
     "docs/board-in-the-loop.md",
     "docs/bad-input.md",
 };
