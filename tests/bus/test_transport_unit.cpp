@@ -1,5 +1,6 @@
 // Transport pieces that need no bus: filter semantics, URIs and their errors, error-frame decoding.
 #include <gtest/gtest.h>
+#include <linux/can/error.h>
 
 #include <cstring>
 
@@ -120,6 +121,27 @@ TEST(ErrorEvent, DecodesClassesAndCounters) {
   EXPECT_FALSE(e2.counters_valid);
   describe(e2, buf);
   EXPECT_STREQ(buf, "tx timeout, lost arbitration, protocol violation, no ack, restarted");
+}
+
+// The controller's FIFO overran (an SJA1000's data overrun): the driver's error frame carries
+// CAN_ERR_CRTL with CAN_ERR_CRTL_RX_OVERFLOW in data[1]; the kernel's values, not the library's.
+TEST(ErrorEvent, ARxFifoOverrunIsCountedAsLostFrames) {
+  CanFrame f;
+  f.flags = CanFrame::kError;
+  f.id = CAN_ERR_CRTL;
+  f.len = CAN_ERR_DLC;
+  f.data[1] = CAN_ERR_CRTL_RX_OVERFLOW;
+  TransportStats s;
+  count_error_event(to_error_event(f), s);
+  EXPECT_EQ(s[Counter::kErrController], 1U);
+  EXPECT_EQ(s[Counter::kErrRxOverflow], 1U);
+  EXPECT_EQ(s[Counter::kErrTxOverflow], 0U);
+  EXPECT_EQ(s[Counter::kErrWarning] + s[Counter::kErrPassive], 0U);
+  f.data[1] = CAN_ERR_CRTL_TX_OVERFLOW;
+  count_error_event(to_error_event(f), s);
+  EXPECT_EQ(s[Counter::kErrRxOverflow], 1U);
+  EXPECT_EQ(s[Counter::kErrTxOverflow], 1U);
+  EXPECT_STREQ(to_string(Counter::kErrRxOverflow), "err_rx_overflow");
 }
 
 TEST(Counters, EveryCounterAndStatusHasAName) {
