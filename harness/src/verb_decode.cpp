@@ -163,7 +163,11 @@ int verb_decode(int argc, char** argv) {
   app.add_option("LOG", path, "candump log file (candump -L format)")->required();
   app.add_flag("--json", json, "one JSON object per line");
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; bad usage: 2, as every verb
+  }
 
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -178,6 +182,7 @@ int verb_decode(int argc, char** argv) {
   Printer out(json);
   std::string text;
   uint64_t line_no = 0;
+  int64_t time_base_us = -1;  // decided at the first good line
   while (std::getline(in, text)) {
     ++line_no;
     if (!text.empty() && text.back() == '\r') text.pop_back();
@@ -189,6 +194,10 @@ int verb_decode(int argc, char** argv) {
       out.bad_line(path, line_no, e);
       continue;
     }
+    // A log in simulated time is printed in simulated time (bus/candump.hpp), as CandumpReader reads it.
+    if (time_base_us < 0)
+      time_base_us = bus::in_simulated_epoch(rec.frame.timestamp_us) ? bus::kSimulatedEpochUs : 0;
+    rec.frame.timestamp_us -= time_base_us;
     const bus::CanFrame& f = rec.frame;
     if (f.error()) {
       out.rejected(rec, "error_frame", "CAN error frame");
