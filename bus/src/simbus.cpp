@@ -414,6 +414,7 @@ class Simbus final : public Transport {
       : Transport("simbus:" + std::string(name), std::string(name), options),
         seg_(seg),
         path_(std::move(path)) {
+    if (options_.fd_if_available) options_.fd = true;  // every simbus carries FD frames
     try {
       if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
       set_filters(options.filters);

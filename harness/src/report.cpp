@@ -69,7 +69,7 @@ void process_json(JsonWriter& w, const ProcessOutcome& p) {
 }  // namespace
 
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
-                                 const std::string& expect_end) {
+                                 const std::string& expect_end, const RunAccounting* accounting) {
   std::vector<RunCheck> c;
   // An end that is not a verdict on the vehicle but a failure of the run itself.
   const bool crashed = run.end == RunEnd::kPlantFailed || run.end == RunEnd::kControllerDied ||
@@ -88,18 +88,36 @@ std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus
   }
   uint64_t lost = 0;
   for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
+  std::vector<std::string> problems;
+  if (lost > 0) problems.push_back(std::to_string(lost) + " frames lost by the recorder");
+  if (bus.bad_lines > 0) problems.push_back(std::to_string(bus.bad_lines) + " unreadable lines in bus.log");
   // A record of no frame at all is not complete: nothing was recorded to judge.
-  const bool complete = lost == 0 && bus.bad_lines == 0 && bus.frames > 0;
+  if (lost == 0 && bus.bad_lines == 0 && bus.frames == 0)
+    problems.push_back("no frame recorded (bus.log is empty)");
+  if (accounting != nullptr)
+    for (const std::string& p : accounting->problems())
+      if (p.find("recorder") == std::string::npos) problems.push_back(p);
   std::string detail;
-  if (complete)
+  if (problems.empty()) {
     detail = std::to_string(bus.frames) + " frames recorded, none lost";
-  else if (lost == 0 && bus.bad_lines == 0)
-    detail = "no frame recorded (bus.log is empty)";
-  else
-    detail = std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
-             " unreadable lines in bus.log";
-  c.push_back(
-      {"record complete", complete, detail, false, std::max(0.0, run.phases.merged_s - run.phases.ended_s)});
+    if (accounting != nullptr && accounting->computed) {
+      uint64_t plant = 0, ctl = 0;
+      bool have_plant = false, have_ctl = false;
+      for (const BusAccount& b : accounting->buses) {
+        if (b.plant_sent) plant += *b.plant_sent, have_plant = true;
+        if (b.controller_sent) ctl += *b.controller_sent, have_ctl = true;
+      }
+      if (have_plant || have_ctl)
+        detail += "; every frame sent was recorded (" +
+                  (have_plant ? "hil-plant " + std::to_string(plant) : std::string()) +
+                  (have_plant && have_ctl ? ", " : "") +
+                  (have_ctl ? "hil-controller " + std::to_string(ctl) : std::string()) + ")";
+    }
+  } else {
+    for (const std::string& p : problems) detail += (detail.empty() ? "" : "; ") + p;
+  }
+  c.push_back({"record complete", problems.empty(), detail, false,
+               std::max(0.0, run.phases.merged_s - run.phases.ended_s)});
   return c;
 }
 
@@ -213,7 +231,23 @@ void write_result_json(const Report& r, const std::string& path) {
         .end_object();
   }
   w.end_array();
+  // SocketCAN: the interfaces as their drivers reported them before the start and how their
+  // counters moved during the run; what the checks before the start warned about.
+  w.key("links").begin_array();
+  for (const LinkRecord& l : run.links) {
+    w.begin_object().field("role", l.role).field("interface", l.ifname);
+    if (l.have_start)
+      w.key("link").raw(bus::can_link_json(l.start, l.have_end ? &l.end : nullptr, 6));
+    else
+      w.field("error", l.error);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("link_warnings").begin_array();
+  for (const std::string& s : run.link_warnings) w.value(s);
+  w.end_array();
   w.end_object();
+  w.key("accounting").raw(r.accounting != nullptr ? accounting_json(*r.accounting, 2) : std::string("null"));
   // Every fault of the scenario; the plant's injector counts are in reports.hil-plant.faults.
   w.key("faults").begin_array();
   for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {

@@ -7,6 +7,7 @@ set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
+hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 
 # The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.
@@ -60,6 +61,13 @@ foreach(f ${HIL_SUPERVISION})
                    ${CMAKE_CURRENT_BINARY_DIR}/supervision-runs/${n})
   set_tests_properties(harness.supervision.${n} PROPERTIES LABELS "harness;supervision" TIMEOUT 120)
 endforeach()
+
+# A frame lost in lockstep (a real bus's loss, injected with the fault action `lose`): resent, the
+# same flight as without the loss, "record complete" fails.
+add_test(NAME harness.lockstep_loss
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_loss.sh $<TARGET_FILE:hil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/loss/lockstep_loss.yaml ${CMAKE_CURRENT_BINARY_DIR}/lockstep-loss)
+set_tests_properties(harness.lockstep_loss PROPERTIES LABELS "harness;faults" TIMEOUT 300)
 
 # SIGINT to a running `hil run` (real time, interrupted once its frames span 2 s): both children stop,
 # the partial result and logs are written, exit 130.
