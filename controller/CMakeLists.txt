@@ -26,7 +26,7 @@ hil_project_target(hil_control)
 # hil_control_params: the YAML loader of the parameter table (yaml-cpp), kept apart so that the pure
 # library has no YAML dependency.
 add_library(hil_control_params STATIC src/params_yaml.cpp)
-target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE yaml-cpp)
+target_link_libraries(hil_control_params PUBLIC hil_control PRIVATE hil_input yaml-cpp)
 hil_project_target(hil_control_params)
 
 set_target_properties(hil_control PROPERTIES EXPORT_NAME control)
@@ -49,7 +49,7 @@ add_library(hil_controller_node STATIC
 )
 target_include_directories(hil_controller_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
 target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan hil_control_params
-  PRIVATE spdlog::spdlog CLI11::CLI11)
+  PRIVATE hil_input spdlog::spdlog CLI11::CLI11)
 hil_project_target(hil_controller_node)
 
 add_executable(hil-controller app/main.cpp)

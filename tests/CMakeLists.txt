@@ -23,7 +23,9 @@ function(hil_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   hil_project_target(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # A GTEST_SKIP shows as skipped in ctest, not as passed (./hil test fails on a skip under HIL_CI=1).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   # The labels are set by a script ctest reads after the discovered list (gtest_discover_tests's own
   # PROPERTIES would keep only the first label of a list).
   set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
+#include "evaluate.hpp"
 #include "json_writer.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
@@ -20,6 +22,9 @@ namespace hil::harness {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The plot data's column of the closed-form contact force (computed here, not a telemetry column).
+const std::string kReferenceColumn = "closed_form_contact_N";
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -99,21 +104,55 @@ void external_json(JsonWriter& w, const ExternalReport& e) {
 }  // namespace
 
 std::vector<RunCheck> run_checks(const RunOutcome& run, const BusLogSummary& bus,
-                                 const std::string& expect_end) {
+                                 const std::string& expect_end, const RunAccounting* accounting) {
   std::vector<RunCheck> c;
-  if (expect_end == to_string(RunEnd::kCompleted))
+  // An end that is not a verdict on the vehicle but a failure of the run itself.
+  const bool crashed = run.end == RunEnd::kPlantFailed || run.end == RunEnd::kControllerDied ||
+                       run.end == RunEnd::kControllerStalled || run.end == RunEnd::kHung ||
+                       run.end == RunEnd::kWallTimeout || run.end == RunEnd::kSetupFailed ||
+                       run.end == RunEnd::kInterrupted;
+  if (expect_end == to_string(RunEnd::kCompleted)) {
     c.push_back({"run completed", run.ran_to_end(),
-                 run.ran_to_end() ? run.message : std::string(to_string(run.end)) + ": " + run.message});
-  else
-    c.push_back({"run ended as expected (" + expect_end + ")", expect_end == to_string(run.end),
-                 std::string(to_string(run.end)) + ": " + run.message});
+                 run.ran_to_end() ? run.message : std::string(to_string(run.end)) + ": " + run.message,
+                 !run.ran_to_end() && crashed, run.phases.ended_s});
+  } else {
+    const bool as_expected = expect_end == to_string(run.end);
+    c.push_back({"run ended as expected (" + expect_end + ")", as_expected,
+                 std::string(to_string(run.end)) + ": " + run.message, !as_expected && crashed,
+                 run.phases.ended_s});
+  }
   uint64_t lost = 0;
   for (const auto& r : run.recorder) lost += r.overrun + r.write_errors;
-  c.push_back({"record complete", lost == 0 && bus.bad_lines == 0,
-               lost == 0 && bus.bad_lines == 0
-                   ? std::to_string(bus.frames) + " frames recorded, none lost"
-                   : std::to_string(lost) + " frames lost by the recorder, " + std::to_string(bus.bad_lines) +
-                         " unreadable lines in bus.log"});
+  std::vector<std::string> problems;
+  if (lost > 0) problems.push_back(std::to_string(lost) + " frames lost by the recorder");
+  if (bus.bad_lines > 0) problems.push_back(std::to_string(bus.bad_lines) + " unreadable lines in bus.log");
+  // A record of no frame at all is not complete: nothing was recorded to judge.
+  if (lost == 0 && bus.bad_lines == 0 && bus.frames == 0)
+    problems.push_back("no frame recorded (bus.log is empty)");
+  if (accounting != nullptr)
+    for (const std::string& p : accounting->problems())
+      if (p.find("recorder") == std::string::npos) problems.push_back(p);
+  std::string detail;
+  if (problems.empty()) {
+    detail = std::to_string(bus.frames) + " frames recorded, none lost";
+    if (accounting != nullptr && accounting->computed) {
+      uint64_t plant = 0, ctl = 0;
+      bool have_plant = false, have_ctl = false;
+      for (const BusAccount& b : accounting->buses) {
+        if (b.plant_sent) plant += *b.plant_sent, have_plant = true;
+        if (b.controller_sent) ctl += *b.controller_sent, have_ctl = true;
+      }
+      if (have_plant || have_ctl)
+        detail += "; every frame sent was recorded (" +
+                  (have_plant ? "hil-plant " + std::to_string(plant) : std::string()) +
+                  (have_plant && have_ctl ? ", " : "") +
+                  (have_ctl ? "hil-controller " + std::to_string(ctl) : std::string()) + ")";
+    }
+  } else {
+    for (const std::string& p : problems) detail += (detail.empty() ? "" : "; ") + p;
+  }
+  c.push_back({"record complete", problems.empty(), detail, false,
+               std::max(0.0, run.phases.merged_s - run.phases.ended_s)});
   return c;
 }
 
@@ -139,8 +178,12 @@ void write_result_json(const Report& r, const std::string& path) {
   w.field("message", run.message);
   w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
   w.field("wall_time_s", run.wall_s);
-  w.field("real_time_factor",
-          run.wall_s > 0 ? static_cast<double>(sc.duration_us()) / 1e6 / run.wall_s : 0.0);
+  // Simulated time over wall time: the simulated time the run reached (all of it when it completed).
+  const double sim_s =
+      run.ran_to_end()
+          ? static_cast<double>(sc.duration_us()) / 1e6
+          : static_cast<double>(std::clamp<int64_t>(run.sim_time_reached_us, 0, sc.duration_us())) / 1e6;
+  w.field("real_time_factor", run.wall_s > 0 ? sim_s / run.wall_s : 0.0);
   w.key("phases_s").begin_object();  // wall seconds since the run started
   w.field("plant_ready", run.phases.plant_ready_s);
   w.field("ended", run.phases.ended_s);
@@ -223,7 +266,23 @@ void write_result_json(const Report& r, const std::string& path) {
         .end_object();
   }
   w.end_array();
+  // SocketCAN: the interfaces as their drivers reported them before the start and how their
+  // counters moved during the run; what the checks before the start warned about.
+  w.key("links").begin_array();
+  for (const LinkRecord& l : run.links) {
+    w.begin_object().field("role", l.role).field("interface", l.ifname);
+    if (l.have_start)
+      w.key("link").raw(bus::can_link_json(l.start, l.have_end ? &l.end : nullptr, 6));
+    else
+      w.field("error", l.error);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("link_warnings").begin_array();
+  for (const std::string& s : run.link_warnings) w.value(s);
+  w.end_array();
   w.end_object();
+  w.key("accounting").raw(r.accounting != nullptr ? accounting_json(*r.accounting, 2) : std::string("null"));
   // Every fault of the scenario; the plant's injector counts are in reports.hil-plant.faults.
   w.key("faults").begin_array();
   for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {
@@ -276,28 +335,36 @@ void write_result_json(const Report& r, const std::string& path) {
 
 void write_junit_xml(const Report& r, const std::string& path) {
   const Scenario& sc = *r.scenario;
-  std::size_t failures = 0, tests = 0;
+  std::size_t failures = 0, errors = 0, tests = 0;
   std::string cases;
-  auto add = [&](const std::string& name, bool pass, const std::string& detail) {
+  // A failed run check that is an error of the run (a crash) is an <error>; a verdict is a <failure>.
+  auto add = [&](const std::string& name, bool pass, bool error, const std::string& detail, double time_s) {
     ++tests;
-    cases +=
-        "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) + "\">\n";
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3f", std::max(0.0, time_s));
+    cases += "    <testcase classname=\"hil." + xml_escape(sc.name) + "\" name=\"" + xml_escape(name) +
+             "\" time=\"" + t + "\">\n";
     if (!pass) {
-      ++failures;
-      cases += "      <failure message=\"" + xml_escape(detail) + "\">" + xml_escape(detail) + "</failure>\n";
+      const char* tag = error ? "error" : "failure";
+      ++(error ? errors : failures);
+      cases += std::string("      <") + tag + " message=\"" + xml_escape(detail) + "\">" +
+               xml_escape(detail) + "</" + tag + ">\n";
     } else {
       cases += "      <system-out>" + xml_escape(detail) + "</system-out>\n";
     }
     cases += "    </testcase>\n";
   };
-  for (const auto& c : r.checks) add(c.name, c.pass, c.detail);
-  for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, v.detail);
+  for (const auto& c : r.checks) add(c.name, c.pass, c.error, c.detail, c.time_s);
+  // Expectations are judged from the record after the run: no wall time of their own.
+  for (const auto& v : r.judgement->verdicts) add(v.expectation->name, v.pass, false, v.detail, 0.0);
   char head[512];
   std::snprintf(
       head, sizeof head,
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"hil\" tests=\"%zu\" failures=\"%zu\" "
-      "time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"0\" time=\"%.3f\">\n",
-      tests, failures, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, r.run->wall_s);
+      "errors=\"%zu\" time=\"%.3f\">\n  <testsuite name=\"%s\" tests=\"%zu\" failures=\"%zu\" errors=\"%zu\" "
+      "time=\"%.3f\">\n",
+      tests, failures, errors, r.run->wall_s, xml_escape(sc.name).c_str(), tests, failures, errors,
+      r.run->wall_s);
   write_file_atomically(path, std::string(head) + cases + "  </testsuite>\n</testsuites>\n");
 }
 
@@ -430,28 +497,77 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
     return s;
   };
   const Scenario& sc = *r.scenario;
+  const std::pair<double, double> x_range{0.0, static_cast<double>(sc.duration_us()) / 1e6};
+  // Plot columns computed here (closed forms), not taken from the telemetry: name, value at time t.
+  std::vector<std::pair<std::string, std::function<double(int64_t)>>> computed;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The closed-form rest position after the push, per axis, from the push's end on.
+  std::optional<plant::Vec3> rest_offset;
+  int64_t rest_from_us = 0;
+  plant::Vec3 before_push = plant::Vec3::Zero();
+  if (!sc.world.pushes.empty()) {
+    const auto& push = sc.world.pushes.front();
+    rest_from_us = push.profile == plant::PushProfile::kSamples && !push.samples.empty()
+                       ? push.start_us + push.samples.back().t_us
+                       : push.start_us + push.duration_us;
+    const bool ends = push.profile == plant::PushProfile::kSamples || push.duration_us > 0;
+    const int64_t b0 = std::max<int64_t>(0, push.start_us - 500000);
+    bool have_before = true;
+    for (int i = 0; i < 3; ++i) {
+      const auto it = truth.find(std::string("p_") + "xyz"[i] + "_m");
+      const auto m =
+          it == truth.end() ? std::nullopt : window_stat(it->second, Stat::kMean, b0, push.start_us);
+      if (m)
+        before_push[i] = *m;
+      else
+        have_before = false;
+    }
+    if (ends && have_before) rest_offset = predicted_rest_offset(sc, truth);
+  }
+  // The controller's state is drawn only while it is armed (before that its virtual mass sits at the
+  // origin and its force estimate at zero, which are not states of the vehicle).
+  const bool have_armed = col("ctl_armed");
+  auto controller_series = [&](const std::string& n, const std::string& title, bool dashed, int color) {
+    plot::Series s = series(n, title, dashed, color);
+    if (have_armed) s.mask_column = series("ctl_armed", "", false, 0).y_column;
+    return s;
+  };
   // Positions: vehicle (solid) and virtual mass (dashed) per axis, as in the paper's Figures 8 and 9.
   plot::Figure pos;
   pos.png_path = dir + "/positions.png";
-  pos.title = sc.name + ": vehicle (solid) and virtual mass (dashed)";
+  pos.title = sc.name + ": vehicle (solid) and virtual mass (dashed), world NED";
+  pos.x_range = x_range;
   const char* ax[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
     plot::Panel p;
-    p.title = std::string(ax[i]) + " (world NED)";
+    p.title = ax[i];
     p.x_label = "t [s]";
     p.y_label = std::string(ax[i]) + " [m]";
+    p.key = pos.panels.empty();  // the same two lines in every panel: one key, on the top panel
     if (col(std::string("p_") + ax[i] + "_m"))
       p.series.push_back(series(std::string("p_") + ax[i] + "_m", "vehicle", false, 1));
     if (col(std::string("ctl_vm_") + ax[i] + "_m"))
-      p.series.push_back(series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
+      p.series.push_back(controller_series(std::string("ctl_vm_") + ax[i] + "_m", "virtual mass", true, 2));
+    if (rest_offset && (*rest_offset)[i] != 0.0 && !p.series.empty()) {
+      const std::string n = std::string("closed_form_rest_") + ax[i] + "_m";
+      const double rest = before_push[i] + (*rest_offset)[i];
+      computed.emplace_back(n,
+                            [rest, rest_from_us, nan](int64_t t) { return t >= rest_from_us ? rest : nan; });
+      p.series.push_back(series(n, "closed form: rest after the push", false, 0));
+      p.series.back().reference = true;
+      p.key = true;
+    }
     if (!p.series.empty()) pos.panels.push_back(p);
   }
-  // Forces: wall F/T and truth, the controller's estimate along the wall normal, the hand tool.
+  // Forces: wall F/T and truth, the controller's estimate along the wall normal, the hand tool; where
+  // the scenario has a closed form for the steady contact force, a second panel zooms onto it (the
+  // impact spike is several times the steady force) with the closed form drawn as a reference.
   plot::Figure frc;
   frc.png_path = dir + "/forces.png";
   frc.title = sc.name + ": interaction forces";
-  frc.height_px = 600;
+  frc.x_range = x_range;
   plot::Panel fp;
+  fp.title = "whole run";
   fp.x_label = "t [s]";
   fp.y_label = "force [N]";
   if (col("ft0_fz_N")) fp.series.push_back(series("ft0_fz_N", "wall F/T (normal)", false, 1));
@@ -462,13 +578,48 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
     break;
   }
   if (col("ctl_fext_normal_N"))
-    fp.series.push_back(series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
+    fp.series.push_back(controller_series("ctl_fext_normal_N", "controller estimate (eq. 19)", false, 2));
   for (int i = 0; i < 3; ++i) {
     const std::string n = std::string("hand_f") + ax[i] + "_N";
     if (col(n) && !sc.world.pushes.empty())
       fp.series.push_back(series(n, std::string("hand F/T ") + ax[i], false, 4 + i));
   }
+  // The closed form over the run (NaN where there is none), sampled on the steps of the ground
+  // station's script; its largest value sets the zoom.
+  double reference_max = 0.0;
+  std::vector<std::pair<int64_t, double>> reference;
+  if (!fp.series.empty()) {
+    std::vector<int64_t> times{0};
+    for (const auto& cmd : sc.world.ground_station) times.push_back(cmd.t_us);
+    std::sort(times.begin(), times.end());
+    for (const int64_t t : times) {
+      const auto f = predicted_contact_force(sc, t);
+      reference.emplace_back(t, f ? *f : std::numeric_limits<double>::quiet_NaN());
+      if (f && *f > reference_max) reference_max = *f;
+    }
+  }
   if (!fp.series.empty()) frc.panels.push_back(fp);
+  if (reference_max > 0.0) {
+    computed.emplace_back(kReferenceColumn, [reference, nan](int64_t t) {
+      if (reference.empty() || t < reference.front().first) return nan;
+      const auto it =
+          std::upper_bound(reference.begin(), reference.end(), t,
+                           [](int64_t x, const std::pair<int64_t, double>& e) { return x < e.first; });
+      return std::prev(it)->second;
+    });
+    plot::Panel zoom = fp;
+    zoom.title = "steady contact force (zoom)";
+    zoom.key = false;
+    zoom.y_range = std::make_pair(-0.1 * reference_max, 1.6 * reference_max);
+    zoom.series.push_back(
+        series(kReferenceColumn, "closed form, steady state: (K_p^r/K_p^v)|f_v|", false, 0));
+    zoom.series.back().reference = true;
+    fp.series.push_back(zoom.series.back());
+    frc.panels.front() = fp;
+    frc.panels.push_back(zoom);
+  } else {
+    frc.height_px = 600;
+  }
   std::vector<plot::Figure> figs;
   for (plot::Figure* f : {&pos, &frc})
     if (!f->panels.empty()) figs.push_back(*f);
@@ -476,8 +627,16 @@ PendingPlots start_plots(const Report& r, const SeriesTable& truth, const Series
   // The records, thinned to one min/max pair per pixel column of the widest figure.
   std::size_t buckets = 0;
   for (const auto& f : figs) buckets = std::max(buckets, static_cast<std::size_t>(f.width_px));
-  const std::vector<double> data =
-      plot::min_max_decimate(telemetry_records(truth, decoded, wanted), wanted.size(), buckets);
+  std::vector<double> records = telemetry_records(truth, decoded, wanted);
+  for (const auto& [name, value] : computed) {
+    // A computed column: its value at each row's time (column 0).
+    const auto it = std::find(wanted.begin(), wanted.end(), name);
+    if (it == wanted.end()) continue;
+    const std::size_t w = wanted.size(), c = static_cast<std::size_t>(it - wanted.begin());
+    for (std::size_t row = 0; row * w < records.size(); ++row)
+      records[row * w + c] = value(static_cast<int64_t>(std::llround(records[row * w] * 1e6)));
+  }
+  const std::vector<double> data = plot::min_max_decimate(records, wanted.size(), buckets);
   {
     std::ofstream o(data_path, std::ios::binary | std::ios::trunc);
     o.write(reinterpret_cast<const char*>(data.data()),

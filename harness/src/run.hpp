@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "external.hpp"
+#include "hil/bus/can_link.hpp"
+#include "hil/dronecan/bus_load.hpp"
 #include "process.hpp"
 #include "recorder.hpp"
 #include "scenario.hpp"
@@ -58,6 +60,14 @@ struct RunOptions {
   /// pin_controller (no reservation). A --cpu in plant_args/controller_args wins for that process.
   enum class Pin { kAuto, kOff, kExplicit } pin = Pin::kAuto;
   int pin_plant = -1, pin_controller = -1;
+  /// SocketCAN: hil-controller's own interface on the vehicle bus ("" = the vehicle bus's): a second
+  /// CAN controller wired to the same bus, as on the vehicle (hil-plant on can0, hil-controller on
+  /// can1). The recorder listens on the vehicle bus's interface with its own socket.
+  std::string controller_bus;
+  /// SocketCAN: the bit rate every CAN controller of the run must run at (hil run --bitrate), or the
+  /// run is refused before it starts; 0 = any. Default: the vehicle bus's nominal bit rate, the one
+  /// the bus schedule was sized for (dronecan::BusTiming).
+  uint32_t bitrate = dronecan::BusTiming{}.bitrate;
   std::vector<std::string> plant_args;       ///< appended to hil-plant's command line (benchmarks)
   std::vector<std::string> controller_args;  ///< appended to hil-controller's command line
 };
@@ -90,6 +100,16 @@ struct ProcessOutcome {
   bool stopped_by_harness = false;  ///< the harness sent SIGTERM/SIGKILL (normal for the controller)
 };
 
+/// A SocketCAN interface of the run as its driver reported it before the processes started and
+/// after they stopped (bus/can_link.hpp).
+struct LinkRecord {
+  std::string role;    ///< "vehicle", "instrument" or "controller" (hil-controller's own interface)
+  std::string ifname;  ///< e.g. "can0"
+  bool have_start = false, have_end = false;
+  bus::CanLinkInfo start, end;
+  std::string error;  ///< why it could not be read
+};
+
 struct RunOutcome {
   RunEnd end = RunEnd::kSetupFailed;
   std::string message;  ///< one line: what happened, which process, when
@@ -97,6 +117,9 @@ struct RunOutcome {
   ProcessOutcome controller;
   ProcessOutcome gcs;  ///< only with RunOptions::external_gcs
   std::vector<RecordedBus> buses;
+  std::string controller_uri;     ///< the bus hil-controller was given (the vehicle bus, or --controller-bus)
+  std::vector<LinkRecord> links;  ///< every SocketCAN interface of the run
+  std::vector<std::string> link_warnings;  ///< what check_can_link warned about before the start
   std::vector<RecorderStats> recorder;
   std::string bus_log;  ///< the merged candump log of every bus
   /// bus.log's frames in memory, in its order (empty if the merge failed); frame_labels[lane] is
@@ -127,6 +150,18 @@ struct RunOutcome {
 
 /// Runs the scenario; never throws for what happens to the processes (that is the outcome), throws
 /// InputError/std::runtime_error only for setup problems found before anything starts.
+/// The file that marks a folder as a run folder (written by every run into its folder).
+inline constexpr const char* kRunFolderMarker = ".hil-run";
+/// True for the name of a file a run writes into its folder (world.yaml, bus.log, pushes-0.csv, ...).
+[[nodiscard]] bool is_run_file_name(const std::string& name);
+/// Makes `out_dir` the run folder: creates it, or takes an earlier run's folder (with the marker),
+/// or a folder that holds none of the files a run writes; a folder that holds one of them but is no
+/// run's is refused (a run never overwrites a file it did not create). Throws std::runtime_error.
+void prepare_run_folder(const std::string& out_dir);
+/// True when `path` resolves (symbolic links, "..", relative to the current folder) to a path at
+/// or below `folder`: a comparison of resolved path components, never of strings.
+[[nodiscard]] bool path_is_inside(const std::string& folder, const std::string& path);
+
 RunOutcome execute_run(const Scenario& sc, const RunOptions& opt);
 
 /// Installs SIGINT/SIGTERM handlers that make a running execute_run() stop cleanly.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hil/input/cli_numbers.hpp"
 #include "json_writer.hpp"
 #include "judge.hpp"
 #include "scenario.hpp"
@@ -24,6 +25,7 @@ int verb_judge(int argc, char** argv) {
                  "the message time [s] (IMU time base) that is the scenario's t = 0 (default: the first "
                  "ImuSample's timestamp in the log)");
   app.add_option("--json", json, "also write the verdicts as JSON to this file");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -20,6 +20,7 @@
 
 #include "external.hpp"
 #include "hil/control/params.hpp"
+#include "hil/input/cli_numbers.hpp"
 #include "vehicle/controller_link.hpp"
 #include "verbs.hpp"
 
@@ -108,6 +109,7 @@ int verb_params(int argc, char** argv) {
       ->check(CLI::Range(0.01, 60.0));
   app.add_flag("--fd", lo.fd, "CAN FD frames");
   app.add_option("COMMAND", words, "list | get NAME | set NAME VALUE | save | erase | restart")->required();
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

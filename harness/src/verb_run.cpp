@@ -8,8 +8,12 @@
 #include <ctime>
 #include <filesystem>
 
+#include "bus_accounting.hpp"
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
+#include "hil/bus/can_link.hpp"
+#include "hil/input/cli_numbers.hpp"
+#include "hil/input/numbers.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -20,12 +24,11 @@ namespace hil::harness {
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
                "hil run"};
-  std::string file, out, bus_override, plant_exe, ctl_exe;
-  std::optional<uint64_t> seed;
+  std::string file, out, bus_override, plant_exe, ctl_exe, seed_text;
   bool realtime = false, lockstep = false, quiet = false, gcs_script = false;
   app.add_option("SCENARIO", file, "scenario file (YAML)")->required();
   app.add_option("--out", out, "run folder (default runs/<scenario>-<time>/)");
-  app.add_option("--seed", seed, "override the scenario's seed");
+  app.add_option("--seed", seed_text, "override the scenario's seed (0..18446744073709551615)");
   app.add_option("--bus", bus_override,
                  "override the buses: VEHICLE[,INSTRUMENT], e.g. vcan0,vcan1 (simbus = a private simbus)");
   app.add_flag("--realtime", realtime, "run in real time (override the scenario's mode)");
@@ -73,6 +76,17 @@ int verb_run(int argc, char** argv) {
   app.add_option("--plant-arg", plant_args,
                  "one more argument for hil-plant (repeatable; --plant-arg=--spin-us=50)");
   app.add_option("--controller-arg", ctl_args, "one more argument for hil-controller (repeatable)");
+  std::string controller_bus;
+  app.add_option("--controller-bus", controller_bus,
+                 "SocketCAN: hil-controller's own interface on the vehicle bus, a second controller wired to "
+                 "it (e.g. --bus can0,can2 --controller-bus can1); default: the vehicle bus's interface");
+  uint32_t bitrate = RunOptions{}.bitrate;
+  app.add_option("--bitrate", bitrate,
+                 "SocketCAN: the bit rate every CAN controller of the run must run at, else the run is "
+                 "refused before it starts [bit/s]; 0 = any")
+      ->default_val(bitrate)
+      ->check(CLI::Range(0U, 1'000'000U));
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -84,7 +98,14 @@ int verb_run(int argc, char** argv) {
     return 2;
   }
   ScenarioOverrides ov;
-  ov.seed = seed;
+  if (app.count("--seed") > 0) {
+    try {
+      ov.seed = input::parse_seed(seed_text, "--seed");
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "hil run: %s\n", e.what());
+      return 2;
+    }
+  }
   if (realtime && lockstep) {
     std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
     return 2;
@@ -101,11 +122,27 @@ int verb_run(int argc, char** argv) {
   Scenario sc;
   try {
     sc = load_scenario(file, ov);
+    // hil-plant's set-up checks once more with the arguments given here (--plant-arg).
+    if (!plant_args.empty()) check_plant_setup(sc, plant_args);
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
+  if (!controller_bus.empty() && bus::socketcan_interface(sc.buses.vehicle).empty()) {
+    std::fprintf(stderr, "hil run: --controller-bus %s: the vehicle bus (%s) is not a SocketCAN interface\n",
+                 controller_bus.c_str(), sc.buses.vehicle.c_str());
+    return 2;
+  }
+  if (!controller_bus.empty() && sc.harness.external_controller) {
+    std::fprintf(stderr,
+                 "hil run: --controller-bus %s: the controller is external (hil run does not start it); it "
+                 "is on the interface it was started on\n",
+                 controller_bus.c_str());
+    return 2;
+  }
   RunOptions opt;
+  opt.controller_bus = controller_bus;
+  opt.bitrate = bitrate;
   opt.out_dir = out.empty() ? default_out_dir(sc.name) : out;
   opt.plant_exe = plant_exe;
   opt.controller_exe = ctl_exe;
@@ -121,15 +158,22 @@ int verb_run(int argc, char** argv) {
   opt.controller_args = ctl_args;
   opt.progress = !quiet && isatty(STDERR_FILENO) != 0;
   install_interrupt_handlers();
+  // A run that cannot set up leaves nothing behind: a folder it created goes again (its processes'
+  // messages are on stderr); an earlier run's folder is left as the failed set-up found it.
+  std::error_code out_ec;
+  const bool out_existed = std::filesystem::exists(opt.out_dir, out_ec);
   RunOutcome run;
   try {
     run = execute_run(sc, opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
+  for (const std::string& w : run.link_warnings) std::fprintf(stderr, "hil run: warning: %s\n", w.c_str());
   if (run.end == RunEnd::kSetupFailed) {
     std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
 
@@ -142,6 +186,7 @@ int verb_run(int argc, char** argv) {
   } catch (const std::exception& e) {
     record_note = e.what();
   }
+  const RunAccounting accounting = account_run(run, sc, 10, gcs_script ? 40 : -1);
   try {
     decoded = run.frames.empty() ? decode_bus_series(run.bus_log, bus)
                                  : decode_bus_series(run.frames, run.frame_labels, bus);
@@ -159,7 +204,8 @@ int verb_run(int argc, char** argv) {
   rep.run = &run;
   rep.bus = &bus;
   rep.judgement = &j;
-  rep.checks = run_checks(run, bus, sc.harness.expect_end);
+  rep.accounting = &accounting;
+  rep.checks = run_checks(run, bus, sc.harness.expect_end, &accounting);
   if (!sc.faults.entries.empty()) rep.events = run_events(sc, all, facts);
   if (!record_note.empty()) rep.checks.push_back({"record readable", false, record_note});
   const std::string telemetry = opt.out_dir + "/telemetry.csv";

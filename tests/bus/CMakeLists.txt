@@ -1,5 +1,6 @@
 hil_add_gtest(test_bus_frame SOURCES test_can_frame.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_transport_unit SOURCES test_transport_unit.cpp LIBS hil_bus LABELS bus)
+hil_add_gtest(test_bus_can_link SOURCES test_can_link.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_candump SOURCES test_candump.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_send_burst SOURCES test_send_burst.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_simbus_wait SOURCES test_simbus_wait.cpp LIBS hil_bus LABELS bus)
@@ -41,3 +42,9 @@ hil_add_gtest(test_bus_simbus_model SOURCES test_simbus_model.cpp LIBS hil_bus h
 add_executable(bench_simbus bench_simbus.cpp)
 target_link_libraries(bench_simbus PRIVATE hil_bus benchmark::benchmark)
 hil_project_target(bench_simbus)
+
+# simbus's lifecycle: the last user removes a bus, a SIGKILLed one's segment is reclaimed.
+hil_add_gtest(test_bus_simbus_lifecycle SOURCES test_simbus_lifecycle.cpp LIBS hil_bus LABELS "bus;simbus")
+
+# hil_input: regular files within their size limit, decimal numbers, YAML as one document.
+hil_add_gtest(test_input SOURCES input/test_input.cpp LIBS hil_input LABELS "bus;input")

@@ -1,4 +1,4 @@
-// docs_check_links ROOT [--max-readme-lines N]: checks the project's documentation.
+// docs_check_links ROOT [--max-readme-lines N] [--pending PAGE]...: checks the project's documentation.
 //
 // - Every relative link in ROOT/README.md and ROOT/docs/*.md ([text](target), ![alt](target), and
 //   reference definitions "[name]: target") must point to a file or folder that exists inside ROOT,
@@ -31,11 +31,9 @@ namespace {
 
 // Pages that other branches of the project are adding at the same time as the pages that link to
 // them: a link to one of these passes while the file does not exist, and is checked like any other
-// (file and anchor) as soon as it does. Remove an entry once its page is in.
-const std::set<std::string> kPendingPages = {
-    "docs/can-bus.md",
-    "docs/bad-input.md",
-};
+// (file and anchor) as soon as it does. Remove an entry once its page is in. (--pending PAGE adds
+// one for a single run: the self-test's fixture uses it.)
+const std::set<std::string> kPendingPages = {};
 
 struct Link {
   int line = 0;
@@ -242,21 +240,29 @@ std::string percent_decoded(std::string_view s) {
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: docs_check_links ROOT [--max-readme-lines N]\n");
+  std::fprintf(stderr, "usage: docs_check_links ROOT [--max-readme-lines N] [--pending PAGE]...\n");
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && argc != 4) return usage();
+  if (argc < 2) return usage();
   std::size_t max_readme_lines = 300;
-  if (argc == 4) {
-    if (std::string_view(argv[2]) != "--max-readme-lines") return usage();
-    char* end = nullptr;
-    const long v = std::strtol(argv[3], &end, 10);
-    if (end == argv[3] || *end != '\0' || v < 1) return usage();
-    max_readme_lines = static_cast<std::size_t>(v);
+  std::set<std::string> pending = kPendingPages;
+  for (int i = 2; i < argc; i += 2) {
+    const std::string_view opt = argv[i];
+    if (i + 1 >= argc) return usage();
+    if (opt == "--max-readme-lines") {
+      char* end = nullptr;
+      const long v = std::strtol(argv[i + 1], &end, 10);
+      if (end == argv[i + 1] || *end != '\0' || v < 1) return usage();
+      max_readme_lines = static_cast<std::size_t>(v);
+    } else if (opt == "--pending") {
+      pending.insert(argv[i + 1]);
+    } else {
+      return usage();
+    }
   }
   std::error_code ec;
   const fs::path root = fs::canonical(argv[1], ec);
@@ -321,7 +327,7 @@ int main(int argc, char** argv) {
       std::string t = target_name;
       while (t.size() > 1 && t.back() == '/') t.pop_back();
       if (!fs::exists(target)) {
-        if (kPendingPages.count(t) == 0) problems.push_back(where + t + " does not exist");
+        if (pending.count(t) == 0) problems.push_back(where + t + " does not exist");
         continue;
       }
       if (anchor.empty()) continue;

@@ -6,6 +6,8 @@ set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
+hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
+hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 # The external controller's scenario rules and hil judge (no controller process; tests/board has those).
 hil_add_gtest(test_board_harness SOURCES test_board_harness.cpp LIBS hil_harness_core LABELS "harness;board")
@@ -62,6 +64,13 @@ foreach(f ${HIL_SUPERVISION})
   set_tests_properties(harness.supervision.${n} PROPERTIES LABELS "harness;supervision" TIMEOUT 120)
 endforeach()
 
+# A frame lost in lockstep (a real bus's loss, injected with the fault action `lose`): resent, the
+# same flight as without the loss, "record complete" fails.
+add_test(NAME harness.lockstep_loss
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lockstep_loss.sh $<TARGET_FILE:hil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/loss/lockstep_loss.yaml ${CMAKE_CURRENT_BINARY_DIR}/lockstep-loss)
+set_tests_properties(harness.lockstep_loss PROPERTIES LABELS "harness;faults" TIMEOUT 300)
+
 # SIGINT to a running `hil run` (real time, interrupted once its frames span 2 s): both children stop,
 # the partial result and logs are written, exit 130.
 add_test(NAME harness.sigint
@@ -84,3 +93,30 @@ add_test(NAME harness.bench_replay
          COMMAND hil bench ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml --runs 2 --realtime-s 0 -q
                  --out ${CMAKE_CURRENT_BINARY_DIR}/bench-replay)
 set_tests_properties(harness.bench_replay PROPERTIES LABELS "harness;bench" TIMEOUT 300)
+
+# bus.log read by the can-utils tools (log2asc, log2long) and python-can agrees with hil decode on
+# every frame and time (log_interop.py; a 2 s lockstep run). Missing tools: skip, a failure in CI.
+add_test(NAME harness.log_interop
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/log_interop.py $<TARGET_FILE:hil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/interop_hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/interop-run)
+set_tests_properties(harness.log_interop PROPERTIES LABELS "harness;cli;interop" SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The exit-code convention (0 pass or --help, 1 a failed expectation, 2 bad usage) on every verb
+# and both process binaries, and "did you mean" for a mistyped verb.
+add_test(NAME harness.cli_exit_codes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
+                 $<TARGET_FILE:hil-controller>)
+set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
+
+# No simbus segment outlives its processes: SIGKILL of each process of a run, named buses, hil gcs.
+add_test(NAME harness.simbus_leftovers
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simbus_leftovers.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/simbus-leftovers)
+set_tests_properties(harness.simbus_leftovers PROPERTIES LABELS "harness;faults;simbus" TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Bad input through the command lines: size limits under a memory cap, FIFOs and devices, seeds,
+# CAN FD logs, writes beside the run folder, physics that diverges inside the documented ranges.
+add_test(NAME harness.bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
+                 ${CMAKE_CURRENT_BINARY_DIR}/bad-input)
+set_tests_properties(harness.bad_input PROPERTIES LABELS "harness;scenario-errors" TIMEOUT 300)

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "hil/dronecan/build_info.hpp"
+#include "hil/input/cli_numbers.hpp"
 
 namespace hil::controller_node {
 
@@ -43,6 +44,7 @@ CliResult parse_cli(int argc, char** argv) {
                "mlockall(MCL_CURRENT | MCL_FUTURE); a warning if RLIMIT_MEMLOCK forbids it");
   app.add_flag("--print-params", o.print_params,
                "print the parameter table (key, unit, default, range, meaning) and exit");
+  hil::input::require_decimal_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,12 +10,15 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <optional>
 #include <vector>
 
+#include "hil/bus/can_link.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/controller_node/cli.hpp"
@@ -183,6 +186,19 @@ int run_controller(const CliOptions& o) {
     return 2;
   }
   node->attach_transport_stats(&bus->stats());
+  // A real CAN controller: its state as the driver reports it, now and whenever it changes.
+  std::optional<bus::CanLinkInfo> link_start;
+  std::unique_ptr<bus::CanLinkMonitor> link_monitor;
+  if (bus::CanLinkInfo li; bus->link(li)) {
+    link_start = li;
+    spdlog::info("link {}", bus::describe(li));
+    for (const bus::LinkFinding& f : bus::check_can_link(li, 0)) spdlog::warn("{}", f.what);
+    if (li.controller()) {
+      link_monitor =
+          std::make_unique<bus::CanLinkMonitor>(bus::netlink_can_link_reader(), std::string(li.name_view()));
+      (void)link_monitor->poll(monotonic_us());  // the state at the start (warned above)
+    }
+  }
   if (const std::string err = apply_realtime(o.realtime); !err.empty()) {
     spdlog::error("{}", err);
     return 2;
@@ -207,6 +223,14 @@ int run_controller(const CliOptions& o) {
   uint64_t logged_conflicts = 0;
   LogLimiter limiter;
   int frames_since_clock = 0;
+  // What makes the link monitor look at once: refused sends and the controller's own reports.
+  auto link_events = [&] {
+    const bus::TransportStats& t = bus->stats();
+    return t[bus::Counter::kTxNetworkDown] + t[bus::Counter::kErrBusOff] + t[bus::Counter::kErrRestarted] +
+           t[bus::Counter::kErrPassive] + t[bus::Counter::kErrWarning];
+  };
+  uint64_t link_events_seen = link_events();
+  int64_t next_link_poll_us = t0 + 1'000'000;
   CycleTiming timing;
   bus::CanFrame frame;
 
@@ -265,6 +289,12 @@ int run_controller(const CliOptions& o) {
         nanosleep(&pause, nullptr);
       }
     }
+    if (link_monitor && (now >= next_link_poll_us || link_events() != link_events_seen)) {
+      link_events_seen = link_events();
+      next_link_poll_us = now + 1'000'000;
+      if (const std::string m = link_monitor->poll(now); !m.empty() && limiter.allow(now))
+        spdlog::warn("{}", m);
+    }
     if (now - last_sample_us >= kSilenceUs && now >= next_heartbeat_us) {
       if (!silent) {
         silent = true;
@@ -286,6 +316,9 @@ int run_controller(const CliOptions& o) {
   info.exit_reason = restart ? "RestartNode" : signal_name(static_cast<int>(g_signal));
   info.wall_time_s = static_cast<double>(monotonic_us() - t0) * 1e-6;
   info.timing = &timing;
+  info.link_start = link_start;
+  if (bus::CanLinkInfo li; link_start && bus->link(li)) info.link_end = li;
+  info.link_monitor = link_monitor.get();
   spdlog::info("{}", report_summary(*node, bus->stats(), info));
   if (!o.report.empty()) {
     try {
@@ -315,9 +348,18 @@ int run_controller(const CliOptions& o) {
 }
 
 int controller_main(int argc, char** argv) {
-  const CliResult r = parse_cli(argc, argv);
-  if (r.exit_code) return *r.exit_code;
-  return run_controller(r.options);
+  try {
+    const CliResult r = parse_cli(argc, argv);
+    if (r.exit_code) return *r.exit_code;
+    return run_controller(r.options);
+  } catch (const std::bad_alloc&) {
+    // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
+    std::fputs("hil-controller: out of memory\n", stderr);
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil-controller: %s\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace hil::controller_node

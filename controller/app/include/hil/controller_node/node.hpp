@@ -38,6 +38,15 @@
 // reach the library through apply_config() there, so they take effect between two control cycles,
 // never inside one. start_session() resets everything a new scenario needs reset (see below).
 //
+// Lockstep recovery (hil-plant retransmits a sample whose answer did not come within its reply
+// timeout, frame for frame, transfer ID included: a DroneCAN duplicate): a duplicate of the sample
+// the last RawCommand answered makes the node send that RawCommand again, frame for frame with its
+// transfer ID, and nothing else (counted `imu_resends_answered`). A receiver that got the first copy
+// drops the second as a duplicate, one that lost it takes this one. A sample the node never got
+// whole (its first copy lost) is not a duplicate: its cycle runs as usual. Either way the plant gets
+// the answer of the lossless run. (A new transfer carrying the timestamp of the last sample is
+// another matter: the library rejects it and the cycle answers with the last command, as always.)
+//
 // IMU-silence watchdog: while armed, a mocap pose captured more than fs.imu_timeout after the last
 // IMU sample disarms (VehicleController::check_imu_silence) and sends the state and one zero
 // RawCommand at once: the only RawCommand that does not answer an IMU sample.
@@ -79,6 +88,7 @@ enum class NodeCounter : uint8_t {
   kServiceRequests,         ///< GetSet, ExecuteOpcode, RestartNode and Session requests answered
   kConfigApplied,           ///< parameter sets applied to the library (apply_config)
   kSessionsStarted,         ///< start_session() calls
+  kImuResendsAnswered,      ///< a duplicate of the sample just answered (lockstep resend): answer repeated
   kCount
 };
 inline constexpr std::size_t kNodeCounterCount = static_cast<std::size_t>(NodeCounter::kCount);
@@ -231,6 +241,13 @@ class ControllerNode {
   ServiceRequest pending_{};
   uint32_t sessions_ = 0;
   uint64_t session_cycles_ = 0;
+
+  // The last cycle's RawCommand, for a resent sample (see the top): valid while it is the last
+  // RawCommand sent.
+  static constexpr std::size_t kMaxAnswerFrames = dronecan::Publisher<dronecan::RawCommand>::kMaxFrames;
+  std::array<bus::CanFrame, kMaxAnswerFrames> answer_{};
+  std::size_t answer_frames_ = 0;
+  bool have_answer_ = false;
 
   std::array<uint64_t, kNodeCounterCount> counters_{};
 };

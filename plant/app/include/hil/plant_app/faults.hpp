@@ -60,6 +60,12 @@ struct FaultEntryCounts {
   int64_t last_applied_us = -1;
 };
 
+/// The first fault whose flood or foreign-command node is a node of the run (the controller, a node
+/// the plant plays for `world`): its message "file:line:col: faults[i]: node N is already ...", or ""
+/// when none is. FaultInjector refuses such a plan; the harness's check applies the same rule.
+[[nodiscard]] std::string fault_node_clash(const FaultPlan& plan, const plant::World& world,
+                                           const NodeIds& ids);
+
 class FaultInjector final : public TxFaultHook {
  public:
   static constexpr std::size_t kMaxHeldTransfers = 512;
@@ -104,6 +110,13 @@ class FaultInjector final : public TxFaultHook {
   uint32_t take_unanswerable_imu() noexcept {
     const uint32_t n = unanswerable_imu_;
     unanswerable_imu_ = 0;
+    return n;
+  }
+  /// ImuSample transfers lost by action `lose` since the last call: the loop waits for their
+  /// answers as if they had gone out (a real bus tells nobody).
+  uint32_t take_silently_lost_imu() noexcept {
+    const uint32_t n = silently_lost_imu_;
+    silently_lost_imu_ = 0;
     return n;
   }
 
@@ -163,6 +176,7 @@ class FaultInjector final : public TxFaultHook {
 
   std::array<bool, 2> bus_off_{};  // vehicle, instrument
   uint32_t unanswerable_imu_ = 0;
+  uint32_t silently_lost_imu_ = 0;
 
   // Sensor faults.
   plant::Samples samples_;

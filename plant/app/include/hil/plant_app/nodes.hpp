@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -49,6 +50,24 @@ struct NodeIds {
   uint8_t wall_ft_first = 50;
   uint8_t hand_ft = 51;
 };
+
+/// One node the plant plays: its ID, its GetNodeInfo name, what it is, and its bus.
+struct PlantNodeId {
+  enum class Role { kWallFt, kHandFt, kEsc, kImu, kMocap, kGroundStation };
+  uint8_t id = 0;
+  std::string name;
+  Role role = Role::kEsc;
+  int index = 0;  ///< the wall of a wall F/T node, the ESC of an ESC node
+  [[nodiscard]] bool instrument() const { return role == Role::kWallFt || role == Role::kHandFt; }
+};
+
+/// The nodes the plant plays for `world`, in the order PlantNodes creates them (F/T nodes only
+/// with an instrument bus): the one definition of the ID rule of the table above, used by
+/// PlantNodes, FaultInjector and the harness's check.
+[[nodiscard]] std::vector<PlantNodeId> plant_node_ids(const plant::World& world, const NodeIds& ids,
+                                                      bool instrument_bus);
+/// The first node ID that two of them share, or with ids.controller; 0 when all are distinct.
+[[nodiscard]] uint8_t duplicate_node_id(const std::vector<PlantNodeId>& nodes, const NodeIds& ids);
 
 /// The transfers the plant sends, for counters.
 enum class TxKind : uint8_t {
@@ -167,6 +186,11 @@ class PlantNodes {
   /// Sends every transfer due at step boundary t (see the order at the top). Never allocates.
   EmitResult emit_due(const plant::Samples& samples, int64_t t_us) noexcept;
 
+  /// Sends the frames of the last ImuSample again, now, exactly (the same transfer ID: a DroneCAN
+  /// duplicate): the lockstep recovery of a sample or reply lost on the bus (loop.hpp). kOk when
+  /// there is none to resend.
+  bus::Status resend_imu() noexcept;
+
   /// The outcome of one received frame for the loop.
   struct RxEvent {
     bool raw_command = false;  ///< a complete RawCommand (any source; see source_node)
@@ -210,6 +234,9 @@ class PlantNodes {
 
   std::array<dronecan::Publisher<dronecan::EscStatus>, plant::kNumRotors> esc_pub_;
   dronecan::Publisher<dronecan::ImuSample> imu_pub_;
+  std::array<bus::CanFrame, dronecan::Publisher<dronecan::ImuSample>::kMaxFrames>
+      last_imu_{};  ///< resend_imu
+  std::size_t last_imu_frames_ = 0;
   dronecan::Publisher<dronecan::MocapPose> mocap_pub_;
   dronecan::Publisher<dronecan::InteractionCommand> gs_pub_;
   std::vector<dronecan::Publisher<dronecan::Wrench>> wall_pub_;  // per wall (unused where no sensor)

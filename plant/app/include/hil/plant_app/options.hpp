@@ -2,10 +2,10 @@
 //
 //   hil-plant --bus URI [--instrument-bus URI] --world FILE [--seed N] [--realtime] [--duration S]
 //             [--telemetry FILE.csv] [--telemetry-every-us N] [--report FILE.json] [--ready-fd FD]
-//             [--controller-node ID] [--stall-timeout S] [--start-timeout S] [--fd]
+//             [--controller-node ID] [--stall-timeout S] [--reply-timeout S] [--start-timeout S] [--fd]
 //             [--latency-us N] [--bitrate BPS] [--data-bitrate BPS] [--spin-us N] [--gs-repeat-hz HZ]
 //             [--disable-node ID]... [--node-health ID=LEVEL]...
-//             [--faults FILE] [--latency-from-stamps]
+//             [--faults FILE] [--latency-from-stamps] [--world-dir DIR] [--world-skip-key KEY]...
 //
 // Every flag is documented in docs/plant.md ("hil-plant"). Everything is validated here, before any
 // file is created or any bus is opened: a bad flag or world file is an exit-2 error that names the
@@ -37,7 +37,9 @@ struct Options {
   std::string bus = "simbus:default";
   std::optional<std::string> instrument_bus;  ///< none: the F/T sensor nodes are disabled
   std::string world_path;
-  std::optional<uint64_t> seed;  ///< overrides the world's `seed`
+  std::string world_dir;                     ///< relative paths of the world resolve here ("": its folder)
+  std::vector<std::string> world_skip_keys;  ///< top-level keys of another reader (a scenario's harness keys)
+  std::optional<uint64_t> seed;              ///< overrides the world's `seed`
   bool realtime = false;
   std::optional<double> duration_s;  ///< overrides the world's `duration_s`; 0 = until stopped
   std::optional<std::string> telemetry_path;
@@ -46,6 +48,10 @@ struct Options {
   int ready_fd = -1;
   int controller_node = 10;
   double stall_timeout_s = 2.0;
+  /// lockstep: resend the outstanding ImuSample after this long without its RawCommand [s]; 0 =
+  /// never. Default: kDefaultReplyTimeoutS on a SocketCAN vehicle bus or with a fault that loses
+  /// frames (action lose), 0 on simbus (which loses nothing).
+  std::optional<double> reply_timeout_s;
   std::optional<double> start_timeout_s;  ///< default: stall_timeout_s
   bool fd = false;                        ///< CAN FD frames on both buses
   std::optional<int64_t> latency_us;      ///< lockstep command latency; default from the bus-load model
@@ -70,6 +76,10 @@ struct Options {
 /// of a sweep need; against a minimal scripted peer it helped (49× against 31×). Real time: 0.
 inline constexpr int32_t kDefaultLockstepSpinUs = 0;
 
+/// Default --reply-timeout where frames can be lost [s]: 100 times a lockstep round trip under
+/// emulation, so a slow peer is not taken for a lost frame, and short against the stall bound.
+inline constexpr double kDefaultReplyTimeoutS = 0.25;
+
 /// A flag or world-file error; what() is the message to print (exit 2).
 class ConfigError : public std::runtime_error {
  public:
@@ -89,6 +99,7 @@ struct RunConfig {
   int64_t latency_steps = 0;  ///< ceil(latency_us / dt_us)
   bool latency_from_bus_model = true;
   int64_t stall_timeout_us = 0;
+  int64_t reply_timeout_us = 0;  ///< lockstep: resend an unanswered sample after this long; 0 = never
   int64_t start_timeout_us = 0;
   int64_t telemetry_every_us = 0;
   int64_t gs_repeat_period_us = 0;  ///< 0: no repeats
@@ -102,9 +113,18 @@ struct RunConfig {
   bool latency_from_stamps = false;  ///< effective time = max(t_k + latency, the RawCommand's stamp)
 };
 
-/// Loads the world file (errors carry file:line:column: key) and derives the run configuration;
-/// throws ConfigError with a message naming the flag or the world key.
+/// Loads the world file (errors carry file:line:column: key) and derives the run configuration,
+/// then runs check_setup; throws ConfigError with a message naming the flag or the world key.
 RunConfig make_run_config(const Options& options);
+/// The same on a world and fault plan already read (the harness's check of a scenario, which reads
+/// them itself): every flag rule and every rule between the flags and the world. No check_setup.
+RunConfig make_run_config(const Options& options, plant::World world, std::optional<FaultPlan> faults);
+
+/// What hil-plant checks at set-up beyond the configuration, before it opens a bus or creates a
+/// file: the world's physics model can be built (plant::Plant, Simbody), the emulated nodes' IDs are
+/// distinct and distinct from --controller-node, --disable-node and --node-health name played nodes,
+/// and no fault's node is one of the run's. Throws ConfigError. `hil check` runs it too.
+void check_setup(const RunConfig& config, bool instrument_bus);
 
 /// Default lockstep command latency [µs]: the worst-case bus time of one ImuSample transfer and one
 /// RawCommand transfer (four ESCs) at the given bit rates (dronecan bus-load model).
