@@ -18,4 +18,12 @@ hil_project_target(hil_bus)
 install(TARGETS hil_bus ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+# hil_preset: the shared vehicle preset (header only, preset/include/hil/preset/vehicle.hpp): the
+# one definition of the physical numbers the controller and the plant both use.
+add_library(hil_preset INTERFACE)
+target_include_directories(hil_preset INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/preset/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(DIRECTORY preset/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
 add_subdirectory(dronecan)

@@ -2,13 +2,13 @@
 # the plant uses the same vehicle numbers). `hil-controller --print-params` lists every key with its
 # unit, default, range and meaning; keys left out keep their defaults; unknown keys are errors.
 #
-# Sources of the vehicle numbers:
-# - mass 1.6 kg: the AscTec Pelican's maximum take-off weight is about 1.65 kg.
-# - inertia diag(0.016, 0.016, 0.032) kg*m^2: the ETH RotorS Pelican model's (0.01, 0.01, 0.02)
-#   scaled with the mass.
+# The vehicle numbers are the shared vehicle preset (bus/preset/include/hil/preset/vehicle.hpp, which
+# names their sources; the plant uses the same ones, and tests/controller/test_params.cpp checks this
+# file against it):
+# - mass 1.6 kg, inertia diag(0.016, 0.016, 0.032) kg*m^2, gravity 9.80665 m/s^2;
 # - "+" layout, arm length 0.21 m: rotor 0 at (+L, 0), 1 at (0, +L), 2 at (-L, 0), 3 at (0, -L) in
-#   body FRD; reaction torque on the airframe about +z_B is +s_i k_m w_i^2 with s = (+1, -1, +1, -1).
-# - k_f = 8.54858e-6 N/(rad/s)^2 and k_m = 0.016 k_f: the RotorS Pelican motor and moment constants.
+#   body FRD; reaction torque on the airframe about +z_B is +s_i k_m w_i^2 with s = (+1, -1, +1, -1);
+# - k_f = 8.54858e-6 N/(rad/s)^2 and k_m = 0.016 k_f;
 # - omega_max = 838 rad/s; ESC i = rotor i = RawCommand cmd[i] = node 20 + i; target speed
 #   w = omega_max * cmd / 8191. Motor time constants (0.0125 s up, 0.025 s down) are the plant's.
 # Gains: position loops at about 3 rad/s (x, y) and 4 rad/s (z), critically damped for 1.6 kg; the

@@ -9,7 +9,7 @@ duration_s: 20
 
 physics:
   dt_us: 1000
-  gravity_m_s2: 9.81
+  gravity_m_s2: 9.80665   # the shared vehicle preset (standard gravity)
 
 vehicle:
   preset: pelican

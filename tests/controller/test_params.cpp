@@ -41,13 +41,28 @@ TEST(Params, TableIsConsistent) {
 
 TEST(Params, PelicanFileLoadsWithThePresetNumbers) {
   const ParamValues v = load_params_file(std::string(HIL_SOURCE_DIR) + "/controller/params/pelican.yaml");
-  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_mass), 1.6);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_izz), 0.032);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_k_f), 8.54858e-6);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_k_m), 0.016 * 8.54858e-6);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor1_y), 0.21);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor3_spin), -1.0);
-  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_omega_max), 838.0);
+  // The file spells out the table's defaults, every one of them ...
+  const ParamValues defaults;
+  for (const ParamSpec& s : param_table()) EXPECT_EQ(v.get(s.id), defaults.get(s.id)) << s.key;
+  // ... and the vehicle's are the shared preset's (the plant's numbers: tests/plant/test_world_file).
+  namespace pr = hil::preset;
+  EXPECT_EQ(v.get(ParamId::vehicle_mass), pr::kMass_kg);
+  EXPECT_EQ(v.get(ParamId::vehicle_gravity), pr::kGravity_m_s2);
+  EXPECT_EQ(v.get(ParamId::vehicle_ixx), pr::kInertia_kg_m2[0]);
+  EXPECT_EQ(v.get(ParamId::vehicle_iyy), pr::kInertia_kg_m2[1]);
+  EXPECT_EQ(v.get(ParamId::vehicle_izz), pr::kInertia_kg_m2[2]);
+  EXPECT_EQ(v.get(ParamId::rotor_k_f), pr::kThrustConstant);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::rotor_k_m), pr::kDragTorqueConstant);
+  EXPECT_EQ(v.get(ParamId::rotor_omega_max), pr::kOmegaMax_rad_s);
+  EXPECT_EQ(v.get(ParamId::rotor0_x), pr::kArmLength_m);
+  EXPECT_EQ(v.get(ParamId::rotor1_y), pr::kArmLength_m);
+  EXPECT_EQ(v.get(ParamId::rotor2_x), -pr::kArmLength_m);
+  EXPECT_EQ(v.get(ParamId::rotor3_y), -pr::kArmLength_m);
+  EXPECT_EQ(v.get(ParamId::rotor0_spin), pr::kRotorSpin[0]);
+  EXPECT_EQ(v.get(ParamId::rotor1_spin), pr::kRotorSpin[1]);
+  EXPECT_EQ(v.get(ParamId::rotor2_spin), pr::kRotorSpin[2]);
+  EXPECT_EQ(v.get(ParamId::rotor3_spin), pr::kRotorSpin[3]);
+  EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_gravity), 9.80665);  // standard gravity, written here
   EXPECT_DOUBLE_EQ(v.get(ParamId::nodes_esc_base), 20.0);
   const ControllerConfig c = make_config(v);
   EXPECT_EQ(c.coupling, Coupling::kQuadrotor);

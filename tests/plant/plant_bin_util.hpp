@@ -33,6 +33,7 @@
 #include "hil/bus/transport.hpp"
 #include "hil/dronecan/catalog.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/preset/vehicle.hpp"
 
 extern char** environ;
 
@@ -347,7 +348,7 @@ inline Csv read_csv(const std::string& path) {
 /// The hover command of the Pelican preset, written here from the world's defaults:
 /// k_f ω² = m g / 4, cmd = round(8191 ω / ω_max).
 inline int32_t pelican_hover_command() {
-  const double m = 1.6, g = 9.81, k_f = 8.54858e-6, omega_max = 838.0;
+  const double m = 1.6, g = hil::preset::kGravity_m_s2, k_f = 8.54858e-6, omega_max = 838.0;
   const double omega = std::sqrt(m * g / (4.0 * k_f));
   return static_cast<int32_t>(std::lround(8191.0 * omega / omega_max));
 }

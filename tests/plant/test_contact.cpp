@@ -114,8 +114,8 @@ TEST(PlantContact, ImuSpecificForceIncludesContactForce) {
   }
   EXPECT_GT(in_contact, 100);
   // Settled on the floor: the contact carries the weight, the accelerometer reads −g on z.
-  EXPECT_NEAR(p.samples().imu.accel_B_m_s2.z(), -9.81, 1e-3);
-  EXPECT_NEAR(p.truth().walls[0].penetration_m, 1.6 * 9.81 / 1e4, 1e-6);
+  EXPECT_NEAR(p.samples().imu.accel_B_m_s2.z(), -hil::preset::kGravity_m_s2, 1e-3);
+  EXPECT_NEAR(p.truth().walls[0].penetration_m, 1.6 * hil::preset::kGravity_m_s2 / 1e4, 1e-6);
 }
 
 // λ = 0: the Hunt–Crossley spring is conservative and the integrator nearly so across the impact.
@@ -177,15 +177,15 @@ TEST(PlantContact, CoulombFrictionDeceleratesByMuG) {
   floor.damping_N_s_per_m2 = 3e4;
   w.walls.push_back(floor);
   // Start resting on its feet (each carries m g / 4) and sliding along x.
-  w.initial.p_WB_W_m = Vec3(0.0, 0.0, -0.1 + 1.6 * 9.81 / 4.0 / 1e4);
+  w.initial.p_WB_W_m = Vec3(0.0, 0.0, -0.1 + 1.6 * hil::preset::kGravity_m_s2 / 4.0 / 1e4);
   w.initial.v_WB_W_m_s = Vec3(1.0, 0.0, 0.0);
   Plant p(w);
   test::run_steps(p, 150);
   const double t = 0.15;
-  EXPECT_NEAR(p.truth().v_WB_W_m_s.x(), 1.0 - mu * 9.81 * t, 0.01);
+  EXPECT_NEAR(p.truth().v_WB_W_m_s.x(), 1.0 - mu * hil::preset::kGravity_m_s2 * t, 0.01);
   test::run_steps(p, 1000);
   EXPECT_LT(std::abs(p.truth().v_WB_W_m_s.x()), 1e-3);
-  EXPECT_NEAR(p.truth().p_WB_W_m.x(), 1.0 / (2.0 * mu * 9.81), 0.01);
+  EXPECT_NEAR(p.truth().p_WB_W_m.x(), 1.0 / (2.0 * mu * hil::preset::kGravity_m_s2), 0.01);
 }
 
 TEST(PlantContact, TooStiffAWallIsRefusedNamingTheField) {

@@ -16,7 +16,7 @@ TEST(PlantDynamics, FreeFallMatchesHalfGTSquared) {
   test::run_steps(p, 1000);
   ASSERT_EQ(p.time_us(), 1000000);
   const double t = 1.0;
-  const double g = 9.81;
+  const double g = hil::preset::kGravity_m_s2;
   const GroundTruth& s = p.truth();
   EXPECT_NEAR(s.p_WB_W_m.z() - (-100.0), 0.5 * g * t * t, 1e-6);
   EXPECT_NEAR(s.p_WB_W_m.x(), 1.0, 1e-12);
@@ -72,7 +72,7 @@ TEST(PlantDynamics, RotorGeometryGivesRollPitchYawTorques) {
   EXPECT_NEAR(alpha.y(), My / 0.016, 1e-9);
   EXPECT_NEAR(alpha.z(), Mz / 0.032, 1e-9);
   const double thrust = T[0] + T[1] + T[2] + T[3];
-  EXPECT_NEAR(p.truth().a_WB_W_m_s2.z(), 9.81 - thrust / 1.6, 1e-9);
+  EXPECT_NEAR(p.truth().a_WB_W_m_s2.z(), hil::preset::kGravity_m_s2 - thrust / 1.6, 1e-9);
 }
 
 // Euler's equations with the rotors' gyroscopic torque: J ω̇ = −ω × Jω + J_r (Σ s_i ω_i)(ω × ẑ) + M_rotors.

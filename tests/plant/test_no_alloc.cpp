@@ -68,7 +68,7 @@ TEST(PlantNoAlloc, FreeBodyRouteIsNewtonEuler) {
 
 TEST(PlantNoAlloc, StepAllocatesNothing) {
   World w;
-  const double omega = std::sqrt(1.6 * 9.81 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
+  const double omega = std::sqrt(1.6 * hil::preset::kGravity_m_s2 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
   w.initial.rotor_speed_rad_s = {omega, omega, omega, omega};
   WallParams wall;
   wall.point_W_m = Vec3(0.40, 0.0, -1.0);

@@ -184,7 +184,7 @@ TEST(PlantBin, HoversOnTheHoverCommand) {
   // The integer command gives ω = ω_max cmd / 8191, slightly off the exact hover speed: the residual
   // vertical acceleration is a_z = g − 4 k_f ω² / m (NED, + down), so z drifts by a_z t² / 2.
   const double omega = 838.0 * pelican_hover_command() / 8191.0;
-  const double a_z = 9.81 - 4.0 * 8.54858e-6 * omega * omega / 1.6;
+  const double a_z = hil::preset::kGravity_m_s2 - 4.0 * 8.54858e-6 * omega * omega / 1.6;
   double max_dev = 0;
   for (std::size_t i = 0; i < csv.rows.size(); ++i) {
     const double t = csv.at(i, "t_s");
@@ -202,7 +202,8 @@ TEST(PlantBin, SameSeedSameBytesOtherSeedDiffers) {
   ControllerScript s;
   const int32_t h = pelican_hover_command();
   s.answer = [h](const ImuSample& m) -> std::optional<Cmd> {
-    const int32_t c = h + static_cast<int32_t>(std::lround(20.0 * (m.specific_force_B[2] + 9.81)));
+    const int32_t c =
+        h + static_cast<int32_t>(std::lround(20.0 * (m.specific_force_B[2] + hil::preset::kGravity_m_s2)));
     return Cmd{c, c, c, c};
   };
   auto once = [&](int64_t seed, std::string* log, std::string* ilog, std::string* tel) {

@@ -37,23 +37,23 @@ TEST(PlantImu, SpecificForceIsZeroInFreeFall) {
 // only the non-gravitational force per mass: thrust/m = g along −z_B.
 TEST(PlantImu, SpecificForceInHoverIsMinusGAlongZ) {
   World w = test::quiet_world();
-  const double omega = std::sqrt(1.6 * 9.81 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
+  const double omega = std::sqrt(1.6 * hil::preset::kGravity_m_s2 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
   w.initial.rotor_speed_rad_s = {omega, omega, omega, omega};
   Plant p(w);
   const Vec3 f = p.samples().imu.accel_B_m_s2;
   EXPECT_NEAR(f.x(), 0.0, 1e-12);
   EXPECT_NEAR(f.y(), 0.0, 1e-12);
-  EXPECT_NEAR(f.z(), -9.81, 1e-12);
+  EXPECT_NEAR(f.z(), -hil::preset::kGravity_m_s2, 1e-12);
 
   World tilted = w;
   const double phi = 0.3;
   tilted.initial.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(phi, Vec3::UnitX()));
-  tilted.gravity_m_s2 = 9.81;
+  tilted.gravity_m_s2 = hil::preset::kGravity_m_s2;
   Plant q(tilted);
   const Vec3 ft = q.samples().imu.accel_B_m_s2;
   EXPECT_NEAR(ft.x(), 0.0, 1e-12);
   EXPECT_NEAR(ft.y(), 0.0, 1e-12);
-  EXPECT_NEAR(ft.z(), -9.81, 1e-12);
+  EXPECT_NEAR(ft.z(), -hil::preset::kGravity_m_s2, 1e-12);
   EXPECT_GT(std::abs(q.truth().a_WB_W_m_s2.y()), 1.0);  // it does accelerate sideways
 }
 
@@ -103,7 +103,7 @@ TEST(PlantImu, RatesAndSaturation) {
   w.imu.accel_range_m_s2 = 5.0;
   w.imu.gyro_range_rad_s = 2.0;
   w.initial.w_WB_B_rad_s = Vec3(0.0, 0.0, 3.0);
-  const double omega = std::sqrt(1.6 * 9.81 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
+  const double omega = std::sqrt(1.6 * hil::preset::kGravity_m_s2 / (4.0 * w.vehicle.k_f_N_per_rad2_s2));
   w.initial.rotor_speed_rad_s = {omega, omega, omega, omega};
   Plant p(w);
   for (int k = 0; k < 20; ++k) {

@@ -3,8 +3,9 @@
 // one-line meaning. The YAML loader (hil/control/params_yaml.hpp, library hil_control_params) reads
 // files against this table; `hil-controller --print-params` prints it (params_table_text()).
 //
-// Defaults are the AscTec-Pelican-class preset shared with the plant (see controller/params/pelican.yaml
-// for the sources). Times are given in seconds here and become int64 µs in ControllerConfig.
+// The vehicle's defaults are the shared vehicle preset (hil/preset/vehicle.hpp, the same numbers the
+// plant uses; controller/params/pelican.yaml writes them out). Times are given in seconds here and become
+// int64 µs in ControllerConfig.
 #pragma once
 
 #include <array>
@@ -23,6 +24,7 @@
 #include "hil/control/thrust_attitude.hpp"
 #include "hil/control/virtual_mass.hpp"
 
+#include "hil/preset/vehicle.hpp"
 namespace hil::control {
 
 enum class ParamKind : uint8_t { kReal, kInt, kChoice };
@@ -31,26 +33,26 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
 // value ("quadrotor|generic": 0 = quadrotor).
 // clang-format off
 #define HIL_CONTROL_PARAMS(X) \
-  X(vehicle_mass,        "vehicle.mass",        "kg",     1.6,      0.05,  100.0, kReal, "take-off mass m of eqs. 13-19") \
-  X(vehicle_ixx,         "vehicle.inertia_xx",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about x_B (FRD)") \
-  X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about y_B") \
-  X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", 0.032,    1e-5,  100.0, kReal, "inertia J about z_B") \
-  X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  9.80665,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
-  X(rotor0_x,            "rotor.r0.x",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
+  X(vehicle_mass,        "vehicle.mass",        "kg",     preset::kMass_kg,      0.05,  100.0, kReal, "take-off mass m of eqs. 13-19") \
+  X(vehicle_ixx,         "vehicle.inertia_xx",  "kg*m^2", preset::kInertia_kg_m2[0],    1e-5,  100.0, kReal, "inertia J about x_B (FRD)") \
+  X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", preset::kInertia_kg_m2[1],    1e-5,  100.0, kReal, "inertia J about y_B") \
+  X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", preset::kInertia_kg_m2[2],    1e-5,  100.0, kReal, "inertia J about z_B") \
+  X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  preset::kGravity_m_s2,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
+  X(rotor0_x,            "rotor.r0.x",          "m",      preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
   X(rotor0_y,            "rotor.r0.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 0 position y in body FRD") \
-  X(rotor0_spin,         "rotor.r0.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
+  X(rotor0_spin,         "rotor.r0.spin",       "-",      preset::kRotorSpin[0],     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
   X(rotor1_x,            "rotor.r1.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 1 position x") \
-  X(rotor1_y,            "rotor.r1.y",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 1 position y") \
-  X(rotor1_spin,         "rotor.r1.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 1 reaction torque sign") \
-  X(rotor2_x,            "rotor.r2.x",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 2 position x") \
+  X(rotor1_y,            "rotor.r1.y",          "m",      preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 1 position y") \
+  X(rotor1_spin,         "rotor.r1.spin",       "-",      preset::kRotorSpin[1],     -1.0,   1.0,   kInt,  "rotor 1 reaction torque sign") \
+  X(rotor2_x,            "rotor.r2.x",          "m",     -preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 2 position x") \
   X(rotor2_y,            "rotor.r2.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 2 position y") \
-  X(rotor2_spin,         "rotor.r2.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 2 reaction torque sign") \
+  X(rotor2_spin,         "rotor.r2.spin",       "-",      preset::kRotorSpin[2],     -1.0,   1.0,   kInt,  "rotor 2 reaction torque sign") \
   X(rotor3_x,            "rotor.r3.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 3 position x") \
-  X(rotor3_y,            "rotor.r3.y",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 3 position y") \
-  X(rotor3_spin,         "rotor.r3.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 3 reaction torque sign") \
-  X(rotor_k_f,           "rotor.k_f",           "N/(rad/s)^2",   8.54858e-6, 1e-9, 1e-2, kReal, "thrust f_i = k_f w_i^2") \
-  X(rotor_k_m,           "rotor.k_m",           "N*m/(rad/s)^2", 1.3677728e-7, 1e-12, 1e-3, kReal, "reaction torque s_i k_m w_i^2 about +z_B") \
-  X(rotor_omega_max,     "rotor.omega_max",     "rad/s",  838.0,    10.0,  1e4,   kReal, "rotor speed at ESC command 8191") \
+  X(rotor3_y,            "rotor.r3.y",          "m",     -preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 3 position y") \
+  X(rotor3_spin,         "rotor.r3.spin",       "-",      preset::kRotorSpin[3],     -1.0,   1.0,   kInt,  "rotor 3 reaction torque sign") \
+  X(rotor_k_f,           "rotor.k_f",           "N/(rad/s)^2",   preset::kThrustConstant, 1e-9, 1e-2, kReal, "thrust f_i = k_f w_i^2") \
+  X(rotor_k_m,           "rotor.k_m",           "N*m/(rad/s)^2", preset::kDragTorqueConstant, 1e-12, 1e-3, kReal, "reaction torque s_i k_m w_i^2 about +z_B") \
+  X(rotor_omega_max,     "rotor.omega_max",     "rad/s",  preset::kOmegaMax_rad_s,    10.0,  1e4,   kReal, "rotor speed at ESC command 8191") \
   X(rotor_omega_min,     "rotor.omega_min_armed","rad/s", 100.0,    0.0,   1e4,   kReal, "idle rotor speed while armed (mixer lower limit)") \
   X(est_att_gain,        "est.att_gain",        "1/s",    2.0,      0.01,  100.0, kReal, "mocap attitude correction rate k_q") \
   X(est_bias_gain,       "est.gyro_bias_gain",  "1/s^2",  0.5,      0.0,   10.0,  kReal, "gyro bias integration gain k_b") \

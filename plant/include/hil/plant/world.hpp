@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "hil/preset/vehicle.hpp"
+
 namespace hil::plant {
 
 using Vec3 = Eigen::Vector3d;
@@ -32,39 +34,35 @@ inline constexpr int32_t kEscCommandMin = -8192;
 // 3 left (0,−L,0).
 std::array<Vec3, kNumRotors> plus_layout(double arm_length_m);
 
-// Vehicle preset: an AscTec-Pelican-class quadrotor, shared with the controller's parameter file.
-// Sources:
-// - mass 1.6 kg: AscTec Pelican maximum take-off weight ≈ 1.65 kg;
-// - inertia diag(0.016, 0.016, 0.032) kg·m²: ETH RotorS pelican.xacro (0.01, 0.01, 0.02 for its
-//   1.0 kg model) scaled with mass;
-// - arm 0.21 m, moment constant 0.016 m, τ_up 0.0125 s, τ_down 0.025 s, ω_max 838 rad/s: RotorS
-//   pelican.xacro; k_f = 8.54858e-6 N/(rad/s)²: RotorS gazebo_motor_model default motor constant;
+// Vehicle preset: an AscTec-Pelican-class quadrotor. The numbers the controller uses too (mass,
+// inertia, rotor layout and spins, k_f, the moment constant, ω_max, the motor time constants, the
+// probe, gravity) come from the shared vehicle preset, hil/preset/vehicle.hpp, which names their
+// sources; the plant-only ones are sourced here:
 // - rotor inertia 7e-5 kg·m²: estimate, a 10-inch (0.254 m) 12 g propeller as a thin rod
 //   (m L²/12 = 6.5e-5) plus a motor bell of ≈ 20 g at 14 mm radius (0.4e-5). (RotorS' box model with
 //   the radius as its length gives 1.4e-5, an underestimate.)
 // - drag: linear (0.2, 0.2, 0.1) N·s/m, of the order of RotorS' rotor drag coefficient 8.06e-5 times
 //   Σω at hover (≈ 0.22 N·s/m); quadratic ½ρC_dA with A ≈ 0.05 m² side / 0.1 m² top, C_d ≈ 1:
 //   (0.03, 0.03, 0.06) N·s²/m²; angular 1e-3 N·m·s/rad (estimate, small).
-// - probe: a rigid rod tip ahead of the rotors at (0.40, 0, 0) m, beyond the propeller tips at
-//   0.21 + 0.127 m.
 struct VehicleParams {
-  double mass_kg = 1.6;
-  Vec3 inertia_diag_kg_m2{0.016, 0.016, 0.032};  // principal moments about body x, y, z at the CoM
-  std::array<Vec3, kNumRotors> rotor_positions_B_m = plus_layout(0.21);
+  double mass_kg = preset::kMass_kg;
+  Vec3 inertia_diag_kg_m2{preset::kInertia_kg_m2[0], preset::kInertia_kg_m2[1],
+                          preset::kInertia_kg_m2[2]};  // principal moments about body x, y, z at the CoM
+  std::array<Vec3, kNumRotors> rotor_positions_B_m = plus_layout(preset::kArmLength_m);
   // s_i: the drag-torque reaction of rotor i on the airframe is +s_i k_m ω_i² about +z_B; the rotor
   // spins about −s_i z_B.
-  std::array<int, kNumRotors> rotor_spin{+1, -1, +1, -1};
-  double k_f_N_per_rad2_s2 = 8.54858e-6;  // thrust k_f ω² along −z_B
-  double moment_constant_m = 0.016;       // k_m = moment_constant · k_f
-  double omega_max_rad_s = 838.0;
-  double tau_up_s = 0.0125;                       // first-order motor time constant when speeding up
-  double tau_down_s = 0.025;                      // ... and when slowing down
+  std::array<int, kNumRotors> rotor_spin = preset::kRotorSpin;
+  double k_f_N_per_rad2_s2 = preset::kThrustConstant;    // thrust k_f ω² along −z_B
+  double moment_constant_m = preset::kMomentConstant_m;  // k_m = moment_constant · k_f
+  double omega_max_rad_s = preset::kOmegaMax_rad_s;
+  double tau_up_s = preset::kMotorTauUp_s;        // first-order motor time constant when speeding up
+  double tau_down_s = preset::kMotorTauDown_s;    // ... and when slowing down
   double rotor_inertia_kg_m2 = 7e-5;              // about the rotor axis; for the gyroscopic torque
   Vec3 drag_linear_N_s_m{0.2, 0.2, 0.1};          // per body axis, air at rest
   Vec3 drag_quadratic_N_s2_m2{0.03, 0.03, 0.06};  // per body axis
   Vec3 drag_angular_N_m_s{1e-3, 1e-3, 1e-3};      // per body axis, on ω_B
-  Vec3 probe_B_m{0.40, 0.0, 0.0};                 // contact probe tip, the paper's frame F_e
-  std::vector<Vec3> extra_contact_points_B_m;     // other airframe points that touch walls
+  Vec3 probe_B_m{preset::kProbe_B_m[0], preset::kProbe_B_m[1], preset::kProbe_B_m[2]};  // the paper's F_e
+  std::vector<Vec3> extra_contact_points_B_m;  // other airframe points that touch walls
 
   double k_m() const { return moment_constant_m * k_f_N_per_rad2_s2; }
 };
@@ -234,7 +232,7 @@ struct World {
   uint64_t seed = 1;
   int64_t duration_us = 0;  // for the binary; 0: run until stopped
   int64_t dt_us = 1000;
-  double gravity_m_s2 = 9.81;  // along +z_W (down)
+  double gravity_m_s2 = preset::kGravity_m_s2;  // along +z_W (down)
   VehicleParams vehicle;
   InitialState initial;
   std::vector<WallParams> walls;

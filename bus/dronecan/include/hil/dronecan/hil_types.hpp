@@ -37,7 +37,7 @@ struct ImuSample {
   int64_t timestamp_us = 0;  ///< sample time [µs], plant time base; uint56 on the wire (clamped to 0..2^56-1)
   std::array<float, 3>
       angular_velocity_B{};  ///< ω of the body in body FRD [rad/s], float16; NaN = axis failed
-  std::array<float, 3> specific_force_B{};  ///< a - g in body FRD [m/s²], float16 (level, at rest: 0,0,-9.81)
+  std::array<float, 3> specific_force_B{};  ///< a - g in body FRD [m/s²], float16 (level, at rest: 0, 0, -g)
   friend bool operator==(const ImuSample&, const ImuSample&) = default;
 };
 
