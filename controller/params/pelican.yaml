@@ -77,6 +77,10 @@ fs:
   mocap_timeout: 0.1     # s  => land
   esc_timeout: 0.25      # s  => land
   node_status_timeout: 3.0  # s => hold
+  imu_stuck_time: 0.1    # s  bit-identical IMU samples => disarm (0 = off)
+  mocap_stuck_time: 0.1  # s  bit-identical poses => land (0 = off)
+  rotor_lost_time: 0.1   # s  an ESC's speed below rotor_lost_ratio of its command => disarm (0 = off)
+  rotor_lost_ratio: 0.5
   clear_time: 1.0        # s
 
 hold:

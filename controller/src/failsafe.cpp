@@ -10,6 +10,9 @@ std::string_view reason_name(FailsafeReason r) {
     case FailsafeReason::kEscOffline: return "esc_offline";
     case FailsafeReason::kNonFinite: return "non_finite";
     case FailsafeReason::kNodeStatusMissing: return "node_status_missing";
+    case FailsafeReason::kImuStuck: return "imu_stuck";
+    case FailsafeReason::kMocapStuck: return "mocap_stuck";
+    case FailsafeReason::kRotorLost: return "rotor_lost";
   }
   return "unknown";
 }

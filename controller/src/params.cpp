@@ -203,6 +203,10 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.fs.esc_timeout_us = seconds_to_us(g(P::fs_esc_timeout));
   c.fs.node_status_timeout_us = seconds_to_us(g(P::fs_node_timeout));
   c.fs.clear_us = seconds_to_us(g(P::fs_clear_time));
+  c.fs.imu_stuck_us = seconds_to_us(g(P::fs_imu_stuck_time));
+  c.fs.mocap_stuck_us = seconds_to_us(g(P::fs_mocap_stuck_time));
+  c.fs.rotor_lost_us = seconds_to_us(g(P::fs_rotor_lost_time));
+  c.fs.rotor_lost_ratio = g(P::fs_rotor_lost_ratio);
   c.hold = {g(P::hold_max_speed), g(P::hold_max_yaw_rate)};
   c.land = {g(P::land_speed), g(P::land_detect_speed), g(P::land_detect_error),
             seconds_to_us(g(P::land_detect_time)), seconds_to_us(g(P::land_timeout))};

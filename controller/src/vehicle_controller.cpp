@@ -25,6 +25,7 @@ std::string_view counter_name(Counter c) {
     case Counter::kMocapBadQuaternion: return "mocap_bad_quaternion";
     case Counter::kMocapTooOld: return "mocap_too_old";
     case Counter::kMocapOutOfOrder: return "mocap_out_of_order";
+    case Counter::kMocapStuck: return "mocap_stuck";
     case Counter::kEscStatusBadIndex: return "esc_status_bad_index";
     case Counter::kEscStatusNonFinite: return "esc_status_non_finite";
     case Counter::kCmdForeignSource: return "cmd_foreign_source";
@@ -93,6 +94,26 @@ bool VehicleController::healthy() const {
 }
 
 void VehicleController::on_mocap(const MocapPose& pose) {
+  // A frozen mocap: every pose equal, bit for bit, to the previous one for fs.mocap_stuck_time.
+  if (all_finite(pose.p_WB_W_m) && all_finite(pose.q_WB)) {
+    const bool same =
+        have_prev_pose_ && pose.p_WB_W_m == prev_pose_p_ && pose.q_WB.coeffs() == prev_pose_q_.coeffs();
+    if (!same) {
+      mocap_same_since_us_ = kNever;
+    } else if (mocap_same_since_us_ == kNever) {
+      mocap_same_since_us_ = prev_pose_t_us_;
+    }
+    have_prev_pose_ = true;
+    prev_pose_p_ = pose.p_WB_W_m;
+    prev_pose_q_ = pose.q_WB;
+    prev_pose_t_us_ = pose.t_capture_us;
+    mocap_stuck_ = cfg_.fs.mocap_stuck_us > 0 && mocap_same_since_us_ != kNever &&
+                   pose.t_capture_us - mocap_same_since_us_ >= cfg_.fs.mocap_stuck_us;
+    if (mocap_stuck_) {  // no information in it: neither fused nor counted as fresh
+      bump(Counter::kMocapStuck);
+      return;
+    }
+  }
   const MocapStatus st = est_.fuse_mocap(pose.t_capture_us, pose.p_WB_W_m, pose.q_WB);
   switch (st) {
     case MocapStatus::kOk:
@@ -121,6 +142,17 @@ void VehicleController::on_esc_status(const EscStatus& s) {
     return;
   }
   stamp(esc_seen_us_[s.esc_index]);
+  // A lost rotor: the reported speed far below the commanded one (a dead motor, or an ESC that
+  // reports zero rpm under command).
+  const size_t i = s.esc_index;
+  const double commanded = mixer_.speed_of_command(last_cmd_[i]);
+  const double reported = static_cast<double>(s.rpm) * (2.0 * std::numbers::pi / 60.0);
+  if (armed() && cfg_.fs.rotor_lost_us > 0 && last_cmd_[i] > 0 &&
+      reported < cfg_.fs.rotor_lost_ratio * commanded) {
+    if (rotor_low_since_us_[i] == kNever) stamp(rotor_low_since_us_[i]);
+  } else {
+    rotor_low_since_us_[i] = kNever;
+  }
 }
 
 void VehicleController::on_node_status(const NodeStatusSeen& s) {
@@ -199,6 +231,7 @@ CommandResult VehicleController::on_command(const InteractionCommand& cmd) {
 void VehicleController::disarm() {
   mode_ = Mode::kIdle;
   last_cmd_ = {0, 0, 0, 0};
+  rotor_low_since_us_ = {kNever, kNever, kNever, kNever};
   landed_since_us_ = kNever;
   fl_.reset();
   att_.reset_integral();
@@ -240,6 +273,14 @@ void VehicleController::evaluate_failsafes(int64_t gap_us) {
   if (cfg_.nodes.require_node_status)
     for (auto s : node_seen_us_) node_missing = node_missing || !fresh(s, fs.node_status_timeout_us);
   latch_.update(FailsafeReason::kNodeStatusMissing, node_missing, t);
+  latch_.update(
+      FailsafeReason::kImuStuck,
+      fs.imu_stuck_us > 0 && imu_same_since_us_ != kNever && t - imu_same_since_us_ >= fs.imu_stuck_us, t);
+  latch_.update(FailsafeReason::kMocapStuck, mocap_stuck_, t);
+  bool rotor_lost = false;
+  for (auto since : rotor_low_since_us_)
+    rotor_lost = rotor_lost || (since != kNever && since != kPending && t - since >= fs.rotor_lost_us);
+  latch_.update(FailsafeReason::kRotorLost, rotor_lost, t);
 }
 
 void VehicleController::apply_failsafe_action() {
@@ -306,6 +347,14 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
   }
   const bool first = !have_imu_;
   const int64_t gap_us = first ? 0 : imu.t_us - last_imu_us_;
+  // A frozen IMU: every channel equal, bit for bit, to the previous sample's.
+  if (!(have_prev_imu_ && imu.gyro_B_rad_s == prev_gyro_ && imu.accel_B_m_s2 == prev_accel_))
+    imu_same_since_us_ = kNever;
+  else if (imu_same_since_us_ == kNever)
+    imu_same_since_us_ = last_imu_us_;
+  have_prev_imu_ = true;
+  prev_gyro_ = imu.gyro_B_rad_s;
+  prev_accel_ = imu.accel_B_m_s2;
   have_imu_ = true;
   now_us_ = imu.t_us;
   last_imu_us_ = imu.t_us;

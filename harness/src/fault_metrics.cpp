@@ -9,10 +9,6 @@
 namespace hil::harness {
 namespace {
 
-// Failsafe reasons and actions as the controller names them (README "Failsafes"), by wire code
-// (hil.interaction.State: reason uint6, action uint2).
-constexpr const char* kReasons[] = {"none",       "imu_silence",         "mocap_silence",   "esc_offline",
-                                    "non_finite", "node_status_missing", "command_timeout", "other"};
 constexpr const char* kActions[] = {"none", "hold", "land", "disarm"};
 
 int code_of(const char* const* names, std::size_t n, const std::string& name) {
@@ -22,8 +18,7 @@ int code_of(const char* const* names, std::size_t n, const std::string& name) {
 }
 
 std::string reason_name(double code) {
-  const auto c = static_cast<std::size_t>(code);
-  return c < std::size(kReasons) ? kReasons[c] : "reason " + std::to_string(c);
+  return failsafe_reason_name(static_cast<int>(code));
 }
 std::string action_name(double code) {
   const auto c = static_cast<std::size_t>(code);
@@ -271,7 +266,7 @@ MetricValue fault_metric(const Scenario& sc, const SeriesTable& s, const Expecta
     const Series* r = find(s, "ctl_failsafe_reason");
     const Series* a = find(s, "ctl_failsafe_action");
     if (!r || !a) return missing(name, "s", "no controller State in the bus log");
-    const int rc = e.reason.empty() ? -1 : code_of(kReasons, std::size(kReasons), e.reason);
+    const int rc = e.reason.empty() ? -1 : failsafe_reason_code(e.reason).value_or(-1);
     const int ac = e.action.empty() ? -1 : code_of(kActions, std::size(kActions), e.action);
     const auto i = first_after(*r, *t0, [&](std::size_t k) {
       return (rc < 0 || static_cast<int>(r->v[k]) == rc) &&
@@ -387,6 +382,23 @@ std::vector<RunEvent> run_events(const Scenario& sc, const SeriesTable& s, const
   std::stable_sort(ev.begin(), ev.end(),
                    [](const RunEvent& x, const RunEvent& y) { return x.t_us < y.t_us; });
   return ev;
+}
+
+std::string failsafe_reason_name(int code) {
+  // The wire's codes (hil.interaction.State.failsafe_reason): the controller's reasons by their
+  // own names, and the two codes the wire reserves that this controller never raises.
+  if (code == 0) return "none";
+  for (const control::FailsafeReason r : control::kFailsafeReasons)
+    if (static_cast<int>(r) == code) return std::string(control::reason_name(r));
+  if (code == 6) return "command_timeout";
+  if (code == 7) return "other";
+  return "reason " + std::to_string(code);
+}
+
+std::optional<int> failsafe_reason_code(const std::string& name) {
+  for (const control::FailsafeReason r : control::kFailsafeReasons)
+    if (control::reason_name(r) == name) return static_cast<int>(r);
+  return std::nullopt;
 }
 
 }  // namespace hil::harness

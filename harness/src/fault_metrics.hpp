@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "evaluate.hpp"
+#include "hil/control/failsafe.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
 
@@ -46,6 +47,12 @@ std::optional<int64_t> fault_start_us(const Scenario& sc, const RunFacts* facts,
 /// One of the fault-relative metrics (or controller_died_at) for expectation e.
 MetricValue fault_metric(const Scenario& sc, const SeriesTable& s, const Expectation& e,
                          const RunFacts* facts);
+
+/// The name of a failsafe reason code of hil.interaction.State ("imu_silence", ...; "reason N" for
+/// a code nobody defines): the controller's own names (hil::control::reason_name), one table.
+std::string failsafe_reason_name(int code);
+/// The code of a reason the controller raises, by its name; nullopt for another name.
+std::optional<int> failsafe_reason_code(const std::string& name);
 
 /// Something that happened in the run, in simulated time.
 struct RunEvent {

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "fault_metrics.hpp"
 #include "hil/plant/world_file.hpp"
 
 namespace hil::harness {
@@ -260,8 +261,14 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   const bool failsafe_metric = x.metric == "failsafe_delay";
   if (e.has("reason")) {
     if (!failsafe_metric) e.fail("reason", "'reason' belongs to metric failsafe_delay");
-    x.reason = e.required_enum(
-        "reason", {"imu_silence", "mocap_silence", "esc_offline", "non_finite", "node_status_missing"});
+    // The controller's reasons, by its own names (hil/control/failsafe.hpp).
+    x.reason = e.required_string("reason");
+    if (!failsafe_reason_code(x.reason)) {
+      std::string list;
+      for (const control::FailsafeReason r : control::kFailsafeReasons)
+        list += (list.empty() ? "" : ", ") + std::string(control::reason_name(r));
+      e.fail("reason", "must be one of " + list + " (got '" + x.reason + "')");
+    }
   }
   if (e.has("action")) {
     if (!failsafe_metric) e.fail("action", "'action' belongs to metric failsafe_delay");

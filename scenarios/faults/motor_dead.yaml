@@ -1,16 +1,23 @@
-# motor_dead.yaml — one motor dies in hover: a quadrotor cannot fly on three rotors, and the run
-# must say so (loss of control), run to its end and never hang.
+# motor_dead.yaml — one motor dies in hover: a quadrotor cannot fly on three rotors. The controller
+# must see the rotor lost and stop all of them, rather than fight on and roll over; the run must
+# complete and never hang.
 #
 # Set-up. hover.yaml's take-off to (0, 0, -1) m; at t = 6 s motor 0 (the front rotor, ESC 20) stops
-# turning whatever it is commanded (thrust scale 0). Its ESC still answers and reports rpm 0.
+# turning whatever it is commanded (thrust scale 0). Its ESC still answers, and its Status reports
+# the speed the motor has: it spins down (0.025 s time constant) to 0 rpm.
 #
-# Expected. The controller has no failsafe for a lost rotor (README "Faults and bad input": none of
-# its reasons fires: the IMU, mocap and every ESC keep talking), so it fights on: the mixer
-# saturates (mixer_saturated counts it) and the vehicle rolls over and falls. The harness reports
-# the loss of control (tilt above 60 degrees, or a floor impact above 2 m/s) within 1 s of the
-# fault, the plant's physics stays finite through the crash, and the run completes.
+# Expected (docs/controller.md, "Failsafes": an ESC reporting a speed below fs.rotor_lost_ratio =
+# 0.5 of the speed it is commanded, in every Status for fs.rotor_lost_time = 0.1 s => disarm). The
+# Status comes at 20 Hz: the first one after the fault that shows the dead rotor (at most 50 ms +
+# the spin-down below half speed, 17 ms) starts the count, so the failsafe engages within
+# 0.1 + 0.05 + 0.02 = 0.17 s (bound 0.2 s), reason rotor_lost, action disarm. The disarmed
+# controller commands zero, the other motors stop within their time constant, and the vehicle falls
+# from 1 m nearly level: it tilts less than 60 degrees before it touches down (about 4 m/s: a fall).
+#
+# Without the failsafe (the controller before it): the mixer saturated fighting with three rotors,
+# the vehicle rolled over (tilt above 60 degrees 0.50 s after the fault) and crashed upside down.
 name: motor_dead
-description: motor 0 dies at t = 6 s in hover; the run reports loss of control, never a hang
+description: motor 0 dies at t = 6 s in hover; rotor_lost => disarm within 0.2 s, the vehicle falls level
 duration_s: 9
 seed: 84
 
@@ -41,12 +48,20 @@ expect:
     metric: position_error
     window_s: [4, 6]
     max: 0.02
-  - name: loss of control within 1 s of the fault
+  - name: rotor_lost engages within 0.2 s of the fault
+    metric: failsafe_delay
+    reason: rotor_lost
+    action: disarm
+    max: 0.2
+  - name: disarmed within 0.2 s of the fault
+    metric: disarm_delay
+    max: 0.2
+  - name: every motor stopped within 0.25 s of the fault
+    metric: motors_off_delay
+    max: 0.25
+  - name: no roll-over in the air (tilt below 60 degrees until the touchdown)
     metric: loss_of_control_delay
-    max: 1.0
-  - name: the dead motor's commands were changed (every RawCommand from the fault on)
+    min: 0.4
+  - name: the dead motor's commands were changed until the disarm
     counter: plant.faults.entries.0.applied
-    min: 100
-  - name: the mixer saturated (the controller fought with three rotors)
-    counter: controller.controller.mixer_saturated
-    min: 1
+    min: 50

@@ -235,6 +235,7 @@ class VehicleStub {
       dc::MocapPose m;
       m.timestamp_us = t_us;
       m.p_WB_W = h.p_WB_W;
+      m.p_WB_W[0] += (t_us / 10000) % 2 == 0 ? 1e-6f : -1e-6f;  // a real pose's noise: never stuck
       send_mocap(m);
     }
     if (t_us % 50'000 == 0)
@@ -249,6 +250,8 @@ class VehicleStub {
   static dc::ImuSample hover_imu(int64_t t_us, const HoverData& h = {}) {
     dc::ImuSample s;
     s.timestamp_us = t_us;
+    s.angular_velocity_B = {(t_us / 2000) % 2 == 0 ? 1e-5f : -1e-5f, 0.0f,
+                            0.0f};  // a real IMU's noise: never stuck
     s.specific_force_B = {0.0f, 0.0f, -h.g};
     return s;
   }

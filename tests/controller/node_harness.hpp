@@ -48,18 +48,21 @@ class Encoder {
 };
 
 /// Hover sensor data and the default schedule of the vehicle bus (README, bus load): what the plant
-/// and the ground station send in one 2 ms IMU period, as frames.
+/// and the ground station send in one 2 ms IMU period, as frames. Like a real sensor's, consecutive
+/// readings differ (by a dither far below any effect: 1e-5 rad/s, 1e-6 m), or the controller would
+/// take them for a stuck sensor.
 struct Schedule {
   static dc::ImuSample hover_imu(int64_t t) {
     dc::ImuSample s;
     s.timestamp_us = t;
+    s.angular_velocity_B = {(t / 2000) % 2 == 0 ? 1e-5f : -1e-5f, 0.0f, 0.0f};
     s.specific_force_B = {0.0f, 0.0f, -9.80665f};
     return s;
   }
   static dc::MocapPose pose(int64_t t) {
     dc::MocapPose m;
     m.timestamp_us = t;
-    m.p_WB_W = {0.0f, 0.0f, -1.0f};
+    m.p_WB_W = {(t / 10000) % 2 == 0 ? 1e-6f : -1e-6f, 0.0f, -1.0f};
     return m;
   }
   static dc::EscStatus esc(uint8_t i) {
@@ -68,6 +71,7 @@ struct Schedule {
     e.voltage = 12.0f;
     e.current = 2.0f;
     e.temperature = 300.0f;
+    e.rpm = 6000;  // spinning (above half of any speed the controller commands: no lost rotor)
     return e;
   }
   static dc::InteractionCommand command(uint8_t seq, dc::InteractionCommand::Action a,

@@ -9,6 +9,9 @@
 // RK4 at 0.5 ms, rotor speeds integrated exactly per substep. While `frozen` the body is held still
 // (a test stand) and rotors spin freely. With `floor`, a ground at z = 0 pushes back (spring-damper,
 // no friction), and the accelerometer feels it.
+// Sensors carry a little noise (a fixed pseudo-random sequence: gyro 1e-5 rad/s, accelerometer
+// 1e-4 m/s², mocap 1e-6 m and 1e-6 rad), as real ones do: a reading repeated bit for bit is a stuck
+// sensor to the controller (failsafe.hpp). `sensor_noise = false` makes them exact.
 #pragma once
 
 #include <array>
@@ -41,6 +44,8 @@ class Rig {
   bool mocap_on = true;
   int64_t mocap_latency_us = 10000;
   std::array<bool, 4> esc_status_on{true, true, true, true};
+  std::array<int32_t, 4> esc_rpm{5000, 5000, 5000, 5000};  // what each ESC's Status reports
+  bool sensor_noise = true;
   std::array<bool, 7> node_on{true, true, true, true, true, true, true};  // GS, IMU, mocap, ESC0..3
   std::function<Vec3(int64_t)> f_ext = [](int64_t) { return Vec3::Zero(); };
   std::function<void(ImuSample&)> imu_tamper;    // e.g. inject NaN
@@ -80,12 +85,12 @@ class Rig {
     return ctl.on_command(c);
   }
 
-  ImuSample imu_sample() const {
+  ImuSample imu_sample() {
     ImuSample s;
     s.t_us = t_us;
-    s.gyro_B_rad_s = body.w;
+    s.gyro_B_rad_s = body.w + noise3(1e-5);
     const Vec3 a = frozen ? Vec3::Zero() : accel(body, thrusts());
-    s.accel_B_m_s2 = body.q.conjugate() * (a - kG * Vec3::UnitZ());
+    s.accel_B_m_s2 = body.q.conjugate() * (a - kG * Vec3::UnitZ()) + noise3(1e-4);
     return s;
   }
 
@@ -93,6 +98,17 @@ class Rig {
   // Poses on their way (latency): a fixed ring, so the rig allocates nothing while it runs.
   std::array<MocapPose, 64> in_flight_{};
   size_t head_ = 0, count_ = 0;
+  uint64_t lcg_ = 0x9E3779B97F4A7C15ull;
+
+  // Uniform in [-a, a] per axis (a 64-bit LCG: the same sequence on every machine), 0 without noise.
+  Vec3 noise3(double a) {
+    Vec3 v;
+    for (int i = 0; i < 3; ++i) {
+      lcg_ = lcg_ * 6364136223846793005ull + 1442695040888963407ull;
+      v[i] = sensor_noise ? a * (static_cast<double>(lcg_ >> 11) * 0x1.0p-52 - 1.0) : 0.0;
+    }
+    return v;
+  }
 
   std::array<double, 4> thrusts() const {
     std::array<double, 4> f{};
@@ -160,7 +176,9 @@ class Rig {
   void feed_slow() {
     if (t_us % kMocapDt == 0 && mocap_on && count_ < in_flight_.size()) {
       MocapPose& p = in_flight_[(head_ + count_++) % in_flight_.size()];
-      p = {t_us, body.p, body.q};
+      const Vec3 dq = noise3(1e-6);
+      p = {t_us, body.p + noise3(1e-6),
+           (body.q * Quat(1.0, 0.5 * dq.x(), 0.5 * dq.y(), 0.5 * dq.z())).normalized()};
       if (mocap_tamper) mocap_tamper(p);
     }
     while (count_ > 0 && in_flight_[head_].t_capture_us + mocap_latency_us <= t_us) {
@@ -170,7 +188,7 @@ class Rig {
     }
     if (t_us % kEscDt == 0)
       for (uint8_t i = 0; i < 4; ++i)
-        if (esc_status_on[i]) ctl.on_esc_status(EscStatus{i, 0, 16.0f, 2.0f, 300.0f, 5000});
+        if (esc_status_on[i]) ctl.on_esc_status(EscStatus{i, 0, 16.0f, 2.0f, 300.0f, esc_rpm[i]});
     if (t_us % kNodeDt == 0) {
       const uint8_t ids[7] = {40, 30, 31, 20, 21, 22, 23};
       for (size_t i = 0; i < 7; ++i)

@@ -94,7 +94,7 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
     if (k % 5 == 0) {
       dc::MocapPose m;
       m.timestamp_us = t - 10'000;
-      m.p_WB_W = {0.0f, 0.0f, -1.0f};
+      m.p_WB_W = {k % 10 == 0 ? 1e-6f : -1e-6f, 0.0f, -1.0f};  // a real pose's noise: never stuck
       send(*peer, mocap, m);
     }
     if (k % 25 == 0)
@@ -134,6 +134,7 @@ TEST(ControllerLoopNoAlloc, TheWholePerSampleLoopAllocatesNothing) {
     }
     dc::ImuSample s;
     s.timestamp_us = t;
+    s.angular_velocity_B = {k % 2 == 0 ? 1e-5f : -1e-5f, 0.0f, 0.0f};  // a real IMU's noise: never stuck
     s.specific_force_B = {0.0f, 0.0f, -9.81f};
     send(*peer, imu, s);
     controller_side();

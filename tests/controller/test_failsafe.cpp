@@ -86,6 +86,45 @@ TEST(Failsafe, EachReasonTriggersWithinItsBoundAndClearsAsSpecified) {
          if (!on) r.imu_drop = [](int64_t t) { return t > 4'000'000 && t <= 4'060'000; };
        },
        4'000'000, 4'100'000, 4'062'000, 5'064'000},
+      // The IMU repeats its 4.000 s sample from then on: every later sample equals the previous one,
+      // so the run of identical samples starts at 4.000 and reaches fs.imu_stuck_time (0.1 s) at the
+      // 4.100 sample ⇒ disarm. Fresh samples again from 4.200 ⇒ false at 4.200, clear 5.200.
+      {"IMU stuck", FailsafeReason::kImuStuck, FailsafeAction::kDisarm, Mode::kIdle,
+       [](Rig& r, bool on) {
+         if (on) {
+           r.imu_tamper = nullptr;
+           return;
+         }
+         r.imu_tamper = [frozen = ImuSample{}, have = false](ImuSample& s) mutable {
+           if (!have) frozen = s, have = true;
+           s.gyro_B_rad_s = frozen.gyro_B_rad_s;
+           s.accel_B_m_s2 = frozen.accel_B_m_s2;
+         };
+       },
+       4'000'000, 4'200'000, 4'100'000, 5'200'000},
+      // Every pose captured from 4.000 s on equals that one: the run reaches fs.mocap_stuck_time
+      // (0.1 s) with the pose captured at 4.100, which arrives at 4.110 ⇒ land (and, the frozen poses
+      // no longer counting, mocap silence follows at 4.192). Fresh poses captured from 5.000 arrive
+      // from 5.010 ⇒ false at 5.010, clear 6.010.
+      {"mocap stuck", FailsafeReason::kMocapStuck, FailsafeAction::kLand, Mode::kLand,
+       [](Rig& r, bool on) {
+         if (on) {
+           r.mocap_tamper = nullptr;
+           return;
+         }
+         r.mocap_tamper = [frozen = MocapPose{}, have = false](MocapPose& p) mutable {
+           if (!have) frozen = p, have = true;
+           p.p_WB_W_m = frozen.p_WB_W_m;
+           p.q_WB = frozen.q_WB;
+         };
+       },
+       4'000'000, 5'000'000, 4'110'000, 6'010'000},
+      // ESC 1 reports 0 rpm from its 4.000 s Status on (stamped 3.998, the newest IMU time before
+      // it) while commanded; its 4.050 Status says the same: fs.rotor_lost_time (0.1 s) is
+      // reached at the 4.098 sample ⇒ disarm. Disarmed, no rotor is judged: false from the next
+      // sample, 4.100 ⇒ clear 5.100.
+      {"rotor lost", FailsafeReason::kRotorLost, FailsafeAction::kDisarm, Mode::kIdle,
+       [](Rig& r, bool on) { r.esc_rpm[1] = on ? 5000 : 0; }, 4'000'000, 4'300'000, 4'098'000, 5'100'000},
   };
   for (const Row& row : rows) {
     SCOPED_TRACE(row.name);

@@ -6,6 +6,9 @@ set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
+# Facts shared across the bus (the vehicle preset, the failsafe codes), checked everywhere they are used.
+hil_add_gtest(test_shared_facts SOURCES test_shared_facts.cpp LIBS hil_harness_core LABELS harness)
+target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 
 # The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.

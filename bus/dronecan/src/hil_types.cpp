@@ -49,6 +49,9 @@ const char* to_string(InteractionState::FailsafeReason r) noexcept {
     case R::kNodeMissing: return "node_missing";
     case R::kCommandTimeout: return "command_timeout";
     case R::kOther: return "other";
+    case R::kImuStuck: return "imu_stuck";
+    case R::kMocapStuck: return "mocap_stuck";
+    case R::kRotorLost: return "rotor_lost";
   }
   return "reserved";
 }

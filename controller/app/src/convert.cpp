@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace hil::controller_node {
 
@@ -65,6 +66,33 @@ CommandConversion to_control(const dronecan::InteractionCommand& m, uint8_t sour
   c.contact_force_limit_N = m.contact_force_limit;  // 0 = no bound, as on the wire
   return r;
 }
+
+// The library's failsafe reasons and actions are the wire's codes (hil.interaction.State): a cast
+// converts them. Every reason the library raises is checked here; the DSDL constants and the
+// harness's names are checked against the library in tests/harness/test_shared_facts.cpp.
+namespace {
+using WireReason = dronecan::InteractionState::FailsafeReason;
+using WireAction = dronecan::InteractionState::FailsafeAction;
+constexpr bool same_code(control::FailsafeReason a, WireReason b) {
+  return static_cast<uint8_t>(a) == static_cast<uint8_t>(b);
+}
+static_assert(same_code(control::FailsafeReason::kNone, WireReason::kNone));
+static_assert(same_code(control::FailsafeReason::kImuSilence, WireReason::kImuSilence));
+static_assert(same_code(control::FailsafeReason::kMocapSilence, WireReason::kMocapSilence));
+static_assert(same_code(control::FailsafeReason::kEscOffline, WireReason::kEscOffline));
+static_assert(same_code(control::FailsafeReason::kNonFinite, WireReason::kNonFinite));
+static_assert(same_code(control::FailsafeReason::kNodeStatusMissing, WireReason::kNodeMissing));
+static_assert(same_code(control::FailsafeReason::kImuStuck, WireReason::kImuStuck));
+static_assert(same_code(control::FailsafeReason::kMocapStuck, WireReason::kMocapStuck));
+static_assert(same_code(control::FailsafeReason::kRotorLost, WireReason::kRotorLost));
+static_assert(std::size(control::kFailsafeReasons) == 8, "a new reason needs its wire code checked above");
+static_assert(control::kFailsafeReasonCount <= 64, "failsafe_reason is uint6 on the wire");
+static_assert(
+    static_cast<uint8_t>(control::FailsafeAction::kDisarm) == static_cast<uint8_t>(WireAction::kDisarm) &&
+    static_cast<uint8_t>(control::FailsafeAction::kLand) == static_cast<uint8_t>(WireAction::kLand) &&
+    static_cast<uint8_t>(control::FailsafeAction::kHold) == static_cast<uint8_t>(WireAction::kHold) &&
+    static_cast<uint8_t>(control::FailsafeAction::kNone) == static_cast<uint8_t>(WireAction::kNone));
+}  // namespace
 
 dronecan::InteractionState to_dronecan(const control::InteractionStateOut& s) noexcept {
   dronecan::InteractionState m;

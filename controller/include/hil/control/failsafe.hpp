@@ -13,6 +13,24 @@
 //                        a non-finite output (the last finite command is held)
 //   kNodeStatusMissing   a required node's NodeStatus silent for                hold
 //                        > fs.node_status_timeout (3 s)
+//   kImuStuck            every channel of the IMU sample equal, bit for bit,    disarm
+//                        to the previous sample's for fs.imu_stuck_time (0.1 s)
+//   kMocapStuck          every pose equal, bit for bit, to the previous one     land
+//                        for fs.mocap_stuck_time (0.1 s) of capture time
+//   kRotorLost           armed, an ESC reports a speed below fs.rotor_lost_ratio disarm
+//                        (0.5) of the speed it is commanded, for
+//                        fs.rotor_lost_time (0.1 s)
+//
+// Stuck sensors: a real sensor's readings change from one sample to the next by its noise (the
+// IMU's gyro noise alone is ~2000 float16 steps near hover; mocap noise ~10 counts of the
+// quaternion's int15 and ~5000 float32 steps of position), so a run of bit-identical samples is a
+// frozen sensor, not a vehicle at rest. A rotor lost: a quadrotor cannot fly on three rotors, so the
+// vehicle stops all of them (disarm) rather than tumble with the others at full speed.
+//
+// Codes are those of the wire (hil.interaction.State.failsafe_reason): 6 and 7 are the wire's
+// command_timeout and other, which this controller does not raise; the new reasons take 8, 9, 10.
+// tests/harness/test_shared_facts.cpp keeps these, the wire's enum, the DSDL constants and the
+// harness's names equal.
 //
 // Latching: a reason becomes active at the first evaluation where its condition is true, and clears
 // once its condition has been false continuously for fs.clear_time (1 s). Clearing a reason only
@@ -33,8 +51,12 @@ enum class FailsafeReason : uint8_t {
   kEscOffline = 3,
   kNonFinite = 4,
   kNodeStatusMissing = 5,
+  // 6 and 7: reserved on the wire (command_timeout, other); never raised here.
+  kImuStuck = 8,
+  kMocapStuck = 9,
+  kRotorLost = 10,
 };
-inline constexpr int kFailsafeReasonCount = 6;  // including kNone
+inline constexpr int kFailsafeReasonCount = 11;  // codes 0..10, including kNone and the unused 6, 7
 
 enum class FailsafeAction : uint8_t { kNone = 0, kHold = 1, kLand = 2, kDisarm = 3 };
 
@@ -45,12 +67,21 @@ constexpr FailsafeAction action_of(FailsafeReason r) {
     case FailsafeReason::kEscOffline: return FailsafeAction::kLand;
     case FailsafeReason::kNonFinite: return FailsafeAction::kLand;
     case FailsafeReason::kNodeStatusMissing: return FailsafeAction::kHold;
+    case FailsafeReason::kImuStuck: return FailsafeAction::kDisarm;
+    case FailsafeReason::kMocapStuck: return FailsafeAction::kLand;
+    case FailsafeReason::kRotorLost: return FailsafeAction::kDisarm;
     case FailsafeReason::kNone: break;
   }
   return FailsafeAction::kNone;
 }
 
+/// "imu_silence", ...; "unknown" for a code that is no reason of this controller.
 std::string_view reason_name(FailsafeReason r);
+/// Every reason this controller raises, in code order (kNone excluded).
+inline constexpr FailsafeReason kFailsafeReasons[] = {
+    FailsafeReason::kImuSilence, FailsafeReason::kMocapSilence,      FailsafeReason::kEscOffline,
+    FailsafeReason::kNonFinite,  FailsafeReason::kNodeStatusMissing, FailsafeReason::kImuStuck,
+    FailsafeReason::kMocapStuck, FailsafeReason::kRotorLost};
 std::string_view action_name(FailsafeAction a);
 
 class FailsafeLatch {

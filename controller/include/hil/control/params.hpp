@@ -23,8 +23,8 @@
 #include "hil/control/mixer.hpp"
 #include "hil/control/thrust_attitude.hpp"
 #include "hil/control/virtual_mass.hpp"
-
 #include "hil/preset/vehicle.hpp"
+
 namespace hil::control {
 
 enum class ParamKind : uint8_t { kReal, kInt, kChoice };
@@ -100,6 +100,10 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(fs_mocap_timeout,    "fs.mocap_timeout",    "s",      0.1,      0.02,  5.0,   kReal, "newest mocap pose older => land") \
   X(fs_esc_timeout,      "fs.esc_timeout",      "s",      0.25,     0.05,  5.0,   kReal, "an ESC Status silent longer => land") \
   X(fs_node_timeout,     "fs.node_status_timeout","s",    3.0,      1.0,   30.0,  kReal, "a required NodeStatus silent longer => hold") \
+  X(fs_imu_stuck_time,   "fs.imu_stuck_time",   "s",      0.1,      0.0,   10.0,  kReal, "IMU samples bit-identical this long => disarm (0 = off)") \
+  X(fs_mocap_stuck_time, "fs.mocap_stuck_time", "s",      0.1,      0.0,   10.0,  kReal, "mocap poses bit-identical this long => land (0 = off)") \
+  X(fs_rotor_lost_time,  "fs.rotor_lost_time",  "s",      0.1,      0.0,   10.0,  kReal, "an ESC's speed below fs.rotor_lost_ratio of its command this long => disarm (0 = off)") \
+  X(fs_rotor_lost_ratio, "fs.rotor_lost_ratio", "-",      0.5,      0.05,  0.95,  kReal, "reported / commanded rotor speed below which a rotor counts as lost") \
   X(fs_clear_time,       "fs.clear_time",       "s",      1.0,      0.0,   60.0,  kReal, "a reason clears after its condition is false this long") \
   X(hold_max_speed,      "hold.max_speed",      "m/s",    0.5,      0.05,  5.0,   kReal, "hold-mode setpoint slew rate toward the commanded reference") \
   X(hold_max_yaw_rate,   "hold.max_yaw_rate",   "rad/s",  1.0,      0.05,  10.0,  kReal, "yaw setpoint slew rate") \
@@ -171,6 +175,10 @@ struct FailsafeConfig {
   int64_t esc_timeout_us;
   int64_t node_status_timeout_us;
   int64_t clear_us;
+  int64_t imu_stuck_us;    ///< 0 = off
+  int64_t mocap_stuck_us;  ///< 0 = off
+  int64_t rotor_lost_us;   ///< 0 = off
+  double rotor_lost_ratio;
 };
 struct HoldConfig {
   double max_speed_m_s;

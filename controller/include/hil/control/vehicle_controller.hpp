@@ -46,6 +46,14 @@
 //   NodeStatus missing a required node (ground station, IMU, mocap, ESC 0..3; if
 //                      nodes.require_node_status) not heard for > fs.node_status_timeout [3 s] (or
 //                      never) ⇒ hold position.
+//   IMU stuck          every channel of the IMU sample bit-identical to the previous sample's, for
+//                      fs.imu_stuck_time [0.1 s] of sample time ⇒ disarm.
+//   mocap stuck        every pose bit-identical to the previous pose for fs.mocap_stuck_time [0.1 s]
+//                      of capture time ⇒ land. From then on the frozen poses are not fused (counted
+//                      as mocap_stuck) and do not count as fresh, so mocap silence follows.
+//   rotor lost         armed, an ESC's Status reports a speed below fs.rotor_lost_ratio [0.5] of the
+//                      speed the controller commands it (ω_max · cmd / 8191), in every Status for
+//                      fs.rotor_lost_time [0.1 s] ⇒ disarm (a quadrotor does not fly on three rotors).
 //   Each reason clears once its condition has been false for fs.clear_time [1 s] continuously.
 //   Actions are applied when armed and only ever escalate: hold < land < disarm. A failsafe mode
 //   stays after its reason cleared; the ground station then commands a mode (accepted only when no
@@ -162,6 +170,7 @@ enum class Counter : uint8_t {
   kMocapBadQuaternion,
   kMocapTooOld,
   kMocapOutOfOrder,
+  kMocapStuck,
   kEscStatusBadIndex,
   kEscStatusNonFinite,
   kCmdForeignSource,
@@ -255,6 +264,18 @@ class VehicleController {
   std::array<uint8_t, 7> node_health_{};
   std::array<uint8_t, 7> node_mode_{};
   bool non_finite_event_ = false;
+  // Stuck sensors and lost rotors (the first sample of a run of identical ones; kNever: none).
+  bool have_prev_imu_ = false;
+  Vec3 prev_gyro_ = Vec3::Zero();
+  Vec3 prev_accel_ = Vec3::Zero();
+  int64_t imu_same_since_us_ = kNever;
+  bool have_prev_pose_ = false;
+  Vec3 prev_pose_p_ = Vec3::Zero();
+  Quat prev_pose_q_ = Quat::Identity();
+  int64_t prev_pose_t_us_ = 0;
+  int64_t mocap_same_since_us_ = kNever;  // capture times
+  bool mocap_stuck_ = false;
+  std::array<int64_t, 4> rotor_low_since_us_{kNever, kNever, kNever, kNever};
 
   // Setpoints and the operator's references.
   Vec3 target_p_W_ = Vec3::Zero();

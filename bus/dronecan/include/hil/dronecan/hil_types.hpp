@@ -119,7 +119,7 @@ struct InteractionState {
     kLand = 2,
     kDisarm = 3
   };  ///< uint2, by severity
-  /// uint6 on the wire; codes 8..63 are reserved and decoded as they are (forward compatible).
+  /// uint6 on the wire; codes 11..63 are reserved and decoded as they are (forward compatible).
   enum class FailsafeReason : uint8_t {
     kNone = 0,
     kImuSilence = 1,
@@ -129,6 +129,9 @@ struct InteractionState {
     kNodeMissing = 5,
     kCommandTimeout = 6,
     kOther = 7,
+    kImuStuck = 8,
+    kMocapStuck = 9,
+    kRotorLost = 10,
   };
 
   int64_t timestamp_us = 0;  ///< time of the IMU sample that produced this state [µs]

@@ -8,7 +8,8 @@
 //   becomes 0 and is reported (f_v_nan_zeroed); ±inf is passed on, for the library to reject.
 //   `action` NONE keeps the current arming state, ARM arms, DISARM disarms (the library's `arm` flag);
 //   `contact_force_limit` is the operator's bound (0 = none), which the library validates.
-// - hil.interaction.State: the library's failsafe reasons 1..5 have the same codes on the wire.
+// - hil.interaction.State: every failsafe reason of the library has its code on the wire (checked by
+//   static_asserts in convert.cpp).
 #pragma once
 
 #include <array>
@@ -45,7 +46,9 @@ struct CommandConversion {
 ///   bits 0-1  flight mode (0 idle, 1 hold, 2 interaction, 3 land)
 ///   bit  2    armed
 ///   bits 3-7  active failsafe reasons: bit 2+r for reason r = 1..5 (imu_silence, mocap_silence,
-///             esc_offline, non_finite, node_status_missing)
+///             esc_offline, non_finite, node_status_missing); the later reasons (imu_stuck,
+///             mocap_stuck, rotor_lost: codes 8..10) have no bit here: State names them, and the
+///             health field says how severe the active action is
 ///   bits 8-15 inputs rejected since the previous NodeStatus (every counted reason), saturated at 255
 [[nodiscard]] uint16_t vendor_status_code(control::Mode mode, bool armed, uint32_t active_reasons_mask,
                                           uint64_t rejections_since_last) noexcept;
