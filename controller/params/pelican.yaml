@@ -35,6 +35,7 @@ est:
   att_gain: 2.0          # 1/s
   gyro_bias_gain: 0.5    # 1/s^2
   pos_bandwidth: 8.0     # rad/s
+  accel_bias_bandwidth: 0.5  # rad/s: the acceleration bias (a tilt error of the estimate, g x 1e-4 rad)
   mocap_period: 0.01     # s (100 Hz)
   mocap_max_age: 0.2     # s
   imu_period: 0.002      # s (500 Hz)

@@ -34,16 +34,21 @@ Estimator::Estimator(const EstimatorParams& p) : p_(p) {
   if (!(std::isfinite(p.gyro_bias_gain_1_s2) && p.gyro_bias_gain_1_s2 >= 0))
     throw std::invalid_argument("est.gyro_bias_gain must be >= 0");
   if (!pos(p.pos_bandwidth_rad_s)) throw std::invalid_argument("est.pos_bandwidth must be > 0");
+  if (!(std::isfinite(p.accel_bias_bandwidth_rad_s) && p.accel_bias_bandwidth_rad_s >= 0))
+    throw std::invalid_argument("est.accel_bias_bandwidth must be >= 0");
   if (!pos(p.mocap_period_s)) throw std::invalid_argument("est.mocap_period must be > 0");
   if (!pos(p.max_mocap_age_s)) throw std::invalid_argument("est.mocap_max_age must be > 0");
   if (!pos(p.max_imu_dt_s)) throw std::invalid_argument("est.max_imu_dt must be > 0");
   if (!pos(p.imu_period_s)) throw std::invalid_argument("est.imu_period must be > 0");
   if (kHistory * p.imu_period_s < p.max_mocap_age_s)
     throw std::invalid_argument("est.mocap_max_age exceeds the history (128 IMU periods of est.imu_period)");
-  l_p_ = 2.0 * p.pos_bandwidth_rad_s * p.mocap_period_s;
-  l_v_ = p.pos_bandwidth_rad_s * p.pos_bandwidth_rad_s * p.mocap_period_s;
+  const double w = p.pos_bandwidth_rad_s, wb = p.accel_bias_bandwidth_rad_s;
+  l_p_ = (2.0 * w + wb) * p.mocap_period_s;
+  l_v_ = (w * w + 2.0 * w * wb) * p.mocap_period_s;
+  l_a_ = w * w * wb * p.mocap_period_s;
   if (!(l_p_ < 1.0))
-    throw std::invalid_argument("est.pos_bandwidth too high for est.mocap_period (needs 2*bw*period < 1)");
+    throw std::invalid_argument(
+        "est.pos_bandwidth too high for est.mocap_period (needs (2*bw + accel_bias_bw)*period < 1)");
   l_q_ = 1.0 - std::exp(-p.att_gain_1_s * p.mocap_period_s);
   l_b_ = p.gyro_bias_gain_1_s2 * p.mocap_period_s;
 }
@@ -57,10 +62,38 @@ void Estimator::reset() {
   pending_ = false;
 }
 
-void Estimator::push_history() {
+void Estimator::push(const Entry& e) {
   hist_head_ = (hist_head_ + 1) % kHistory;
-  hist_[static_cast<size_t>(hist_head_)] = Entry{s_.t_us, s_.p_WB_W, s_.v_WB_W, s_.q_WB};
+  hist_[static_cast<size_t>(hist_head_)] = e;
   hist_size_ = std::min(hist_size_ + 1, kHistory);
+}
+
+void Estimator::integrate(const Entry& prev, Entry& cur) const {
+  const Vec3 g = p_.gravity_m_s2 * z_hat();
+  if (!cur.integrated) {  // restart: hold the state, refresh the acceleration
+    cur.p = prev.p;
+    cur.v = prev.v;
+    cur.q = prev.q;
+    cur.a = cur.q * cur.accel + g;
+    return;
+  }
+  const double dt = us_to_s(cur.t_us - prev.t_us);
+  const Vec3 omega = 0.5 * (prev.gyro + cur.gyro) - s_.gyro_bias_B;
+  cur.q = prev.q * quat_exp(omega * dt);
+  cur.q.normalize();
+  cur.a = cur.q * cur.accel + g;
+  cur.v = prev.v + (0.5 * (prev.a + cur.a) - s_.accel_bias_W) * dt;
+  cur.p = prev.p + 0.5 * (prev.v + cur.v) * dt;
+}
+
+void Estimator::publish() {
+  const Entry& e = hist_[static_cast<size_t>(hist_head_)];
+  s_.t_us = e.t_us;
+  s_.p_WB_W = e.p;
+  s_.v_WB_W = e.v;
+  s_.a_WB_W = e.a;
+  s_.q_WB = e.q;
+  s_.omega_B = last_gyro_B_ - s_.gyro_bias_B;
 }
 
 ImuStatus Estimator::propagate(int64_t t_us, const Vec3& gyro, const Vec3& accel) {
@@ -68,35 +101,23 @@ ImuStatus Estimator::propagate(int64_t t_us, const Vec3& gyro, const Vec3& accel
   if (have_imu_ && t_us <= last_imu_t_us_) return ImuStatus::kTimeNotIncreasing;
   const bool first = !have_imu_;
   const int64_t dt_us = t_us - last_imu_t_us_;
-  const Vec3 gyro_prev = last_gyro_B_;
   have_imu_ = true;
   last_imu_t_us_ = t_us;
   last_gyro_B_ = gyro;
+  last_accel_B_ = accel;
   if (!s_.valid) return ImuStatus::kOk;  // nothing to integrate before the first pose
-  const double g = p_.gravity_m_s2;
-  if (first || us_to_s(dt_us) > p_.max_imu_dt_s || t_us <= s_.t_us) {
-    // Restart the integration here: hold the state, refresh the rate and acceleration.
-    s_.t_us = std::max(s_.t_us, t_us);
-    s_.omega_B = gyro - s_.gyro_bias_B;
-    s_.a_WB_W = s_.q_WB * accel + g * z_hat();
-    push_history();
-    fuse_pending();
-    return first ? ImuStatus::kOk : ImuStatus::kGapNotIntegrated;
-  }
-  const double dt = us_to_s(t_us - s_.t_us);
-  const Vec3 omega = 0.5 * (gyro_prev + gyro) - s_.gyro_bias_B;
-  s_.q_WB = s_.q_WB * quat_exp(omega * dt);
-  s_.q_WB.normalize();
-  const Vec3 a = s_.q_WB * accel + g * z_hat();
-  const Vec3 v_old = s_.v_WB_W;
-  s_.v_WB_W += 0.5 * (s_.a_WB_W + a) * dt;
-  s_.p_WB_W += 0.5 * (v_old + s_.v_WB_W) * dt;
-  s_.a_WB_W = a;
-  s_.omega_B = gyro - s_.gyro_bias_B;
-  s_.t_us = t_us;
-  push_history();
+  const Entry& prev = hist_[static_cast<size_t>(hist_head_)];
+  Entry cur;
+  cur.gyro = gyro;
+  cur.accel = accel;
+  // A gap (or a sample not after the newest entry) is not integrated across: restart here.
+  cur.integrated = !(first || us_to_s(dt_us) > p_.max_imu_dt_s || t_us <= prev.t_us);
+  cur.t_us = std::max(prev.t_us, t_us);
+  integrate(prev, cur);
+  push(cur);
+  publish();
   fuse_pending();
-  return ImuStatus::kOk;
+  return cur.integrated || first ? ImuStatus::kOk : ImuStatus::kGapNotIntegrated;
 }
 
 void Estimator::fuse_pending() {
@@ -106,30 +127,6 @@ void Estimator::fuse_pending() {
   }
 }
 
-bool Estimator::lookup(int64_t t, Vec3& p, Quat& q) const {
-  // Walk from the newest entry back to the first one at or before t, interpolate towards the next.
-  if (hist_size_ == 0) return false;
-  int idx = hist_head_;
-  const Entry* newer = nullptr;
-  for (int n = 0; n < hist_size_; ++n) {
-    const Entry& e = hist_[static_cast<size_t>(idx)];
-    if (e.t_us <= t) {
-      if (newer == nullptr || newer->t_us == e.t_us) {
-        p = e.p;
-        q = e.q;
-      } else {
-        const double a = static_cast<double>(t - e.t_us) / static_cast<double>(newer->t_us - e.t_us);
-        p = e.p + a * (newer->p - e.p);
-        q = e.q.slerp(a, newer->q);
-      }
-      return true;
-    }
-    newer = &e;
-    idx = (idx + kHistory - 1) % kHistory;
-  }
-  return false;  // older than the history
-}
-
 MocapStatus Estimator::fuse_mocap(int64_t t_c, const Vec3& p_m, const Quat& q_in) {
   if (!all_finite(p_m) || !all_finite(q_in)) return MocapStatus::kNonFinite;
   const double n = q_in.norm();
@@ -137,15 +134,20 @@ MocapStatus Estimator::fuse_mocap(int64_t t_c, const Vec3& p_m, const Quat& q_in
   const Quat q_m = q_in.normalized();
   if (!s_.valid) {
     s_.valid = true;
-    s_.t_us = have_imu_ ? std::max(last_imu_t_us_, t_c) : t_c;
-    s_.p_WB_W = p_m;
-    s_.v_WB_W.setZero();
-    s_.a_WB_W.setZero();
-    s_.q_WB = q_m;
     s_.gyro_bias_B.setZero();
-    s_.omega_B = have_imu_ ? last_gyro_B_ : Vec3::Zero();
+    s_.accel_bias_W.setZero();
+    Entry e;
+    e.t_us = have_imu_ ? std::max(last_imu_t_us_, t_c) : t_c;
+    e.p = p_m;
+    e.q = q_m;
+    e.gyro = last_gyro_B_;
+    e.accel = last_accel_B_;
+    e.a = have_imu_ ? Vec3(q_m * last_accel_B_ + p_.gravity_m_s2 * z_hat()) : Vec3::Zero();
+    e.integrated = false;
     hist_size_ = 0;
-    push_history();
+    push(e);
+    publish();
+    s_.omega_B = have_imu_ ? last_gyro_B_ : Vec3::Zero();
     last_fused_t_us_ = t_c;
     return MocapStatus::kInitialised;
   }
@@ -162,11 +164,23 @@ MocapStatus Estimator::fuse_mocap(int64_t t_c, const Vec3& p_m, const Quat& q_in
 }
 
 MocapStatus Estimator::correct(int64_t t_c, const Vec3& p_m, const Quat& q_m) {
-  const int64_t t_eff = t_c;
-  if (us_to_s(s_.t_us - t_eff) > p_.max_mocap_age_s) return MocapStatus::kTooOld;
+  if (us_to_s(s_.t_us - t_c) > p_.max_mocap_age_s) return MocapStatus::kTooOld;
+  // The first entry at or after t_c (t_c <= the newest entry's time here).
+  int j = hist_size_ - 1;
+  while (j > 0 && at(j - 1).t_us >= t_c) --j;
+  const Entry& ej = at(j);
   Vec3 p_hat;
   Quat q_hat;
-  if (!lookup(t_eff, p_hat, q_hat)) return MocapStatus::kTooOld;
+  if (ej.t_us == t_c) {
+    p_hat = ej.p;
+    q_hat = ej.q;
+  } else {
+    if (j == 0) return MocapStatus::kTooOld;  // older than the history
+    const Entry& eb = at(j - 1);              // eb.t_us < t_c < ej.t_us
+    const double a = static_cast<double>(t_c - eb.t_us) / static_cast<double>(ej.t_us - eb.t_us);
+    p_hat = eb.p + a * (ej.p - eb.p);
+    q_hat = eb.q.slerp(a, ej.q);
+  }
   last_fused_t_us_ = t_c;
 
   const Vec3 e_p = p_m - p_hat;
@@ -175,22 +189,16 @@ MocapStatus Estimator::correct(int64_t t_c, const Vec3& p_m, const Quat& q_m) {
   const Vec3 dv = l_v_ * e_p;
   const Quat dq = quat_exp(l_q_ * dtheta_W);
   s_.gyro_bias_B -= l_b_ * (q_hat.conjugate() * dtheta_W);
+  s_.accel_bias_W -= l_a_ * e_p;
 
-  auto correct = [&](int64_t t, Vec3& p, Vec3& v, Quat& q) {
-    p += dp + dv * us_to_s(t - t_eff);
-    v += dv;
-    q = dq * q;
-    q.normalize();
-  };
-  correct(s_.t_us, s_.p_WB_W, s_.v_WB_W, s_.q_WB);
-  int idx = hist_head_;
-  for (int k = 0; k < hist_size_; ++k) {
-    Entry& e = hist_[static_cast<size_t>(idx)];
-    if (e.t_us < t_eff) break;
-    correct(e.t_us, e.p, e.v, e.q);
-    idx = (idx + kHistory - 1) % kHistory;
-  }
-  s_.omega_B = last_gyro_B_ - s_.gyro_bias_B;
+  Entry& e = at(j);
+  e.p += dp + dv * us_to_s(e.t_us - t_c);
+  e.v += dv;
+  e.q = dq * e.q;
+  e.q.normalize();
+  e.a = e.q * e.accel + p_.gravity_m_s2 * z_hat();
+  for (int k = j + 1; k < hist_size_; ++k) integrate(at(k - 1), at(k));
+  publish();
   return MocapStatus::kOk;
 }
 

@@ -129,13 +129,15 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.est.att_gain_1_s = g(P::est_att_gain);
   c.est.gyro_bias_gain_1_s2 = g(P::est_bias_gain);
   c.est.pos_bandwidth_rad_s = g(P::est_pos_bw);
+  c.est.accel_bias_bandwidth_rad_s = g(P::est_accel_bias_bw);
   c.est.mocap_period_s = g(P::est_mocap_period);
   c.est.max_mocap_age_s = g(P::est_mocap_max_age);
   c.est.imu_period_s = g(P::est_imu_period);
   c.est.max_imu_dt_s = g(P::est_max_imu_dt);
-  if (2.0 * c.est.pos_bandwidth_rad_s * c.est.mocap_period_s >= 1.0)
+  if ((2.0 * c.est.pos_bandwidth_rad_s + c.est.accel_bias_bandwidth_rad_s) * c.est.mocap_period_s >= 1.0)
     throw std::invalid_argument(
-        "parameters 'est.pos_bandwidth' and 'est.mocap_period': need 2*bw*period < 1");
+        "parameters 'est.pos_bandwidth', 'est.accel_bias_bandwidth' and 'est.mocap_period': need "
+        "(2*pos_bandwidth + accel_bias_bandwidth)*period < 1");
   if (Estimator::kHistory * c.est.imu_period_s < c.est.max_mocap_age_s)
     throw std::invalid_argument("parameter 'est.mocap_max_age' exceeds 128 periods of 'est.imu_period'");
 

@@ -57,6 +57,7 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(est_att_gain,        "est.att_gain",        "1/s",    2.0,      0.01,  100.0, kReal, "mocap attitude correction rate k_q") \
   X(est_bias_gain,       "est.gyro_bias_gain",  "1/s^2",  0.5,      0.0,   10.0,  kReal, "gyro bias integration gain k_b") \
   X(est_pos_bw,          "est.pos_bandwidth",   "rad/s",  8.0,      0.1,   40.0,  kReal, "mocap/accelerometer position observer bandwidth") \
+  X(est_accel_bias_bw,   "est.accel_bias_bandwidth", "rad/s", 0.5,  0.0,   5.0,   kReal, "bandwidth of the acceleration-bias state (0 = none)") \
   X(est_mocap_period,    "est.mocap_period",    "s",      0.01,     0.001, 0.1,   kReal, "nominal mocap period T_m (sets the discrete gains)") \
   X(est_mocap_max_age,   "est.mocap_max_age",   "s",      0.2,      0.001, 0.25,  kReal, "poses older than this at fusion are rejected") \
   X(est_imu_period,      "est.imu_period",      "s",      0.002,    0.0005,0.02,  kReal, "nominal IMU period (sizes the delayed-pose history)") \
