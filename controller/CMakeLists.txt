@@ -6,6 +6,7 @@
 # No I/O, no clock, no allocation per step; Eigen only.
 add_library(hil_control STATIC
   src/attitude_control.cpp
+  src/authority.cpp
   src/estimator.cpp
   src/failsafe.cpp
   src/force_observer.cpp

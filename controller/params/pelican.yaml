@@ -1,6 +1,6 @@
-# Controller parameters for an AscTec-Pelican-class quadrotor (the project's shared vehicle preset;
-# the plant uses the same vehicle numbers). `hil-controller --print-params` lists every key with its
-# unit, default, range and meaning; keys left out keep their defaults; unknown keys are errors.
+# Controller parameters for an AscTec-Pelican-class quadrotor. `hil-controller --print-params` lists
+# every key with its unit, default, range and meaning, and the authority derived from them; keys left
+# out keep their defaults; unknown keys are errors. The file holds exactly the defaults.
 #
 # The vehicle numbers are the shared vehicle preset (bus/preset/include/hil/preset/vehicle.hpp, which
 # names their sources; the plant uses the same ones, and tests/controller/test_params.cpp checks this
@@ -10,7 +10,8 @@
 #   body FRD; reaction torque on the airframe about +z_B is +s_i k_m w_i^2 with s = (+1, -1, +1, -1);
 # - k_f = 8.54858e-6 N/(rad/s)^2 and k_m = 0.016 k_f;
 # - omega_max = 838 rad/s; ESC i = rotor i = RawCommand cmd[i] = node 20 + i; target speed
-#   w = omega_max * cmd / 8191. Motor time constants (0.0125 s up, 0.025 s down) are the plant's.
+#   w = omega_max * cmd / 8191. Motor time constants (0.0125 s up, 0.025 s down) are the plant's;
+# - the contact probe F_e at (0.40, 0, 0) m in body FRD.
 # Gains: position loops at about 3 rad/s (x, y) and 4 rad/s (z), critically damped for 1.6 kg; the
 # virtual mass equal to the vehicle (m_v/m = 1, K_p^r/K_p^v = 1, so a steady contact force equals f_v).
 
@@ -20,6 +21,9 @@ vehicle:
   inertia_yy: 0.016
   inertia_zz: 0.032
   gravity: 9.80665       # m/s^2
+  contact_x: 0.4         # m, the contact point F_e in body FRD (its moment sets the authority)
+  contact_y: 0.0
+  contact_z: 0.0
 
 rotor:
   r0: {x: 0.21, y: 0.0, spin: 1}     # m, m, sign
@@ -55,10 +59,10 @@ imp:
 
 att:
   omega_n_roll_pitch: 20.0   # rad/s
-  omega_n_yaw: 6.0
+  omega_n_yaw: 8.0          # its stiffness J w^2 holds the probe against yaw buckling (authority)
   zeta: 0.8
-  integral_gain: 4.0         # 1/s, k_i (< 2 zeta omega_n = 9.6 for yaw)
-  integral_limit: 0.3        # N*m per axis
+  integral_gain: 4.0         # 1/s, k_i (< 2 zeta omega_n = 12.8 for yaw)
+  integral_limit: 0.0        # N*m per axis; 0 = derived: the rotors' moment authority at hover
 
 thrust:
   tilt_max: 0.6          # rad
@@ -70,7 +74,7 @@ fo:
   tau: 0.05              # s
 
 fl:
-  max_force: 0.0         # N, 0 = off
+  max_force: 0.0         # N, 0 = the vehicle's contact-force capacity (refused above it)
   tau: 0.5               # s
 
 fs:

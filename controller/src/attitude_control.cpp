@@ -19,9 +19,10 @@ AttitudeControl::AttitudeControl(const AttitudeControlParams& p) : inertia_(p.in
   if (!(std::isfinite(p.integral_gain_1_s) && p.integral_gain_1_s >= 0))
     throw std::invalid_argument("attitude: integral_gain_1_s must be >= 0");
   if (!(p.integral_gain_1_s < 2.0 * p.zeta * std::min(p.omega_n_roll_pitch_rad_s, p.omega_n_yaw_rad_s)))
-    throw std::invalid_argument("attitude: integral_gain_1_s must be below 2 zeta omega_n (Routh) on every axis");
-  if (!(std::isfinite(p.integral_limit_N_m) && p.integral_limit_N_m >= 0))
-    throw std::invalid_argument("attitude: integral_limit_N_m must be >= 0");
+    throw std::invalid_argument(
+        "attitude: integral_gain_1_s must be below 2 zeta omega_n (Routh) on every axis");
+  if (!(all_finite(p.integral_limit_N_m) && p.integral_limit_N_m.minCoeff() >= 0))
+    throw std::invalid_argument("attitude: integral_limit_N_m must be >= 0 on every axis");
   k_i_ = p.integral_gain_1_s;
   m_i_max_ = p.integral_limit_N_m;
 }
@@ -38,7 +39,7 @@ Vec3 AttitudeControl::moments(const Quat& q_WB, const Vec3& omega_B, const Quat&
   const Vec3 e_R = attitude_error(R, R_d);
   if (integrate && dt > 0 && all_finite(e_R)) {
     m_i_ -= (k_i_ * dt) * k_R_.cwiseProduct(e_R);
-    m_i_ = m_i_.cwiseMax(Vec3::Constant(-m_i_max_)).cwiseMin(Vec3::Constant(m_i_max_));
+    m_i_ = m_i_.cwiseMax(-m_i_max_).cwiseMin(m_i_max_);
   }
   const Vec3 J_omega = inertia_.cwiseProduct(omega_B);
   return -k_R_.cwiseProduct(e_R) - k_omega_.cwiseProduct(omega_B) + m_i_ + omega_B.cross(J_omega);

@@ -53,9 +53,16 @@ bool ForceLimit::set_operator_bound(double f_op_N) {
   return true;
 }
 
+double applied_force_bound(double operator_N, double max_force_N, double capacity_N, bool gains_allow_limit) {
+  if (!gains_allow_limit) return 0.0;
+  double b = capacity_N >= 0 ? capacity_N : INFINITY;
+  if (operator_N > 0) b = std::min(b, operator_N);
+  if (max_force_N > 0) b = std::min(b, max_force_N);
+  return std::isfinite(b) ? b : 0.0;
+}
+
 double ForceLimit::bound_N() const {
-  if (operator_bound_N_ > 0 && p_.max_force_N > 0) return std::min(operator_bound_N_, p_.max_force_N);
-  return operator_bound_N_ > 0 ? operator_bound_N_ : p_.max_force_N;
+  return applied_force_bound(operator_bound_N_, p_.max_force_N, p_.capacity_N, gains_allow_limit_);
 }
 
 Vec3 ForceLimit::limit(const Vec3& f_v_cmd_W, const Vec3& f_ext_hat_W, double dt_s) {

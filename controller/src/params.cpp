@@ -111,6 +111,41 @@ std::string params_table_text(const ParamValues* current) {
                   meaning.c_str());
     out += line;
   }
+  try {
+    const std::string a = authority_text(make_config(current ? *current : ParamValues{}));
+    out += '\n';
+    out += a;
+  } catch (const std::invalid_argument& e) {
+    out += "\nderived authority: none (";
+    out += e.what();
+    out += ")\n";
+  }
+  return out;
+}
+
+std::string authority_text(const ControllerConfig& c) {
+  const Authority& a = c.authority;
+  auto n3 = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
+  std::string out = "derived authority (authority.hpp; every limit with 80% headroom):\n";
+  out += "  rotor moment authority at hover (roll, pitch, yaw): " + n3(a.moment_hover_N_m.x()) + ", " +
+         n3(a.moment_hover_N_m.y()) + ", " + n3(a.moment_hover_N_m.z()) + " N*m\n";
+  out += "  attitude integral bound (roll, pitch, yaw):         " + n3(a.integral_limit_N_m.x()) + ", " +
+         n3(a.integral_limit_N_m.y()) + ", " + n3(a.integral_limit_N_m.z()) + " N*m\n";
+  out += "  contact point F_e (body FRD):                        (" + n3(c.contact_B_m.x()) + ", " +
+         n3(c.contact_B_m.y()) + ", " + n3(c.contact_B_m.z()) + ") m\n";
+  out += "  contact-force capacity:                             " + n3(a.capacity_N) + " N (tilt " +
+         n3(a.at_capacity.tilt_rad) + " rad, thrust " + n3(a.at_capacity.thrust_N) + " N, contact moment (" +
+         n3(a.at_capacity.moment_B_N_m.x()) + ", " + n3(a.at_capacity.moment_B_N_m.y()) + ", " +
+         n3(a.at_capacity.moment_B_N_m.z()) + ") N*m)\n";
+  out += "  limited by " + a.limited_by + "\n";
+  out += "  force bound applied: " +
+         (c.fl.max_force_N > 0 ? "fl.max_force = " + n3(c.fl.max_force_N) + " N"
+                               : std::string("the capacity (fl.max_force = 0)")) +
+         ", or a smaller operator bound\n";
   return out;
 }
 
@@ -124,6 +159,7 @@ ControllerConfig make_config(const ParamValues& pv) {
   ControllerConfig c{};
   c.mass_kg = g(P::vehicle_mass);
   c.gravity_m_s2 = g(P::vehicle_gravity);
+  c.contact_B_m = Vec3(g(P::vehicle_contact_x), g(P::vehicle_contact_y), g(P::vehicle_contact_z));
 
   c.est.gravity_m_s2 = c.gravity_m_s2;
   c.est.att_gain_1_s = g(P::est_att_gain);
@@ -189,7 +225,23 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.att.omega_n_yaw_rad_s = g(P::att_wn_yaw);
   c.att.zeta = g(P::att_zeta);
   c.att.integral_gain_1_s = g(P::att_ki);
-  c.att.integral_limit_N_m = g(P::att_ki_limit);
+
+  // The authority (authority.hpp): the attitude integral's bound and the contact-force capacity.
+  AuthorityInputs ai;
+  ai.mass_kg = c.mass_kg;
+  ai.gravity_m_s2 = c.gravity_m_s2;
+  ai.tilt_max_rad = c.thrust.tilt_max_rad;
+  ai.thrust_max_N = c.thrust.thrust_max_N;
+  ai.rotor = c.rotor;
+  ai.integral_gain_1_s = c.att.integral_gain_1_s;
+  ai.integral_cap_N_m = g(P::att_ki_limit);
+  ai.contact_B_m = c.contact_B_m;
+  {
+    const Vec3 wn(c.att.omega_n_roll_pitch_rad_s, c.att.omega_n_roll_pitch_rad_s, c.att.omega_n_yaw_rad_s);
+    ai.k_R_N_m_rad = c.att.inertia_kg_m2.cwiseProduct(wn.cwiseProduct(wn));
+  }
+  c.authority = compute_authority(ai);
+  c.att.integral_limit_N_m = c.authority.integral_limit_N_m;
 
   c.fo.mass_kg = c.mass_kg;
   c.fo.tau_s = g(P::fo_tau);
@@ -199,6 +251,11 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.fl.kp_v_N_m = Vec3(c.vm[0].stiffness_N_m, c.vm[1].stiffness_N_m, c.vm[2].stiffness_N_m);
   if (c.fl.max_force_N > 0 && (c.fl.kp_r_N_m.minCoeff() <= 0 || c.fl.kp_v_N_m.minCoeff() <= 0))
     throw std::invalid_argument("parameter 'fl.max_force' > 0 needs imp.*.kp > 0 and vm.*.stiffness > 0");
+  c.fl.capacity_N = c.authority.capacity_N;
+  if (c.fl.max_force_N > c.authority.capacity_N)
+    throw std::invalid_argument("parameter 'fl.max_force' = " + number(c.fl.max_force_N) +
+                                " N is more than this vehicle can hold: its contact-force capacity is " +
+                                number(c.authority.capacity_N) + " N, limited by " + c.authority.limited_by);
 
   c.fs.imu_timeout_us = seconds_to_us(g(P::fs_imu_timeout));
   c.fs.mocap_timeout_us = seconds_to_us(g(P::fs_mocap_timeout));

@@ -69,7 +69,7 @@ VehicleController::VehicleController(const ControllerConfig& c)
       fo_(c.fo),
       fl_(c.fl),
       latch_(c.fs.clear_us) {
-  u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();  // zero thrust
+  thrust_prev_N_ = 0.0;  // zero thrust
   fill_state();
 }
 
@@ -235,7 +235,7 @@ void VehicleController::disarm() {
   landed_since_us_ = kNever;
   fl_.reset();
   att_.reset_integral();
-  u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+  thrust_prev_N_ = 0.0;
 }
 
 void VehicleController::enter_mode(Mode m, bool from_failsafe) {
@@ -369,8 +369,13 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
   est_.propagate(imu.t_us, imu.gyro_B_rad_s, imu.accel_B_m_s2);
   const double dt_s = first ? cfg_.est.imu_period_s : std::min(us_to_s(gap_us), cfg_.est.max_imu_dt_s);
 
-  // Force observer (eq. 19): the acceleration measured now answers the force commanded last step.
-  if (est_.valid()) fo_.update(est_.state().a_WB_W, u_prev_W_, dt_s);
+  // Force observer (eq. 19): the acceleration measured now answers the thrust commanded last step,
+  // along the body axis as the attitude holds it now (force_observer.hpp).
+  if (est_.valid()) {
+    const EstimatorState& e = est_.state();
+    const Vec3 u_realised = e.q_WB * Vec3(0, 0, -thrust_prev_N_) + cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+    fo_.update(e.a_WB_W, u_realised, dt_s);
+  }
 
   evaluate_failsafes(gap_us);
   apply_failsafe_action();
@@ -395,7 +400,7 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
     const EstimatorState& e = est_.state();
     if (est_.valid()) vm_.reset(e.p_WB_W, e.v_WB_W);
     f_v_applied_W_.setZero();
-    u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+    thrust_prev_N_ = 0.0;
   }
   fill_state();
   return out_;
@@ -462,7 +467,7 @@ void VehicleController::compute_armed(double dt) {
     return;  // last finite commands are repeated
   }
   for (size_t i = 0; i < 4; ++i) last_cmd_[i] = mixer_.esc_command(mix.rotor_thrust_N[static_cast<int>(i)]);
-  u_prev_W_ = ta.u_applied_W;
+  thrust_prev_N_ = mix.wrench_achieved[0];
 }
 
 }  // namespace hil::control

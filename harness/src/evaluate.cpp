@@ -109,8 +109,8 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
       return missing(name, "-", "no virtual force toward the wall is commanded at the window start");
     if (!mean) return missing(name, "-", "no F/T readings in the window");
     return {name, "-", std::abs(*mean - *pred) / *pred,
-            "|mean " + ftz + " (" + fmt(*mean) + " N) - (K_p^r/K_p^v)|f_v| (" + fmt(*pred) + " N)| / " +
-                fmt(*pred)};
+            "|mean " + ftz + " (" + fmt(*mean) + " N) - closed form (" + fmt(*pred) + " N)| / " + fmt(*pred) +
+                "; closed form " + predicted_contact_force_note(sc, t0)};
   }
   if (name == "max_penetration") {
     // The wall being pressed (the first with an F/T sensor), else the deepest of all walls.
@@ -166,6 +166,37 @@ MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string&
         return {name, "s", static_cast<double>(f->t_us[i]) / 1e6,
                 "first sample of " + col + " > 0 in the window"};
     return missing(name, "s", "no contact in the window");
+  }
+  if (name == "force_estimate_rel_error") {
+    if (!wall) return missing(name, "-", "no wall with an F/T sensor");
+    // The F/T truth: the sensor's noiseless input, the force the vehicle applies along z_S = -n.
+    const std::string col = "wall" + std::to_string(wall->first) + "_ft_fz_N";
+    const Series* f = find(s, col);
+    const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
+    const Series* ex = find(s, "ctl_fext_x_N");
+    const Series* ey = find(s, "ctl_fext_y_N");
+    const Series* ez = find(s, "ctl_fext_z_N");
+    if (!f || !ex || !ey || !ez) return missing(name, "-", "no F/T truth or no controller state");
+    const auto mean = window_stat(*f, Stat::kMean, t0, t1);
+    if (!mean || *mean <= 0) return missing(name, "-", "no contact force in the window");
+    double acc = 0;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < ex->v.size(); ++i) {
+      const int64_t t = ex->t_us[i];
+      if (t < t0 || t > t1) continue;
+      const auto ft = value_at(*f, t);
+      const auto y = value_at(*ey, t);
+      const auto z = value_at(*ez, t);
+      if (!ft || !y || !z) continue;
+      const double est = n.x() * ex->v[i] + n.y() * *y + n.z() * *z;
+      acc += (est - *ft) * (est - *ft);
+      ++k;
+    }
+    if (k == 0) return missing(name, "-", "no controller state in the window");
+    const double rms = std::sqrt(acc / static_cast<double>(k));
+    return {name, "-", rms / *mean,
+            "RMS of (n . f_ext estimate) - " + col + " (" + fmt(rms) + " N) over its mean (" + fmt(*mean) +
+                " N)"};
   }
   if (name == "force_estimate_error") {
     if (!wall) return missing(name, "N", "no wall with an F/T sensor");
@@ -482,6 +513,14 @@ SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std:
       summary);
 }
 
+double applied_force_bound(const Scenario& sc, int64_t t_us) {
+  // The controller's own rule (force_observer.hpp) on the parameters the harness gave it and the
+  // ground station's bound in force at t.
+  const control::ControllerConfig c = control::make_config(sc.params);
+  const bool gains = c.fl.kp_r_N_m.minCoeff() > 0 && c.fl.kp_v_N_m.minCoeff() > 0;
+  return control::applied_force_bound(gs_at(sc, t_us).force_limit, c.fl.max_force_N, c.fl.capacity_N, gains);
+}
+
 std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) {
   const auto wall = sensed_wall(sc);
   if (!wall) return std::nullopt;
@@ -490,11 +529,31 @@ std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) 
   const auto r = axis_ratio_kr_over_kv(sc);
   const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
   // Steady state of eq. 20: K_p^r (p_r - p_v) = f_ext and K_p^v (p_v - p_r) = f_v per axis, so the
-  // force on the vehicle is -diag(K_p^r/K_p^v) f_v; the wall pushes along +n.
+  // force on the vehicle is -diag(K_p^r/K_p^v) f_v; the wall pushes along +n. The controller never
+  // lets it exceed the bound it applies.
   const plant::Vec3 f_ext(-r[0] * g.f_v.x(), -r[1] * g.f_v.y(), -r[2] * g.f_v.z());
   double f = n.dot(f_ext);
-  if (g.force_limit > 0) f = std::min(f, g.force_limit);
+  const double bound = applied_force_bound(sc, t_us);
+  if (bound > 0) f = std::min(f, bound);
   return f;
+}
+
+std::string predicted_contact_force_note(const Scenario& sc, int64_t t_us) {
+  const GsState g = gs_at(sc, t_us);
+  const control::ControllerConfig c = control::make_config(sc.params);
+  const double bound = applied_force_bound(sc, t_us);
+  std::string why = "(K_p^r/K_p^v)|f_v|";
+  if (bound > 0) {
+    why += " capped by the applied bound " + fmt(bound) + " N (";
+    if (g.force_limit > 0 && g.force_limit <= bound)
+      why += "the ground station's force_limit_N";
+    else if (c.fl.max_force_N > 0 && c.fl.max_force_N <= bound)
+      why += "fl.max_force";
+    else
+      why += "the vehicle's contact-force capacity";
+    why += ")";
+  }
+  return why;
 }
 
 std::optional<double> predicted_rest_displacement(const Scenario& sc, const SeriesTable& s) {

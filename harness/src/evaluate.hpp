@@ -71,8 +71,15 @@ Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* f
 Judgement judge(const Scenario& sc, const SeriesTable& series);
 
 /// The closed form of the steady contact force (K_p^r/K_p^v)|f_v| along the wall normal, for the
-/// virtual force commanded at t; nullopt without a wall or outside interaction mode.
+/// virtual force commanded at t, capped by the bound the controller applies (applied_force_bound);
+/// nullopt without a wall or outside interaction mode.
 std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us);
+/// How predicted_contact_force was made ("(K_p^r/K_p^v)|f_v| capped by ...").
+std::string predicted_contact_force_note(const Scenario& sc, int64_t t_us);
+/// The bound on the sustained contact force the controller applies at t [N] (0 = none): the
+/// controller's rule, hil::control::applied_force_bound, on the parameters the harness gives it and
+/// the ground station's force_limit_N in force at t.
+double applied_force_bound(const Scenario& sc, int64_t t_us);
 
 /// The closed form of the rest displacement after the pushes (README: integrating eq. 20 over the
 /// push): Δ = I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) along the push direction.

@@ -20,9 +20,10 @@ namespace {
 constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
                                                        "controller", "expect",      "faults", "harness"};
 
-constexpr std::array<MetricInfo, 19> kMetrics{{
+constexpr std::array<MetricInfo, 20> kMetrics{{
     {"contact_force_error", "-",
-     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|"},
+     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|, capped by "
+     "the force bound the controller applies"},
     {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
     {"peak_contact_force", "N", "largest wall F/T normal force"},
     {"max_penetration", "m",
@@ -31,6 +32,10 @@ constexpr std::array<MetricInfo, 19> kMetrics{{
     {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
     {"contact_time", "s", "time of the first contact with the pressed wall within the window (plant truth)"},
     {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
+    {"force_estimate_rel_error", "-",
+     "RMS of the controller's estimated contact force minus the F/T truth (the sensor's noiseless input), "
+     "over "
+     "the truth's mean"},
     {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
     {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
     {"position_error", "m", "RMS distance of the vehicle from the commanded reference"},

@@ -48,7 +48,7 @@ PointContact hunt_crossley(const WallParams& wall, const Vec3& n, const Vec3& p_
   const double slip2 = v_t.squaredNorm();
   if (slip2 > 0.0) {
     const double mu_fn = wall.friction_mu * c.normal_force_N;
-    const double v_eps = std::max(wall.friction_slip_m_s, mu_fn * h / m_eff);
+    const double v_eps = std::max(wall.friction_slip_m_s, 2.0 * mu_fn * h / m_eff);
     force -= (mu_fn / std::sqrt(slip2 + v_eps * v_eps)) * v_t + wall.friction_viscous_N_s_m * v_t;
   }
   c.force_W = force;

@@ -45,13 +45,13 @@ TEST(AttitudeIntegral, PdAloneLeavesTheClosedFormSteadyError) {
 }
 
 TEST(AttitudeIntegral, IntegralRemovesTheSteadyError) {
-  AttitudeControlParams p;  // k_i = 4 /s, limit 0.3 N·m
+  AttitudeControlParams p;  // k_i = 4 /s, limits (0.8, 0.8, 0.13) N·m
   EXPECT_NEAR(steady_pitch(p, 0.1), 0.0, 1e-6);
 }
 
 TEST(AttitudeIntegral, BoundedIntegralLeavesTheRest) {
   AttitudeControlParams p;
-  p.integral_limit_N_m = 0.05;
+  p.integral_limit_N_m = Vec3::Constant(0.05);
   const double k_R = p.inertia_kg_m2.y() * p.omega_n_roll_pitch_rad_s * p.omega_n_roll_pitch_rad_s;
   EXPECT_NEAR(std::sin(steady_pitch(p, 0.1)), (0.1 - 0.05) / k_R, 1e-6);
 }

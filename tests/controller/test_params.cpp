@@ -62,6 +62,9 @@ TEST(Params, PelicanFileLoadsWithThePresetNumbers) {
   EXPECT_EQ(v.get(ParamId::rotor1_spin), pr::kRotorSpin[1]);
   EXPECT_EQ(v.get(ParamId::rotor2_spin), pr::kRotorSpin[2]);
   EXPECT_EQ(v.get(ParamId::rotor3_spin), pr::kRotorSpin[3]);
+  EXPECT_EQ(v.get(ParamId::vehicle_contact_x), pr::kProbe_B_m[0]);
+  EXPECT_EQ(v.get(ParamId::vehicle_contact_y), pr::kProbe_B_m[1]);
+  EXPECT_EQ(v.get(ParamId::vehicle_contact_z), pr::kProbe_B_m[2]);
   EXPECT_DOUBLE_EQ(v.get(ParamId::vehicle_gravity), 9.80665);  // standard gravity, written here
   EXPECT_DOUBLE_EQ(v.get(ParamId::nodes_esc_base), 20.0);
   const ControllerConfig c = make_config(v);

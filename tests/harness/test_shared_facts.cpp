@@ -39,6 +39,7 @@ TEST(SharedFacts, TheVehiclePresetIsTheSameOnBothSidesOfTheBus) {
     EXPECT_EQ(w.vehicle.rotor_positions_B_m[i].z(), 0.0) << "rotor " << i;
     EXPECT_EQ(c.rotor.spin[i], w.vehicle.rotor_spin[i]) << "rotor " << i;
   }
+  EXPECT_EQ(c.contact_B_m, w.vehicle.probe_B_m);
 }
 
 TEST(SharedFacts, FailsafeReasonCodesAgreeEverywhere) {

@@ -69,7 +69,7 @@ CommandConversion to_control(const dronecan::InteractionCommand& m, uint8_t sour
 
 // The library's failsafe reasons and actions are the wire's codes (hil.interaction.State): a cast
 // converts them. Every reason the library raises is checked here; the DSDL constants and the
-// harness's names are checked against the library in tests/harness/test_shared_facts.cpp.
+// harness's names are checked against the library in tests/harness/test_failsafe_codes.cpp.
 namespace {
 using WireReason = dronecan::InteractionState::FailsafeReason;
 using WireAction = dronecan::InteractionState::FailsafeAction;

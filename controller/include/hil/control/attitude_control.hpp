@@ -4,12 +4,14 @@
 //
 // Law (R = R_WB from the estimate, R_d = R_WB_des from eq. 16, ω = body rate in B, ω_d = 0):
 //   e_R = ½ vee(R_dᵀ R − Rᵀ R_d),   e_ω = ω − Rᵀ R_d ω_d = ω
-//   M_I ← clamp(M_I − k_i K_R e_R dt, ±M_I,max)      (only while integrating: airborne)
+//   M_I ← clamp(M_I − k_i K_R e_R dt, ±M_I,max)      (only while integrating: airborne; per axis)
 //   M_B = −K_R e_R − K_ω e_ω + M_I + ω × J ω                               [N·m, body FRD]
 // The integral term is what makes the loop "high-gain" against a constant moment: without it a
 // disturbance M_d (the contact force at the probe, offset from the centre of mass) leaves a steady
 // attitude error e_R = M_d / K_R, which tilts the thrust and biases the contact force; with it the
-// steady error is zero. Stability of the linearised loop J s³ + K_ω s² + K_R s + k_i K_R needs
+// steady error is zero — as long as the moment is within M_I,max: make_config() derives that bound
+// from the rotors' moment authority (authority.hpp), so that no contact the vehicle can hold is
+// left to the PD term. Stability of the linearised loop J s³ + K_ω s² + K_R s + k_i K_R needs
 // k_i < K_ω / J = 2 ζ ω_n (Routh), checked at construction.
 // with diagonal gains set from a natural frequency and damping ratio per axis on the linearised
 // J ė_ω = −K_R e_R − K_ω e_ω: K_R = J ω_n², K_ω = 2 ζ ω_n J. e_R is the sine-like SO(3) error; it is
@@ -23,10 +25,10 @@ namespace hil::control {
 struct AttitudeControlParams {
   Vec3 inertia_kg_m2 = Vec3(0.016, 0.016, 0.032);  ///< J = diag, body FRD, > 0
   double omega_n_roll_pitch_rad_s = 20.0;          ///< > 0
-  double omega_n_yaw_rad_s = 6.0;                  ///< > 0
+  double omega_n_yaw_rad_s = 8.0;                  ///< > 0
   double zeta = 0.8;                               ///< > 0
   double integral_gain_1_s = 4.0;                  ///< k_i >= 0, < 2 ζ ω_n on every axis (0: PD only)
-  double integral_limit_N_m = 0.3;                 ///< per-axis bound of M_I, >= 0
+  Vec3 integral_limit_N_m = Vec3(0.8, 0.8, 0.13);  ///< per-axis bound of M_I, >= 0 (authority.hpp derives it)
 };
 
 class AttitudeControl {
@@ -54,7 +56,7 @@ class AttitudeControl {
   Vec3 k_R_;
   Vec3 k_omega_;
   double k_i_ = 0.0;
-  double m_i_max_ = 0.0;
+  Vec3 m_i_max_ = Vec3::Zero();
   Vec3 m_i_ = Vec3::Zero();
 };
 

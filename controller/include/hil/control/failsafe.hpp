@@ -29,7 +29,7 @@
 //
 // Codes are those of the wire (hil.interaction.State.failsafe_reason): 6 and 7 are the wire's
 // command_timeout and other, which this controller does not raise; the new reasons take 8, 9, 10.
-// tests/harness/test_shared_facts.cpp keeps these, the wire's enum, the DSDL constants and the
+// tests/controller/test_failsafe_codes.cpp keeps these, the wire's enum, the DSDL constants and the
 // harness's names equal.
 //
 // Latching: a reason becomes active at the first evaluation where its condition is true, and clears

@@ -1,9 +1,13 @@
-// Force observer (eq. 19) and the optional contact-force limit (design.md section 7).
+// Force observer (eq. 19) and the contact-force limit.
 //
 // Observer. Eq. 19 is the closed loop m v̇_r + K_d^r v_r + K_p^r (p_r − p_r*) = f_ext; since
-// eq. 18's u = −K_p^r (p_r − p_r*) − K_d^r v_r, it reads f̂_ext = m v̇_r − u. We evaluate it with the
-// u that the thrust map really realised (ThrustAttitude::u_applied_W, equal to eq. 18's u when no
-// tilt/thrust limit is active), so a saturated command is not mistaken for an external force.
+// eq. 18's u = −K_p^r (p_r − p_r*) − K_d^r v_r, it reads f̂_ext = m v̇_r − u, where u is the force the
+// vehicle really makes besides gravity compensation. The controller evaluates it with the u that
+// the rotors realise: u = f R̂ (0, 0, −1)ᵀ + m g ẑ (eq. 14), f the collective thrust the mixer made
+// in the previous step (after any saturation) and R̂ the estimated attitude at the sample. So
+// neither a saturated command nor an attitude that lags its setpoint (a contact moment the attitude
+// loop is still working off) is mistaken for an external force: with v̇_r from the same R̂, the
+// estimate is R̂ (m f_B + f e₃), the accelerometer's specific force beyond the thrust, in W.
 // v̇_r [m/s², W] comes from the estimator's acceleration, i.e. the accelerometer's specific force
 // rotated into W plus g ẑ: a measurement of v̇_r, not a numerical derivative of v_r. Filter: the raw
 // sum x = m v̇_r − u goes through one first-order low-pass with time constant tau_s, discretised
@@ -19,7 +23,15 @@
 // so that model errors (mass, anchors, a wall that is not where the prediction assumes) cannot hold
 // the estimated force above the bound either. Transient impact peaks are not bounded by this (they
 // depend on the approach speed); only the force the operator's f_v sustains is.
+//
+// The bound F_max (applied_force_bound, the one rule: the controller applies it, the harness judges
+// runs by it): the smallest of the operator's bound (the interaction command's contact-force limit)
+// and fl.max_force among those > 0, never above the vehicle's contact-force capacity F_cap
+// (authority.hpp); with neither given, F_cap itself, so that f_v never asks for more than the
+// vehicle can hold. None when the gains cannot limit (K_p^r or K_p^v zero on an axis).
 #pragma once
+
+#include <cmath>
 
 #include "hil/control/types.hpp"
 
@@ -47,11 +59,18 @@ class ForceObserver {
 };
 
 struct ForceLimitParams {
-  double max_force_N = 0.0;      ///< F_max; 0 disables the limit
+  double max_force_N = 0.0;      ///< fl.max_force; 0 = not set
   Vec3 kp_r_N_m = Vec3::Ones();  ///< K_p^r per axis, > 0 when enabled
   Vec3 kp_v_N_m = Vec3::Ones();  ///< K_p^v per axis, > 0 when enabled
   double tau_s = 0.5;            ///< τ_σ, > 0
+  double capacity_N = INFINITY;  ///< F_cap (authority.hpp); infinite = not bounded by the vehicle
 };
+
+/// The bound on the sustained contact force |f_ext| the controller applies [N], 0 = none (the rule
+/// above): operator_N the command's bound (0 = none), max_force_N fl.max_force (0 = none),
+/// capacity_N the vehicle's capacity (infinite = none), gains_allow_limit K_p^r, K_p^v > 0 on every
+/// axis.
+double applied_force_bound(double operator_N, double max_force_N, double capacity_N, bool gains_allow_limit);
 
 class ForceLimit {
  public:
@@ -64,11 +83,12 @@ class ForceLimit {
   /// allow a limit (K_p^r, K_p^v > 0 on every axis, τ_σ > 0).
   bool accepts_operator_bound(double f_op_N) const;
   /// The operator's bound F_op [N] (the interaction command's contact-force limit; 0 = none). The
-  /// bound in force is the smaller of F_op and max_force_N among those > 0. Returns false and
+  /// bound in force is applied_force_bound(F_op, max_force_N, capacity_N). Returns false and
   /// changes nothing if !accepts_operator_bound(f_op_N).
   bool set_operator_bound(double f_op_N);
   /// The bound in force [N]; 0 = none.
   double bound_N() const;
+  double operator_bound_N() const { return operator_bound_N_; }
   bool enabled() const { return bound_N() > 0.0; }
   double sigma() const { return sigma_; }
   bool active() const { return active_; }

@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "hil/control/attitude_control.hpp"
+#include "hil/control/authority.hpp"
 #include "hil/control/estimator.hpp"
 #include "hil/control/force_observer.hpp"
 #include "hil/control/impedance.hpp"
@@ -38,6 +39,9 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", preset::kInertia_kg_m2[1],    1e-5,  100.0, kReal, "inertia J about y_B") \
   X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", preset::kInertia_kg_m2[2],    1e-5,  100.0, kReal, "inertia J about z_B") \
   X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  preset::kGravity_m_s2,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
+  X(vehicle_contact_x,   "vehicle.contact_x",   "m",      preset::kProbe_B_m[0],  -2.0,  2.0,   kReal, "contact point F_e (the paper's p_e) x in body FRD: its moment sets the authority") \
+  X(vehicle_contact_y,   "vehicle.contact_y",   "m",      preset::kProbe_B_m[1],  -2.0,  2.0,   kReal, "contact point F_e y in body FRD") \
+  X(vehicle_contact_z,   "vehicle.contact_z",   "m",      preset::kProbe_B_m[2],  -2.0,  2.0,   kReal, "contact point F_e z in body FRD") \
   X(rotor0_x,            "rotor.r0.x",          "m",      preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
   X(rotor0_y,            "rotor.r0.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 0 position y in body FRD") \
   X(rotor0_spin,         "rotor.r0.spin",       "-",      preset::kRotorSpin[0],     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
@@ -86,16 +90,16 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(imp_z_kp,            "imp.z.kp",            "N/m",    25.6,     0.0,   1e4,   kReal, "K_p^r, z") \
   X(imp_z_kd,            "imp.z.kd",            "N*s/m",  12.8,     0.0,   1e4,   kReal, "K_d^r, z") \
   X(att_wn_rp,           "att.omega_n_roll_pitch","rad/s", 20.0,    0.5,   200.0, kReal, "attitude loop natural frequency, roll/pitch") \
-  X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  6.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw") \
+  X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  8.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw (its stiffness holds a pushing probe)") \
   X(att_zeta,            "att.zeta",            "-",      0.8,      0.1,   3.0,   kReal, "attitude loop damping ratio") \
   X(att_ki,              "att.integral_gain",   "1/s",    4.0,      0.0,   50.0,  kReal, "attitude integral k_i (M_I += -k_i K_R e_R dt), < 2 zeta omega_n") \
-  X(att_ki_limit,        "att.integral_limit",  "N*m",    0.3,      0.0,   5.0,   kReal, "per-axis bound of the attitude integral moment") \
-  X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical") \
+  X(att_ki_limit,        "att.integral_limit",  "N*m",    0.0,      0.0,   5.0,   kReal, "cap on the attitude integral's per-axis bound; 0 = derived: the rotors' moment authority at hover") \
+  X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical (a contact held needs <= 80% of it)") \
   X(thrust_min,          "thrust.min",          "N",      0.5,      0.0,   100.0, kReal, "lower clamp of the collective thrust f") \
   X(thrust_max_fraction, "thrust.max_fraction", "-",      0.9,      0.1,   1.0,   kReal, "upper clamp of f as a fraction of 4 k_f omega_max^2") \
   X(thrust_singular,     "thrust.singular",     "N",      0.01,     1e-6,  10.0,  kReal, "|u - m g z| below this is the singular case of eq. 16") \
   X(fo_tau,              "fo.tau",              "s",      0.05,     0.001, 10.0,  kReal, "force observer low-pass time constant") \
-  X(fl_max_force,        "fl.max_force",        "N",      0.0,      0.0,   100.0, kReal, "contact-force bound F_max (0 = off)") \
+  X(fl_max_force,        "fl.max_force",        "N",      0.0,      0.0,   100.0, kReal, "contact-force bound F_max (0 = the vehicle's capacity); refused above the capacity") \
   X(fl_tau,              "fl.tau",              "s",      0.5,      0.01,  60.0,  kReal, "force-limit integrator time constant") \
   X(fs_imu_timeout,      "fs.imu_timeout",      "s",      0.05,     0.004, 1.0,   kReal, "IMU silent longer => disarm") \
   X(fs_mocap_timeout,    "fs.mocap_timeout",    "s",      0.1,      0.02,  5.0,   kReal, "newest mocap pose older => land") \
@@ -204,6 +208,8 @@ struct NodesConfig {
 struct ControllerConfig {
   double mass_kg;
   double gravity_m_s2;
+  Vec3 contact_B_m;     ///< the contact point F_e, body FRD
+  Authority authority;  ///< derived (authority.hpp): the attitude integral's bound, the capacity
   EstimatorParams est;
   Coupling coupling;
   std::array<VirtualMassAxisParams, 3> vm;
@@ -221,7 +227,11 @@ struct ControllerConfig {
 };
 
 /// Builds the config; re-checks every value and the cross-parameter rules, throwing
-/// std::invalid_argument naming the key(s).
+/// std::invalid_argument naming the key(s). The authority (authority.hpp) is derived here: a
+/// fl.max_force above the vehicle's contact-force capacity is refused with the limit that binds.
 ControllerConfig make_config(const ParamValues& values);
+
+/// The derived authority as text (what `hil-controller --print-params` prints after the table).
+std::string authority_text(const ControllerConfig& config);
 
 }  // namespace hil::control

@@ -286,7 +286,7 @@ class VehicleController {
   Vec3 f_v_applied_W_ = Vec3::Zero();
   int64_t land_start_us_ = 0;
   int64_t landed_since_us_ = kNever;
-  Vec3 u_prev_W_ = Vec3::Zero();  // realised u of the previous step (acts over the current interval)
+  double thrust_prev_N_ = 0.0;  // collective thrust the mixer made last step (acts over this interval)
 
   std::array<int16_t, 4> last_cmd_{};
   ControlOutput out_;

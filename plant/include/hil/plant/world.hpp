@@ -99,9 +99,14 @@ struct FtSensorParams {
 // space). Hunt–Crossley contact at each airframe contact point with penetration δ = max(0, −n̂·(x − point)):
 //   F_n = max(0, k δ^n + λ δ^n δ̇)  along n̂  (the paper's Section III model, n = 1 there);
 // friction (regularised Coulomb plus viscous), opposing the tangential velocity v_t of the point:
-//   F_t = −μ F_n v_t / sqrt(|v_t|² + v_ε²) − b v_t,  v_ε = max(v_s, μ F_n h / m_eff)
-// where m_eff is the smallest effective mass of the airframe at that point (the floor on v_ε keeps
-// the explicit step stable: the stick phase of a stiff Coulomb law cannot be resolved at 1 kHz).
+//   F_t = −μ F_n v_t / sqrt(|v_t|² + v_ε²) − b v_t,  v_ε = max(v_s, 2 μ F_n h / m_eff)
+// where m_eff is the smallest effective mass of the airframe at that point. The floor on v_ε keeps
+// the explicit step stable: the stick phase of a stiff Coulomb law cannot be resolved at 1 kHz, and
+// the step (plant.hpp) damps a force of slope c = dF/dv only while c h / m_eff < 1 — at 1 its
+// eigenvalue −1 leaves an undamped alternation from one step to the next (a 500 Hz ripple at 1 kHz,
+// which the 500 Hz IMU and F/T samples alias to a bias, and which set a pressed probe rocking at
+// 0.7 Hz). The regularised slope μ F_n / v_ε is at most m_eff / (2 h): the alternation decays by
+// 0.39 per step.
 struct WallParams {
   std::string name;
   Vec3 point_W_m{0.55, 0.0, 0.0};
