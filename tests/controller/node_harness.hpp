@@ -47,8 +47,8 @@ class Encoder {
   std::map<std::pair<uint8_t, uint16_t>, dc::TransferIdCounter> tids_;
 };
 
-/// Hover sensor data and the default schedule of the vehicle bus (README, bus load): what the plant
-/// and the ground station send in one 2 ms IMU period, as frames. Like a real sensor's, consecutive
+/// Hover sensor data and the default schedule of the vehicle bus (docs/dronecan.md, "Bus load"): what
+/// the plant and the ground station send in one 2 ms IMU period, as frames. Like a real sensor's, consecutive
 /// readings differ (by a dither far below any effect: 1e-5 rad/s, 1e-6 m), or the controller would
 /// take them for a stuck sensor.
 struct Schedule {

@@ -1,4 +1,4 @@
-// Force observer (eq. 19) and the contact-force limit.
+// Force observer (eq. 19) and the contact-force limit (docs/controller.md, "The cascade", "Authority").
 //
 // Observer. Eq. 19 is the closed loop m v̇_r + K_d^r v_r + K_p^r (p_r − p_r*) = f_ext; since
 // eq. 18's u = −K_p^r (p_r − p_r*) − K_d^r v_r, it reads f̂_ext = m v̇_r − u, where u is the force the
