@@ -25,6 +25,8 @@ add_library(hil_preset INTERFACE)
 target_include_directories(hil_preset INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/preset/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(hil_preset PROPERTIES EXPORT_NAME preset)
+install(TARGETS hil_preset EXPORT hilTargets)
 install(DIRECTORY preset/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(dronecan)
