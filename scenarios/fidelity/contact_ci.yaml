@@ -3,14 +3,14 @@
 # each, on contact_base.yaml (the probe pressed on a wall, 30 s of steady contact judged against
 # the closed form (K_p^r/K_p^v)|f_v|: within 1% on the mean, the force estimate within 3% RMS).
 #
-#   f_v       0.25 N and 4 N at K_p^r = K_p^v (the smallest force and near the capacity, 5.1 N)
+#   f_v       0.25 N and 4 N at K_p^r = K_p^v (the smallest force and near the capacity, 4.24 N)
 #   K_p^v     57.6 and 3.6 N/m at f_v = 1 N: K_p^r/K_p^v = 0.25 and 4 (0.25 N and 4 N)
 #   wall      k = 2e3 and 5e4 N/m (the documented range's ends), and the plate 1 m further away
 #   probe     (0.3, 0, 0.1) and (0.5, 0, -0.1) m: shorter and below, longer and above the centre
 #             of mass (the controller told the same, vehicle.contact_*)
 #
 # Across runs: the steady force scales as f_v / K_p^v (the closed form; the wall and the probe do
-# not enter it) within 1%: |(F_i/F_0) / ((f_v,i/f_v,0) (K_p^v,0/K_p^v,i)) − 1| <= 0.01.
+# not enter it) within 2% (a ratio of two runs, each within 1%): |(F_i/F_0) / ((f_v,i/f_v,0) (K_p^v,0/K_p^v,i)) − 1| <= 0.02.
 #
 # hil sweep scenarios/fidelity/contact_ci.yaml --out runs/contact_ci --jobs 2
 sweep:
@@ -57,7 +57,7 @@ sweep:
     - name: steady forces scale as the closed form f_v / K_p^v (K_p^r = 14.4 N/m)
       metric: steady contact force
       scales_as: {fv: 1, kpv: -1}
-      tol: 0.01
+      tol: 0.02   # a ratio of two runs, each within 1% of the closed form
   plot:
     axis: x
     force: ft0_fz_N

@@ -6,7 +6,7 @@
 # contact_base.yaml (the controller is told the same point, vehicle.contact_*; 30 s of steady
 # contact per run, within 1% of 2 N).
 #
-# Across runs: the same steady force wherever the probe is, within 1%.
+# Across runs: the same steady force wherever the probe is, within 2% (a ratio of two runs, each within 1%).
 #
 # The longer tier (30 runs; contact_ci.yaml runs two in CI):
 # hil sweep scenarios/fidelity/contact_point.yaml --out runs/contact_point --jobs 2
@@ -41,7 +41,7 @@ sweep:
     - name: the same steady force wherever the probe is
       metric: steady contact force
       scales_as: {}
-      tol: 0.01
+      tol: 0.02   # a ratio of two runs, each within 1% of the closed form
   plot:
     axis: x
     force: ft0_fz_N

@@ -3,7 +3,7 @@
 # the probe's smallest effective mass, 0.094 kg), at f_v = 2 N, K_p^r = K_p^v, five seeds, on
 # contact_base.yaml (30 s of steady contact per run, within 1% of the closed form 2 N).
 #
-# Across runs: the same steady force for every stiffness, within 1%.
+# Across runs: the same steady force for every stiffness, within 2% (a ratio of two runs, each within 1%).
 #
 # The longer tier (25 runs; contact_ci.yaml runs the ends in CI):
 # hil sweep scenarios/fidelity/contact_wall.yaml --out runs/contact_wall --jobs 2
@@ -22,7 +22,7 @@ sweep:
     - name: the same steady force for every wall stiffness
       metric: steady contact force
       scales_as: {}
-      tol: 0.01
+      tol: 0.02   # a ratio of two runs, each within 1% of the closed form
   plot:
     axis: x
     force: ft0_fz_N

@@ -3,7 +3,7 @@
 # (the vehicle faces it, yaw 0, π, π/2, π/4, and pushes along its normal with |f_v| = 2 N,
 # K_p^r = K_p^v), five seeds, on contact_base.yaml (30 s of steady contact per run, within 1% of 2 N).
 #
-# Across runs: the same steady force wherever the wall is, within 1%.
+# Across runs: the same steady force wherever the wall is, within 2% (a ratio of two runs, each within 1%).
 #
 # The longer tier (25 runs; contact_ci.yaml runs the far plate in CI):
 # hil sweep scenarios/fidelity/contact_wall_position.yaml --out runs/contact_wall_position --jobs 2
@@ -39,7 +39,7 @@ sweep:
     - name: the same steady force wherever the wall is
       metric: steady contact force
       scales_as: {}
-      tol: 0.01
+      tol: 0.02   # a ratio of two runs, each within 1% of the closed form
   plot:
     axis: x
     force: ft0_fz_N

@@ -4,7 +4,7 @@
 # five seeds, on push_base.yaml (30 s of rest per run: the mean position within 3% of
 # I / (K_d^r + c + (K_p^r/K_p^v) K_d^v) = 0.129 m).
 #
-# Across runs: the same rest displacement for every profile and direction, within 3%.
+# Across runs: the same rest displacement for every profile and direction, within 6% (a ratio of two runs, each within 3%).
 #
 # The longer tier (160 runs; push_ci.yaml runs 20 in CI):
 # hil sweep scenarios/fidelity/push_all.yaml --out runs/push_all --jobs 2
@@ -14,22 +14,46 @@ sweep:
   base: push_base.yaml
   parameters:
     - key: pushes[0]
-      label: profile
+      label: push
       values:
-        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world}
-        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world}
-        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world}
-        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world}
-    - key: pushes[0].direction
-      label: dir
-      values: [[1, 0, 0], [0.70710678, 0.70710678, 0], [0, 1, 0], [-0.70710678, 0.70710678, 0],
-               [-1, 0, 0], [-0.70710678, -0.70710678, 0], [0, -1, 0], [0.70710678, -0.70710678, 0]]
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [1, 0, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [0.70710678, 0.70710678, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [0, 1, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [-0.70710678, 0.70710678, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [-1, 0, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [-0.70710678, -0.70710678, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [0, -1, 0]}
+        - {profile: step, start_s: 4.5, duration_s: 1.0, magnitude_N: 2.5, frame: world, direction: [0.70710678, -0.70710678, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [1, 0, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [0.70710678, 0.70710678, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [0, 1, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [-0.70710678, 0.70710678, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [-1, 0, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [-0.70710678, -0.70710678, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [0, -1, 0]}
+        - {profile: ramp, start_s: 4.5, duration_s: 1.0, ramp_s: 0.4, magnitude_N: 3.125, frame: world, direction: [0.70710678, -0.70710678, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [1, 0, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [0.70710678, 0.70710678, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [0, 1, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [-0.70710678, 0.70710678, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [-1, 0, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [-0.70710678, -0.70710678, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [0, -1, 0]}
+        - {profile: half_sine, start_s: 4.5, duration_s: 1.0, magnitude_N: 3.92699082, frame: world, direction: [0.70710678, -0.70710678, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [1, 0, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [0.70710678, 0.70710678, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [0, 1, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [-0.70710678, 0.70710678, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [-1, 0, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [-0.70710678, -0.70710678, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [0, -1, 0]}
+        - {profile: csv, start_s: 4.5, csv: push_hand.csv, frame: world, direction: [0.70710678, -0.70710678, 0]}
   seeds: {count: 5, start: 1}
   checks:
     - name: the same rest displacement for every profile and direction (equal impulses)
       metric: rest displacement
       scales_as: {}
-      tol: 0.03
+      tol: 0.06   # a ratio of two runs, each within 3% of the closed form
   plot:
     axis: x
     force: hand_fx_N

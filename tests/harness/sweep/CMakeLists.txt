@@ -38,6 +38,15 @@ foreach(fig fig3_stiffness_ratio fig4_mass_ratio)
                        FIXTURES_SETUP sweep_${fig})
 endforeach()
 
+# Control fidelity over the operating envelope (scenarios/fidelity/, docs/controller.md "Fidelity"):
+# the CI subsets of the contact and push sweeps, every run and every cross-run check against the
+# closed forms. The full grids are the longer tier, run by hand.
+foreach(fid contact_ci push_ci)
+  add_test(NAME harness.sweep.fidelity_${fid}
+           COMMAND sh -c "rm -rf '${_out}/fidelity_${fid}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/fidelity/${fid}.yaml' --out '${_out}/fidelity_${fid}' --jobs 2")
+  set_tests_properties(harness.sweep.fidelity_${fid} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 900 RUN_SERIAL TRUE)
+endforeach()
+
 # The Slurm tier: a one-node cluster in a scratch folder, fig3 and fig4 as job arrays whose merged
 # reports equal the local sweeps above, failed and cancelled shards, sbatch refusing
 # (slurm_tier.sh). Not in the sanitizer build: it tests the meeting with Slurm, and the sanitized
