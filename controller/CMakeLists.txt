@@ -6,6 +6,7 @@
 # No I/O, no clock, no allocation per step; Eigen only.
 add_library(hil_control STATIC
   src/attitude_control.cpp
+  src/authority.cpp
   src/estimator.cpp
   src/failsafe.cpp
   src/force_observer.cpp
@@ -20,7 +21,7 @@ add_library(hil_control STATIC
 target_include_directories(hil_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_control PUBLIC Eigen3::Eigen)
+target_link_libraries(hil_control PUBLIC Eigen3::Eigen hil_preset)
 hil_project_target(hil_control)
 
 # hil_control_params: the YAML loader of the parameter table (yaml-cpp), kept apart so that the pure

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "fault_metrics.hpp"
 #include "hil/bus/transport.hpp"
 #include "hil/controller_node/node.hpp"
 #include "hil/input/yaml_document.hpp"
@@ -24,9 +25,10 @@ namespace {
 constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
                                                        "controller", "expect",      "faults", "harness"};
 
-constexpr std::array<MetricInfo, 19> kMetrics{{
+constexpr std::array<MetricInfo, 20> kMetrics{{
     {"contact_force_error", "-",
-     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|"},
+     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|, capped by "
+     "the force bound the controller applies"},
     {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
     {"peak_contact_force", "N", "largest wall F/T normal force"},
     {"max_penetration", "m",
@@ -35,6 +37,10 @@ constexpr std::array<MetricInfo, 19> kMetrics{{
     {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
     {"contact_time", "s", "time of the first contact with the pressed wall within the window (plant truth)"},
     {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
+    {"force_estimate_rel_error", "-",
+     "RMS of the controller's estimated contact force minus the F/T truth (the sensor's noiseless input), "
+     "over "
+     "the truth's mean"},
     {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
     {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
     {"position_error", "m", "RMS distance of the vehicle from the commanded reference"},
@@ -293,8 +299,14 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   const bool failsafe_metric = x.metric == "failsafe_delay";
   if (e.has("reason")) {
     if (!failsafe_metric) e.fail("reason", "'reason' belongs to metric failsafe_delay");
-    x.reason = e.required_enum(
-        "reason", {"imu_silence", "mocap_silence", "esc_offline", "non_finite", "node_status_missing"});
+    // The controller's reasons, by its own names (hil/control/failsafe.hpp).
+    x.reason = e.required_string("reason");
+    if (!failsafe_reason_code(x.reason)) {
+      std::string list;
+      for (const control::FailsafeReason r : control::kFailsafeReasons)
+        list += (list.empty() ? "" : ", ") + std::string(control::reason_name(r));
+      e.fail("reason", "must be one of " + list + " (got '" + x.reason + "')");
+    }
   }
   if (e.has("action")) {
     if (!failsafe_metric) e.fail("action", "'action' belongs to metric failsafe_delay");

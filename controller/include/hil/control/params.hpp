@@ -3,8 +3,9 @@
 // one-line meaning. The YAML loader (hil/control/params_yaml.hpp, library hil_control_params) reads
 // files against this table; `hil-controller --print-params` prints it (params_table_text()).
 //
-// Defaults are the AscTec-Pelican-class preset shared with the plant (see controller/params/pelican.yaml
-// for the sources). Times are given in seconds here and become int64 µs in ControllerConfig.
+// The vehicle's defaults are the shared vehicle preset (hil/preset/vehicle.hpp, the same numbers the
+// plant uses; controller/params/pelican.yaml writes them out). Times are given in seconds here and become
+// int64 µs in ControllerConfig.
 #pragma once
 
 #include <array>
@@ -16,12 +17,14 @@
 #include <string_view>
 
 #include "hil/control/attitude_control.hpp"
+#include "hil/control/authority.hpp"
 #include "hil/control/estimator.hpp"
 #include "hil/control/force_observer.hpp"
 #include "hil/control/impedance.hpp"
 #include "hil/control/mixer.hpp"
 #include "hil/control/thrust_attitude.hpp"
 #include "hil/control/virtual_mass.hpp"
+#include "hil/preset/vehicle.hpp"
 
 namespace hil::control {
 
@@ -31,30 +34,34 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
 // value ("quadrotor|generic": 0 = quadrotor).
 // clang-format off
 #define HIL_CONTROL_PARAMS(X) \
-  X(vehicle_mass,        "vehicle.mass",        "kg",     1.6,      0.05,  100.0, kReal, "take-off mass m of eqs. 13-19") \
-  X(vehicle_ixx,         "vehicle.inertia_xx",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about x_B (FRD)") \
-  X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", 0.016,    1e-5,  100.0, kReal, "inertia J about y_B") \
-  X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", 0.032,    1e-5,  100.0, kReal, "inertia J about z_B") \
-  X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  9.80665,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
-  X(rotor0_x,            "rotor.r0.x",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
+  X(vehicle_mass,        "vehicle.mass",        "kg",     preset::kMass_kg,      0.05,  100.0, kReal, "take-off mass m of eqs. 13-19") \
+  X(vehicle_ixx,         "vehicle.inertia_xx",  "kg*m^2", preset::kInertia_kg_m2[0],    1e-5,  100.0, kReal, "inertia J about x_B (FRD)") \
+  X(vehicle_iyy,         "vehicle.inertia_yy",  "kg*m^2", preset::kInertia_kg_m2[1],    1e-5,  100.0, kReal, "inertia J about y_B") \
+  X(vehicle_izz,         "vehicle.inertia_zz",  "kg*m^2", preset::kInertia_kg_m2[2],    1e-5,  100.0, kReal, "inertia J about z_B") \
+  X(vehicle_gravity,     "vehicle.gravity",     "m/s^2",  preset::kGravity_m_s2,  9.7,   9.9,   kReal, "gravity g along +z_W (NED down)") \
+  X(vehicle_contact_x,   "vehicle.contact_x",   "m",      preset::kProbe_B_m[0],  -2.0,  2.0,   kReal, "contact point F_e (the paper's p_e) x in body FRD: its moment sets the authority") \
+  X(vehicle_contact_y,   "vehicle.contact_y",   "m",      preset::kProbe_B_m[1],  -2.0,  2.0,   kReal, "contact point F_e y in body FRD") \
+  X(vehicle_contact_z,   "vehicle.contact_z",   "m",      preset::kProbe_B_m[2],  -2.0,  2.0,   kReal, "contact point F_e z in body FRD") \
+  X(rotor0_x,            "rotor.r0.x",          "m",      preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 0 position x in body FRD") \
   X(rotor0_y,            "rotor.r0.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 0 position y in body FRD") \
-  X(rotor0_spin,         "rotor.r0.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
+  X(rotor0_spin,         "rotor.r0.spin",       "-",      preset::kRotorSpin[0],     -1.0,   1.0,   kInt,  "rotor 0 reaction torque sign s about +z_B (+1/-1)") \
   X(rotor1_x,            "rotor.r1.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 1 position x") \
-  X(rotor1_y,            "rotor.r1.y",          "m",      0.21,    -2.0,   2.0,   kReal, "rotor 1 position y") \
-  X(rotor1_spin,         "rotor.r1.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 1 reaction torque sign") \
-  X(rotor2_x,            "rotor.r2.x",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 2 position x") \
+  X(rotor1_y,            "rotor.r1.y",          "m",      preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 1 position y") \
+  X(rotor1_spin,         "rotor.r1.spin",       "-",      preset::kRotorSpin[1],     -1.0,   1.0,   kInt,  "rotor 1 reaction torque sign") \
+  X(rotor2_x,            "rotor.r2.x",          "m",     -preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 2 position x") \
   X(rotor2_y,            "rotor.r2.y",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 2 position y") \
-  X(rotor2_spin,         "rotor.r2.spin",       "-",      1.0,     -1.0,   1.0,   kInt,  "rotor 2 reaction torque sign") \
+  X(rotor2_spin,         "rotor.r2.spin",       "-",      preset::kRotorSpin[2],     -1.0,   1.0,   kInt,  "rotor 2 reaction torque sign") \
   X(rotor3_x,            "rotor.r3.x",          "m",      0.0,     -2.0,   2.0,   kReal, "rotor 3 position x") \
-  X(rotor3_y,            "rotor.r3.y",          "m",     -0.21,    -2.0,   2.0,   kReal, "rotor 3 position y") \
-  X(rotor3_spin,         "rotor.r3.spin",       "-",     -1.0,     -1.0,   1.0,   kInt,  "rotor 3 reaction torque sign") \
-  X(rotor_k_f,           "rotor.k_f",           "N/(rad/s)^2",   8.54858e-6, 1e-9, 1e-2, kReal, "thrust f_i = k_f w_i^2") \
-  X(rotor_k_m,           "rotor.k_m",           "N*m/(rad/s)^2", 1.3677728e-7, 1e-12, 1e-3, kReal, "reaction torque s_i k_m w_i^2 about +z_B") \
-  X(rotor_omega_max,     "rotor.omega_max",     "rad/s",  838.0,    10.0,  1e4,   kReal, "rotor speed at ESC command 8191") \
+  X(rotor3_y,            "rotor.r3.y",          "m",     -preset::kArmLength_m,    -2.0,   2.0,   kReal, "rotor 3 position y") \
+  X(rotor3_spin,         "rotor.r3.spin",       "-",      preset::kRotorSpin[3],     -1.0,   1.0,   kInt,  "rotor 3 reaction torque sign") \
+  X(rotor_k_f,           "rotor.k_f",           "N/(rad/s)^2",   preset::kThrustConstant, 1e-9, 1e-2, kReal, "thrust f_i = k_f w_i^2") \
+  X(rotor_k_m,           "rotor.k_m",           "N*m/(rad/s)^2", preset::kDragTorqueConstant, 1e-12, 1e-3, kReal, "reaction torque s_i k_m w_i^2 about +z_B") \
+  X(rotor_omega_max,     "rotor.omega_max",     "rad/s",  preset::kOmegaMax_rad_s,    10.0,  1e4,   kReal, "rotor speed at ESC command 8191") \
   X(rotor_omega_min,     "rotor.omega_min_armed","rad/s", 100.0,    0.0,   1e4,   kReal, "idle rotor speed while armed (mixer lower limit)") \
   X(est_att_gain,        "est.att_gain",        "1/s",    2.0,      0.01,  100.0, kReal, "mocap attitude correction rate k_q") \
   X(est_bias_gain,       "est.gyro_bias_gain",  "1/s^2",  0.5,      0.0,   10.0,  kReal, "gyro bias integration gain k_b") \
   X(est_pos_bw,          "est.pos_bandwidth",   "rad/s",  8.0,      0.1,   40.0,  kReal, "mocap/accelerometer position observer bandwidth") \
+  X(est_accel_bias_bw,   "est.accel_bias_bandwidth", "rad/s", 0.5,  0.0,   5.0,   kReal, "bandwidth of the acceleration-bias state (0 = none)") \
   X(est_mocap_period,    "est.mocap_period",    "s",      0.01,     0.001, 0.1,   kReal, "nominal mocap period T_m (sets the discrete gains)") \
   X(est_mocap_max_age,   "est.mocap_max_age",   "s",      0.2,      0.001, 0.25,  kReal, "poses older than this at fusion are rejected") \
   X(est_imu_period,      "est.imu_period",      "s",      0.002,    0.0005,0.02,  kReal, "nominal IMU period (sizes the delayed-pose history)") \
@@ -83,21 +90,25 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice };
   X(imp_z_kp,            "imp.z.kp",            "N/m",    25.6,     0.0,   1e4,   kReal, "K_p^r, z") \
   X(imp_z_kd,            "imp.z.kd",            "N*s/m",  12.8,     0.0,   1e4,   kReal, "K_d^r, z") \
   X(att_wn_rp,           "att.omega_n_roll_pitch","rad/s", 20.0,    0.5,   200.0, kReal, "attitude loop natural frequency, roll/pitch") \
-  X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  6.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw") \
+  X(att_wn_yaw,          "att.omega_n_yaw",     "rad/s",  8.0,      0.5,   200.0, kReal, "attitude loop natural frequency, yaw (its stiffness holds a pushing probe)") \
   X(att_zeta,            "att.zeta",            "-",      0.8,      0.1,   3.0,   kReal, "attitude loop damping ratio") \
   X(att_ki,              "att.integral_gain",   "1/s",    4.0,      0.0,   50.0,  kReal, "attitude integral k_i (M_I += -k_i K_R e_R dt), < 2 zeta omega_n") \
-  X(att_ki_limit,        "att.integral_limit",  "N*m",    0.3,      0.0,   5.0,   kReal, "per-axis bound of the attitude integral moment") \
-  X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical") \
+  X(att_ki_limit,        "att.integral_limit",  "N*m",    0.0,      0.0,   5.0,   kReal, "cap on the attitude integral's per-axis bound; 0 = derived: the rotors' moment authority at hover") \
+  X(thrust_tilt_max,     "thrust.tilt_max",     "rad",    0.6,      0.05,  1.2,   kReal, "maximum tilt of the thrust vector from vertical (a contact held needs <= 80% of it)") \
   X(thrust_min,          "thrust.min",          "N",      0.5,      0.0,   100.0, kReal, "lower clamp of the collective thrust f") \
   X(thrust_max_fraction, "thrust.max_fraction", "-",      0.9,      0.1,   1.0,   kReal, "upper clamp of f as a fraction of 4 k_f omega_max^2") \
   X(thrust_singular,     "thrust.singular",     "N",      0.01,     1e-6,  10.0,  kReal, "|u - m g z| below this is the singular case of eq. 16") \
   X(fo_tau,              "fo.tau",              "s",      0.05,     0.001, 10.0,  kReal, "force observer low-pass time constant") \
-  X(fl_max_force,        "fl.max_force",        "N",      0.0,      0.0,   100.0, kReal, "contact-force bound F_max (0 = off)") \
+  X(fl_max_force,        "fl.max_force",        "N",      0.0,      0.0,   100.0, kReal, "contact-force bound F_max (0 = the vehicle's capacity); refused above the capacity") \
   X(fl_tau,              "fl.tau",              "s",      0.5,      0.01,  60.0,  kReal, "force-limit integrator time constant") \
   X(fs_imu_timeout,      "fs.imu_timeout",      "s",      0.05,     0.004, 1.0,   kReal, "IMU silent longer => disarm") \
   X(fs_mocap_timeout,    "fs.mocap_timeout",    "s",      0.1,      0.02,  5.0,   kReal, "newest mocap pose older => land") \
   X(fs_esc_timeout,      "fs.esc_timeout",      "s",      0.25,     0.05,  5.0,   kReal, "an ESC Status silent longer => land") \
   X(fs_node_timeout,     "fs.node_status_timeout","s",    3.0,      1.0,   30.0,  kReal, "a required NodeStatus silent longer => hold") \
+  X(fs_imu_stuck_time,   "fs.imu_stuck_time",   "s",      0.1,      0.0,   10.0,  kReal, "IMU samples bit-identical this long => disarm (0 = off)") \
+  X(fs_mocap_stuck_time, "fs.mocap_stuck_time", "s",      0.1,      0.0,   10.0,  kReal, "mocap poses bit-identical this long => land (0 = off)") \
+  X(fs_rotor_lost_time,  "fs.rotor_lost_time",  "s",      0.1,      0.0,   10.0,  kReal, "an ESC's speed below fs.rotor_lost_ratio of its command this long => disarm (0 = off)") \
+  X(fs_rotor_lost_ratio, "fs.rotor_lost_ratio", "-",      0.5,      0.05,  0.95,  kReal, "reported / commanded rotor speed below which a rotor counts as lost") \
   X(fs_clear_time,       "fs.clear_time",       "s",      1.0,      0.0,   60.0,  kReal, "a reason clears after its condition is false this long") \
   X(hold_max_speed,      "hold.max_speed",      "m/s",    0.5,      0.05,  5.0,   kReal, "hold-mode setpoint slew rate toward the commanded reference") \
   X(hold_max_yaw_rate,   "hold.max_yaw_rate",   "rad/s",  1.0,      0.05,  10.0,  kReal, "yaw setpoint slew rate") \
@@ -169,6 +180,10 @@ struct FailsafeConfig {
   int64_t esc_timeout_us;
   int64_t node_status_timeout_us;
   int64_t clear_us;
+  int64_t imu_stuck_us;    ///< 0 = off
+  int64_t mocap_stuck_us;  ///< 0 = off
+  int64_t rotor_lost_us;   ///< 0 = off
+  double rotor_lost_ratio;
 };
 struct HoldConfig {
   double max_speed_m_s;
@@ -193,6 +208,8 @@ struct NodesConfig {
 struct ControllerConfig {
   double mass_kg;
   double gravity_m_s2;
+  Vec3 contact_B_m;     ///< the contact point F_e, body FRD
+  Authority authority;  ///< derived (authority.hpp): the attitude integral's bound, the capacity
   EstimatorParams est;
   Coupling coupling;
   std::array<VirtualMassAxisParams, 3> vm;
@@ -210,7 +227,11 @@ struct ControllerConfig {
 };
 
 /// Builds the config; re-checks every value and the cross-parameter rules, throwing
-/// std::invalid_argument naming the key(s).
+/// std::invalid_argument naming the key(s). The authority (authority.hpp) is derived here: a
+/// fl.max_force above the vehicle's contact-force capacity is refused with the limit that binds.
 ControllerConfig make_config(const ParamValues& values);
+
+/// The derived authority as text (what `hil-controller --print-params` prints after the table).
+std::string authority_text(const ControllerConfig& config);
 
 }  // namespace hil::control
