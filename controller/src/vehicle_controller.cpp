@@ -25,6 +25,7 @@ std::string_view counter_name(Counter c) {
     case Counter::kMocapBadQuaternion: return "mocap_bad_quaternion";
     case Counter::kMocapTooOld: return "mocap_too_old";
     case Counter::kMocapOutOfOrder: return "mocap_out_of_order";
+    case Counter::kMocapStuck: return "mocap_stuck";
     case Counter::kEscStatusBadIndex: return "esc_status_bad_index";
     case Counter::kEscStatusNonFinite: return "esc_status_non_finite";
     case Counter::kCmdForeignSource: return "cmd_foreign_source";
@@ -68,7 +69,7 @@ VehicleController::VehicleController(const ControllerConfig& c)
       fo_(c.fo),
       fl_(c.fl),
       latch_(c.fs.clear_us) {
-  u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();  // zero thrust
+  thrust_prev_N_ = 0.0;  // zero thrust
   fill_state();
 }
 
@@ -104,6 +105,26 @@ bool VehicleController::healthy() const {
 }
 
 void VehicleController::on_mocap(const MocapPose& pose) {
+  // A frozen mocap: every pose equal, bit for bit, to the previous one for fs.mocap_stuck_time.
+  if (all_finite(pose.p_WB_W_m) && all_finite(pose.q_WB)) {
+    const bool same =
+        have_prev_pose_ && pose.p_WB_W_m == prev_pose_p_ && pose.q_WB.coeffs() == prev_pose_q_.coeffs();
+    if (!same) {
+      mocap_same_since_us_ = kNever;
+    } else if (mocap_same_since_us_ == kNever) {
+      mocap_same_since_us_ = prev_pose_t_us_;
+    }
+    have_prev_pose_ = true;
+    prev_pose_p_ = pose.p_WB_W_m;
+    prev_pose_q_ = pose.q_WB;
+    prev_pose_t_us_ = pose.t_capture_us;
+    mocap_stuck_ = cfg_.fs.mocap_stuck_us > 0 && mocap_same_since_us_ != kNever &&
+                   pose.t_capture_us - mocap_same_since_us_ >= cfg_.fs.mocap_stuck_us;
+    if (mocap_stuck_) {  // no information in it: neither fused nor counted as fresh
+      bump(Counter::kMocapStuck);
+      return;
+    }
+  }
   const MocapStatus st = est_.fuse_mocap(pose.t_capture_us, pose.p_WB_W_m, pose.q_WB);
   switch (st) {
     case MocapStatus::kOk:
@@ -132,6 +153,17 @@ void VehicleController::on_esc_status(const EscStatus& s) {
     return;
   }
   stamp(esc_seen_us_[s.esc_index]);
+  // A lost rotor: the reported speed far below the commanded one (a dead motor, or an ESC that
+  // reports zero rpm under command).
+  const size_t i = s.esc_index;
+  const double commanded = mixer_.speed_of_command(last_cmd_[i]);
+  const double reported = static_cast<double>(s.rpm) * (2.0 * std::numbers::pi / 60.0);
+  if (armed() && cfg_.fs.rotor_lost_us > 0 && last_cmd_[i] > 0 &&
+      reported < cfg_.fs.rotor_lost_ratio * commanded) {
+    if (rotor_low_since_us_[i] == kNever) stamp(rotor_low_since_us_[i]);
+  } else {
+    rotor_low_since_us_[i] = kNever;
+  }
 }
 
 void VehicleController::on_node_status(const NodeStatusSeen& s) {
@@ -210,10 +242,11 @@ CommandResult VehicleController::on_command(const InteractionCommand& cmd) {
 void VehicleController::disarm() {
   mode_ = Mode::kIdle;
   last_cmd_ = {0, 0, 0, 0};
+  rotor_low_since_us_ = {kNever, kNever, kNever, kNever};
   landed_since_us_ = kNever;
   fl_.reset();
   att_.reset_integral();
-  u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+  thrust_prev_N_ = 0.0;
 }
 
 void VehicleController::enter_mode(Mode m, bool from_failsafe) {
@@ -251,6 +284,14 @@ void VehicleController::evaluate_failsafes(int64_t gap_us) {
   if (cfg_.nodes.require_node_status)
     for (auto s : node_seen_us_) node_missing = node_missing || !fresh(s, fs.node_status_timeout_us);
   latch_.update(FailsafeReason::kNodeStatusMissing, node_missing, t);
+  latch_.update(
+      FailsafeReason::kImuStuck,
+      fs.imu_stuck_us > 0 && imu_same_since_us_ != kNever && t - imu_same_since_us_ >= fs.imu_stuck_us, t);
+  latch_.update(FailsafeReason::kMocapStuck, mocap_stuck_, t);
+  bool rotor_lost = false;
+  for (auto since : rotor_low_since_us_)
+    rotor_lost = rotor_lost || (since != kNever && since != kPending && t - since >= fs.rotor_lost_us);
+  latch_.update(FailsafeReason::kRotorLost, rotor_lost, t);
 }
 
 void VehicleController::apply_failsafe_action() {
@@ -317,6 +358,14 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
   }
   const bool first = !have_imu_;
   const int64_t gap_us = first ? 0 : imu.t_us - last_imu_us_;
+  // A frozen IMU: every channel equal, bit for bit, to the previous sample's.
+  if (!(have_prev_imu_ && imu.gyro_B_rad_s == prev_gyro_ && imu.accel_B_m_s2 == prev_accel_))
+    imu_same_since_us_ = kNever;
+  else if (imu_same_since_us_ == kNever)
+    imu_same_since_us_ = last_imu_us_;
+  have_prev_imu_ = true;
+  prev_gyro_ = imu.gyro_B_rad_s;
+  prev_accel_ = imu.accel_B_m_s2;
   have_imu_ = true;
   now_us_ = imu.t_us;
   last_imu_us_ = imu.t_us;
@@ -331,8 +380,13 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
   est_.propagate(imu.t_us, imu.gyro_B_rad_s, imu.accel_B_m_s2);
   const double dt_s = first ? cfg_.est.imu_period_s : std::min(us_to_s(gap_us), cfg_.est.max_imu_dt_s);
 
-  // Force observer (eq. 19): the acceleration measured now answers the force commanded last step.
-  if (est_.valid()) fo_.update(est_.state().a_WB_W, u_prev_W_, dt_s);
+  // Force observer (eq. 19): the acceleration measured now answers the thrust commanded last step,
+  // along the body axis as the attitude holds it now (force_observer.hpp).
+  if (est_.valid()) {
+    const EstimatorState& e = est_.state();
+    const Vec3 u_realised = e.q_WB * Vec3(0, 0, -thrust_prev_N_) + cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+    fo_.update(e.a_WB_W, u_realised, dt_s);
+  }
 
   evaluate_failsafes(gap_us);
   apply_failsafe_action();
@@ -357,7 +411,7 @@ const ControlOutput& VehicleController::step(const ImuSample& imu) {
     const EstimatorState& e = est_.state();
     if (est_.valid()) vm_.reset(e.p_WB_W, e.v_WB_W);
     f_v_applied_W_.setZero();
-    u_prev_W_ = cfg_.mass_kg * cfg_.gravity_m_s2 * z_hat();
+    thrust_prev_N_ = 0.0;
   }
   fill_state();
   return out_;
@@ -424,7 +478,7 @@ void VehicleController::compute_armed(double dt) {
     return;  // last finite commands are repeated
   }
   for (size_t i = 0; i < 4; ++i) last_cmd_[i] = mixer_.esc_command(mix.rotor_thrust_N[static_cast<int>(i)]);
-  u_prev_W_ = ta.u_applied_W;
+  thrust_prev_N_ = mix.wrench_achieved[0];
 }
 
 }  // namespace hil::control

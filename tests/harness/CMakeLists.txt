@@ -8,6 +8,9 @@ hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_c
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
+# Facts shared across the bus (the vehicle preset, the failsafe codes), checked everywhere they are used.
+hil_add_gtest(test_shared_facts SOURCES test_shared_facts.cpp LIBS hil_harness_core LABELS harness)
+target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 # The external controller's scenario rules and hil judge (no controller process; tests/board has those).
 hil_add_gtest(test_board_harness SOURCES test_board_harness.cpp LIBS hil_harness_core LABELS "harness;board")

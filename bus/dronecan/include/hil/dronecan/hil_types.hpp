@@ -37,7 +37,7 @@ struct ImuSample {
   int64_t timestamp_us = 0;  ///< sample time [µs], plant time base; uint56 on the wire (clamped to 0..2^56-1)
   std::array<float, 3>
       angular_velocity_B{};  ///< ω of the body in body FRD [rad/s], float16; NaN = axis failed
-  std::array<float, 3> specific_force_B{};  ///< a - g in body FRD [m/s²], float16 (level, at rest: 0,0,-9.81)
+  std::array<float, 3> specific_force_B{};  ///< a - g in body FRD [m/s²], float16 (level, at rest: 0, 0, -g)
   friend bool operator==(const ImuSample&, const ImuSample&) = default;
 };
 
@@ -119,7 +119,7 @@ struct InteractionState {
     kLand = 2,
     kDisarm = 3
   };  ///< uint2, by severity
-  /// uint6 on the wire; codes 8..63 are reserved and decoded as they are (forward compatible).
+  /// uint6 on the wire; codes 11..63 are reserved and decoded as they are (forward compatible).
   enum class FailsafeReason : uint8_t {
     kNone = 0,
     kImuSilence = 1,
@@ -129,6 +129,9 @@ struct InteractionState {
     kNodeMissing = 5,
     kCommandTimeout = 6,
     kOther = 7,
+    kImuStuck = 8,
+    kMocapStuck = 9,
+    kRotorLost = 10,
   };
 
   int64_t timestamp_us = 0;  ///< time of the IMU sample that produced this state [µs]
