@@ -230,7 +230,7 @@ if want 5; then
 part "5. hil params and hil judge"
 "$hil" params --bus "$bus" --node 10 list > "$out/list.txt" 2>&1
 check "hil params list: exit $?, every parameter of the table" \
-  test "$(grep -c -E '^[a-z]+\.' "$out/list.txt")" -eq "$("$ctl" --print-params | tail -n +2 | wc -l)"
+  test "$(grep -c -E '^[a-z]+\.' "$out/list.txt")" -eq "$("$ctl" --print-params | grep -c -E '^[a-z]+\.')"
 tail -1 "$out/list.txt"
 "$hil" params --bus "$bus" --node 10 set vm.x.stiffness 20 > "$out/set.txt" 2>&1
 check "set vm.x.stiffness 20 (exit $?)" grep -q "vm.x.stiffness = 20 (was" "$out/set.txt"
