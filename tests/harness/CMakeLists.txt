@@ -121,3 +121,8 @@ add_test(NAME harness.bad_input
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
                  ${CMAKE_CURRENT_BINARY_DIR}/bad-input)
 set_tests_properties(harness.bad_input PROPERTIES LABELS "harness;scenario-errors" TIMEOUT 300)
+if(HIL_SANITIZE)
+  # ASan reserves terabytes of address space: the memory cap (prlimit --as) is left out there; the
+  # size limits still refuse the same inputs with exit 2 (bad_input.sh).
+  set_tests_properties(harness.bad_input PROPERTIES ENVIRONMENT HIL_SANITIZED=1)
+endif()
