@@ -24,8 +24,13 @@ function(hil_add_gtest name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   hil_project_target(${name})
   # A GTEST_SKIP shows as skipped in ctest, not as passed (./hil test fails on a skip under HIL_CI=1).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS};unit"
-                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  # The labels are set by a script ctest reads after the discovered list (gtest_discover_tests's own
+  # PROPERTIES would keep only the first label of a list).
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_file} "foreach(t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABELS};unit\")\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
 add_subdirectory(docs)
@@ -37,5 +42,6 @@ if(NOT HIL_CONTROLLER_ONLY)
   add_subdirectory(harness)
   add_subdirectory(arm64)
   add_subdirectory(vehicle)
+  add_subdirectory(board)
   add_subdirectory(install)
 endif()

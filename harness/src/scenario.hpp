@@ -94,7 +94,15 @@ struct HarnessOptions {
   /// "controller died"): the run check passes when the end matches. When it is "controller died",
   /// the plant runs on to the end without a controller once the controller has died.
   std::string expect_end = "completed";
+  /// The controller: started by hil run (false, "spawn"), or one that is already running on the
+  /// vehicle bus (true: "external" or "external=NODE_ID"; README docs/board-in-the-loop.md). Key
+  /// harness.controller, or hil run --controller.
+  bool external_controller = false;
+  uint8_t controller_node = 10;  ///< the external controller's node ID
 };
+
+/// Parses "spawn", "external" or "external=NODE_ID" (1..127) into `h`; false if it is none of them.
+[[nodiscard]] bool parse_controller_choice(std::string_view text, HarnessOptions& h);
 
 struct Scenario {
   std::string file;     ///< as given
@@ -133,6 +141,8 @@ struct ScenarioOverrides {
   std::optional<RunMode> mode;
   std::optional<std::string> vehicle_bus;
   std::optional<std::string> instrument_bus;
+  /// harness.controller as hil run --controller gives it ("spawn", "external", "external=N").
+  std::optional<std::string> controller;
   /// Folder that relative paths in the file resolve against (default: the file's own folder); a
   /// sweep's run scenarios live in the run folder but name files beside the base scenario.
   std::optional<std::string> base_dir;

@@ -12,6 +12,8 @@ hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harne
 hil_add_gtest(test_shared_facts SOURCES test_shared_facts.cpp LIBS hil_harness_core LABELS harness)
 target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
+# The external controller's scenario rules and hil judge (no controller process; tests/board has those).
+hil_add_gtest(test_board_harness SOURCES test_board_harness.cpp LIBS hil_harness_core LABELS "harness;board")
 
 # The broken-scenario corpus: each file is refused with its announced message, exit 2, nothing started.
 file(GLOB HIL_BROKEN_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/broken/*.yaml)
