@@ -453,6 +453,14 @@ class Simbus final : public Transport {
     munmap(seg_.h, seg_.size);
   }
 
+  // True while another live endpoint (this process's other endpoints included) is attached to
+  // this endpoint's segment: then the segment is in use, named or not.
+  [[nodiscard]] bool shared() const noexcept {
+    for (int i = 0; i < static_cast<int>(kSimbusMaxAttachments); ++i)
+      if (i != attachment_ && slot_alive(seg_.h->attached[i])) return true;
+    return false;
+  }
+
   // True while path_ names this endpoint's segment (it was not unlinked or replaced meanwhile).
   [[nodiscard]] bool still_named() const noexcept {
     struct stat st {};
@@ -1087,6 +1095,10 @@ int simbus_reclaim_stale() noexcept {
   return reclaimed;
 }
 
+namespace {
+void (*g_after_attach)() = nullptr;
+}  // namespace
+
 std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& options) {
   // Validate everything before a segment may be created, so a bad option leaves nothing behind.
   if (options.spin_us < 0) throw std::invalid_argument("simbus: spin_us must be >= 0");
@@ -1097,13 +1109,19 @@ std::unique_ptr<Transport> open_simbus(std::string_view name, const BusOptions& 
   const std::string path = simbus_path(name);
   for (int attempt = 0;; ++attempt) {
     auto bus = std::make_unique<Simbus>(name, options, open_segment(path), path);
+    if (g_after_attach != nullptr) g_after_attach();
     // The last user of the segment may have unlinked it between our open and our attach: then this
-    // endpoint would be alone on a bus nobody else can find. Open again (a fresh bus).
-    if (bus->still_named() || attempt >= 3) return bus;
+    // endpoint would be alone on a bus nobody else can find. Open again (a fresh bus). A segment
+    // that lost its name while others are attached is kept: its owner unlinks the name once every
+    // process it waits for is attached (SimbusOwner::unlink), which may be right after our attach.
+    if (bus->still_named() || bus->shared() || attempt >= 3) return bus;
   }
 }
 
 namespace testing {
+void set_after_attach_hook(void (*hook)()) noexcept {
+  g_after_attach = hook;
+}
 void crash_while_holding_lock(Transport& t) noexcept {
   if (auto* s = dynamic_cast<Simbus*>(&t)) s->crash_holding_lock();
 }

@@ -91,6 +91,58 @@ TEST_F(SimbusLifecycle, AfterUnlinkTheAttachedKeepTalkingAndNothingIsLeft) {
   EXPECT_EQ(c->receive(f, 0), Status::kTimeout);
 }
 
+// The owner unlinks the name as soon as everyone it waits for is attached; an endpoint whose
+// attach is the one the owner waited for must keep the segment it attached to, not take the
+// missing name for a bus its last user destroyed and open a fresh one of its own.
+SimbusOwner* g_unlinking_owner = nullptr;
+void unlink_owner_now() {
+  if (g_unlinking_owner != nullptr) g_unlinking_owner->unlink();
+}
+
+TEST_F(SimbusLifecycle, AnEndpointKeepsTheBusItsOwnerUnlinksRightAfterItsAttach) {
+  SimbusOwner owner("race");
+  auto a = open_bus(owner.uri());
+  g_unlinking_owner = &owner;
+  testing::set_after_attach_hook(&unlink_owner_now);
+  auto b = open_bus(owner.uri());
+  testing::set_after_attach_hook(nullptr);
+  g_unlinking_owner = nullptr;
+  EXPECT_FALSE(exists("race"));
+  ASSERT_EQ(a->send(frame(9)), Status::kOk);
+  CanFrame f;
+  ASSERT_EQ(b->receive(f, 100'000), Status::kOk);
+  EXPECT_EQ(f.id, 9U);
+  EXPECT_FALSE(exists("race"));  // and no fresh segment was left under the name
+}
+
+// The other case of a missing name: the last user closed the bus (and unlinked it) between this
+// endpoint's open and its attach. Alone on a segment nobody can find, it opens a fresh bus. The
+// hook plays that user: it closes its endpoint and removes the name, as its close would have done
+// had this endpoint not been attached yet.
+std::unique_ptr<Transport>* g_closing = nullptr;
+void close_other_now() {
+  if (g_closing != nullptr) {
+    g_closing->reset();
+    g_closing = nullptr;
+    (void)simbus_destroy("alone");
+  }
+}
+
+TEST_F(SimbusLifecycle, AnEndpointAloneOnAnUnlinkedBusOpensAFreshOne) {
+  auto a = open_bus("simbus:alone");
+  g_closing = &a;
+  testing::set_after_attach_hook(&close_other_now);
+  auto b = open_bus("simbus:alone");
+  testing::set_after_attach_hook(nullptr);
+  EXPECT_EQ(a, nullptr);
+  EXPECT_TRUE(exists("alone"));  // b's bus has the name: a newcomer finds it
+  auto c = open_bus("simbus:alone");
+  ASSERT_EQ(c->send(frame(3)), Status::kOk);
+  CanFrame f;
+  ASSERT_EQ(b->receive(f, 100'000), Status::kOk);
+  EXPECT_EQ(f.id, 3U);
+}
+
 TEST_F(SimbusLifecycle, AnEndpointOfAKilledProcessDoesNotKeepTheBusAlive) {
   // The killed child's attachment stays in the segment; the last live endpoint sees it dead.
   auto a = open_bus("simbus:killed");

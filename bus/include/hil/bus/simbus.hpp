@@ -112,6 +112,9 @@ void simbus_set_bitrate(std::string_view name, uint32_t bitrate, uint32_t data_b
 [[nodiscard]] uint64_t simbus_frames_delayed(const Transport& t) noexcept;
 
 namespace testing {
+/// For tests of the open/unlink race only: `hook` runs inside open_simbus right after the new
+/// endpoint attached, before it checks that the segment still has its name (nullptr: none).
+void set_after_attach_hook(void (*hook)()) noexcept;
 /// For tests of crash safety only: takes the bus lock of `t` (a simbus endpoint) and kills the
 /// calling process with SIGKILL while holding it. Returns only if `t` is not a simbus endpoint.
 void crash_while_holding_lock(Transport& t) noexcept;
