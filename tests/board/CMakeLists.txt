@@ -7,7 +7,8 @@
 # - board.tier_simbus: board-tier.sh on a named simbus (fig8, fig9, hover back to back against one
 #   process, a sweep that changes parameters, a restart and a stop mid-run, the refusals, hil params,
 #   hil judge).
-# - board.tier_vcan: the same script on vcan0 in the VM tier (hover and the refusals).
+# - board.tier_vcan: the same script on vcan0 in the VM tier (takeoff.yaml and the refusals);
+# - on real CAN controller drivers, hil-controller alone on can1: part of vm_realcan (tests/vm).
 add_executable(fake_controller fake_controller.cpp)
 target_link_libraries(fake_controller PRIVATE hil_controller_node)
 hil_project_target(fake_controller)
@@ -22,10 +23,11 @@ add_test(NAME board.tier_simbus
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/board-tier.sh ${board_args} ${CMAKE_CURRENT_BINARY_DIR}/tier-simbus)
 set_tests_properties(board.tier_simbus PROPERTIES LABELS "board;integration" TIMEOUT 600 PROCESSORS 2)
 
-# The same on SocketCAN vcan0 in the VM tier (emulated: hover and the refusals only; label vm).
+# The same on SocketCAN vcan0 in the VM tier (emulated: a 5 s takeoff and the refusals; label vm).
 add_test(NAME board.tier_vcan
          COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/socketcan-tier.sh --command --
-                 ${CMAKE_CURRENT_SOURCE_DIR}/board-tier.sh --bus vcan0 --parts 1,4 --scenarios hover
+                 ${CMAKE_CURRENT_SOURCE_DIR}/board-tier.sh --bus vcan0 --parts 1,4
+                 --scenarios ${CMAKE_CURRENT_SOURCE_DIR}/takeoff.yaml
                  ${board_args} /tmp/board-tier-vcan)
 set_tests_properties(board.tier_vcan PROPERTIES
-  LABELS "vm;socketcan;board" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)
+  LABELS "vm;socketcan;board" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200 COST 40)

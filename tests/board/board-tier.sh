@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# board-tier.sh [--bus BUS] [--parts 1,2,3,4,5] [--scenarios 'fig8_wall_contact ...'] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT
+# board-tier.sh [--bus BUS] [--controller-bus BUS] [--parts 1,2,3,4,5] [--scenarios 'fig8_wall_contact ...']
+#               HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT
 #
 # The board in the loop as CI runs it (docs/board-in-the-loop.md): hil-controller is started first,
 # alone, as a standalone service on the vehicle bus (a named simbus by default, or --bus vcan0 /
@@ -16,21 +17,25 @@
 #      nothing, and no controller at all;
 #   5. hil params (list, get, set, a refused set, an unknown name, save, erase, restart) and
 #      hil judge on a run's bus.log.
-# --parts runs only the parts listed and --scenarios only those of part 1 (e.g. --parts 1,4
-# --scenarios hover where a bus is slow, such as vcan in the emulated VM).
+# --parts runs only the parts listed and --scenarios only those of part 1 (names of scenarios/, or
+# paths of .yaml files; e.g. --parts 1,4 --scenarios tests/board/takeoff.yaml where a bus is slow,
+# such as the emulated CAN controllers of the real-CAN VM tier). --bus is what hil run is given
+# (e.g. can0,can2: vehicle and instrument bus); --controller-bus is where hil-controller and the fake
+# controllers run (default: the vehicle bus), e.g. can1, a second controller on the vehicle bus.
 # Prints one line per check and the wall time of each part; exit 0 when every check passed.
 set -uo pipefail
-bus= parts=1,2,3,4,5 scenarios="fig8_wall_contact fig9_human_push hover"
+bus= cbus= parts=1,2,3,4,5 scenarios="fig8_wall_contact fig9_human_push hover"
 while [ $# -gt 0 ]; do
   case $1 in
     --bus) bus=$2; shift 2 ;;
+    --controller-bus) cbus=$2; shift 2 ;;
     --parts) parts=$2; shift 2 ;;
     --scenarios) scenarios=$2; shift 2 ;;
     *) break ;;
   esac
 done
 [ $# -eq 5 ] || {
-  echo "usage: $0 [--bus BUS] [--parts LIST] [--scenarios LIST] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT" >&2
+  echo "usage: $0 [--bus BUS] [--controller-bus BUS] [--parts LIST] [--scenarios LIST] HIL CONTROLLER FAKE_CONTROLLER SOURCE_DIR OUT" >&2
   exit 2
 }
 want() { case ",$parts," in *",$1,"*) return 0 ;; esac; return 1; }
@@ -38,6 +43,10 @@ hil=$1 ctl=$2 fake=$3 src=$4 out=$5
 if [ -z "$bus" ]; then
   bus=simbus:board
 fi
+vbus=${bus%%,*}         # the vehicle bus: where hil params finds the node
+[ -n "$cbus" ] || cbus=$vbus
+scenario_file() { case $1 in */* | *.yaml) echo "$1" ;; *) echo "$src/scenarios/$1.yaml" ;; esac; }
+scenario_name() { basename "$1" .yaml; }
 case $bus in simbus:*) export HIL_SIMBUS_SCOPE="board-$$" ;; esac
 rm -rf "$out" && mkdir -p "$out"
 fail=0
@@ -57,7 +66,9 @@ part() {
 
 pids=()
 ctl_pid=
+fifos=$(mktemp -d)
 cleanup() {
+  rm -rf "$fifos"
   for p in "${pids[@]}" $ctl_pid; do kill "$p" 2> /dev/null; done
   wait 2> /dev/null
   case $bus in simbus:*) rm -f /dev/shm/hil-simbus.$(id -u).$HIL_SIMBUS_SCOPE.* ;; esac
@@ -67,21 +78,21 @@ trap cleanup EXIT
 # The controller as the board runs it: its own parameter file, started before anything else.
 cp "$src/controller/params/pelican.yaml" "$out/controller.yaml"
 start_controller() {
-  "$ctl" --bus "$bus" --node-id 10 --params "$out/controller.yaml" --report "$out/controller.json" \
+  "$ctl" --bus "$cbus" --node-id 10 --params "$out/controller.yaml" --report "$out/controller.json" \
     >> "$out/controller.log" 2>&1 &
   ctl_pid=$!
   local i
   for i in $(seq 100); do
-    "$hil" params --bus "$bus" --node 10 get vehicle.mass > /dev/null 2>&1 && return 0
+    "$hil" params --bus "$vbus" --node 10 get vehicle.mass > /dev/null 2>&1 && return 0
     sleep 0.1
   done
-  echo "FAIL  hil-controller did not come up on $bus"
+  echo "FAIL  hil-controller did not come up on $cbus"
   cat "$out/controller.log"
   exit 1
 }
 start_controller
 first_pid=$ctl_pid
-echo "hil-controller pid $ctl_pid on $bus"
+echo "hil-controller pid $ctl_pid on $cbus"
 
 json() { # json FILE EXPR: one value of a JSON file (python3 is part of the test packages' deps)
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$1" "$2"
@@ -90,8 +101,9 @@ json() { # json FILE EXPR: one value of a JSON file (python3 is part of the test
 if want 1; then
 part "1. $scenarios back to back against one controller"
 sessions=()
-for s in $scenarios; do
-  "$hil" run "$src/scenarios/$s.yaml" --bus "$bus" --controller external --out "$out/$s" > "$out/$s.txt" 2>&1
+for f in $scenarios; do
+  s=$(scenario_name "$f")
+  "$hil" run "$(scenario_file "$f")" --bus "$bus" --controller external --out "$out/$s" > "$out/$s.txt" 2>&1
   rc=$?
   check "$s against the external controller passes (exit $rc)" test $rc -eq 0
   [ $rc -eq 0 ] || cat "$out/$s.txt"
@@ -110,8 +122,9 @@ if a["pass"] != b["pass"] or ea != eb:
     sys.exit("external: %s %s\nspawned:  %s %s" % (a["pass"], ea, b["pass"], eb))
 PY
 }
-for s in $scenarios; do
-  "$hil" run "$src/scenarios/$s.yaml" --out "$out/spawned_$s" -q > /dev/null 2>&1
+for f in $scenarios; do
+  s=$(scenario_name "$f")
+  "$hil" run "$(scenario_file "$f")" --out "$out/spawned_$s" -q > /dev/null 2>&1
   check "$s: the spawned controller's run gives the same verdicts" same_verdicts "$out/$s/result.json" "$out/spawned_$s/result.json"
   check "$s: ... and the same plant ground truth (truth.csv byte for byte)" cmp -s "$out/$s/truth.csv" "$out/spawned_$s/truth.csv"
 done
@@ -135,7 +148,7 @@ sweep:
   parameters:
     - {key: controller.vm.x.stiffness, label: kpv, values: [7.2, 28.8]}
   set:
-    buses.vehicle: $bus
+    buses.vehicle: $vbus
     buses.instrument: simbus
     duration_s: 32
     expect[metric=contact_force_error].window_s: [27, 32]
@@ -202,12 +215,13 @@ part "4. refused before the clock starts"
 refusal() { # refusal NAME NODE KIND TEXT: a fake controller of KIND (or none) on NODE; hil run exit 2, TEXT
   local name=$1 node=$2 kind=$3 text=$4 fpid=
   if [ "$kind" != none ]; then
-    # Its "ready" through a FIFO (the VM has no /dev/fd for a process substitution).
-    mkfifo "$out/fake_$kind.ready"
-    "$fake" "$bus" "$node" "$kind" > "$out/fake_$kind.ready" &
+    # Its "ready" through a FIFO (the VM has no /dev/fd for a process substitution), in a local
+    # folder: OUT may be a host folder shared into the VM, where no FIFO can be made.
+    mkfifo "$fifos/fake_$kind.ready" || { check "a FIFO for the fake controller's ready line" false; return; }
+    "$fake" "$cbus" "$node" "$kind" > "$fifos/fake_$kind.ready" &
     fpid=$!
     pids+=($fpid)
-    read -r -t 10 l < "$out/fake_$kind.ready"
+    read -r -t 10 l < "$fifos/fake_$kind.ready" || check "the fake controller ($kind) says it is ready" false
   fi
   local t0=$SECONDS
   "$hil" run "$src/scenarios/fig8_wall_contact.yaml" --bus "$bus" --controller "external=$node" \
@@ -228,24 +242,24 @@ refusal "no controller at all" 14 none "controller missing"
 fi
 if want 5; then
 part "5. hil params and hil judge"
-"$hil" params --bus "$bus" --node 10 list > "$out/list.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 list > "$out/list.txt" 2>&1
 check "hil params list: exit $?, every parameter of the table" \
   test "$(grep -c -E '^[a-z]+\.' "$out/list.txt")" -eq "$("$ctl" --print-params | grep -c -E '^[a-z]+\.')"
 tail -1 "$out/list.txt"
-"$hil" params --bus "$bus" --node 10 set vm.x.stiffness 20 > "$out/set.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 set vm.x.stiffness 20 > "$out/set.txt" 2>&1
 check "set vm.x.stiffness 20 (exit $?)" grep -q "vm.x.stiffness = 20 (was" "$out/set.txt"
-"$hil" params --bus "$bus" --node 10 set vm.x.stiffness -5 > "$out/set_bad.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 set vm.x.stiffness -5 > "$out/set_bad.txt" 2>&1
 check "a value out of range is refused (exit $? = 1)" grep -q "refused: vm.x.stiffness stays 20" "$out/set_bad.txt"
-"$hil" params --bus "$bus" --node 10 get no.such.param > "$out/get_bad.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 get no.such.param > "$out/get_bad.txt" 2>&1
 check "an unknown name (exit $? = 1)" grep -q "has no parameter 'no.such.param'" "$out/get_bad.txt"
-"$hil" params --bus "$bus" --node 10 save > "$out/save.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 save > "$out/save.txt" 2>&1
 check "save writes the controller's file" grep -q "stiffness: 20" "$out/controller.yaml"
-"$hil" params --bus "$bus" --node 10 restart > "$out/restart_cmd.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 restart > "$out/restart_cmd.txt" 2>&1
 check "restart: the same process comes back (exit $?)" test -d /proc/$ctl_pid
 cat "$out/restart_cmd.txt"
-"$hil" params --bus "$bus" --node 10 get vm.x.stiffness > "$out/get.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 get vm.x.stiffness > "$out/get.txt" 2>&1
 check "after the restart the saved value is in force" grep -q "vm.x.stiffness = 20 " "$out/get.txt"
-"$hil" params --bus "$bus" --node 10 erase > "$out/erase.txt" 2>&1
+"$hil" params --bus "$vbus" --node 10 erase > "$out/erase.txt" 2>&1
 check "erase (exit $?)" grep -q "stiffness: 14.4" "$out/controller.yaml"
 if [ -f "$out/fig8_wall_contact/bus.log" ]; then  # part 1's fig8
 "$hil" judge "$src/scenarios/fig8_wall_contact.yaml" "$out/fig8_wall_contact/bus.log" > "$out/judge.txt" 2>&1

@@ -40,8 +40,9 @@ foreach(f ${HIL_SCENARIOS})
   set_tests_properties(harness.scenario.${n} PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
   file(STRINGS ${f} is_realtime REGEX "^mode: realtime")
   if(is_realtime)
-    # Real time is judged against the wall clock: keep the other tests off the cores meanwhile.
-    set_tests_properties(harness.scenario.${n} PROPERTIES RUN_SERIAL TRUE)
+    # Real time is judged against the wall clock: keep the other tests off the cores meanwhile. The
+    # highest COST runs it first, alone, instead of waiting for a long VM tier to end.
+    set_tests_properties(harness.scenario.${n} PROPERTIES RUN_SERIAL TRUE COST 1000)
   endif()
 endforeach()
 
@@ -87,7 +88,7 @@ add_test(NAME vm_scenarios_vcan
                  ${CMAKE_CURRENT_SOURCE_DIR}/vcan_scenarios.sh $<TARGET_FILE:hil>
                  ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
 set_tests_properties(vm_scenarios_vcan PROPERTIES
-  LABELS "vm;socketcan;harness" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200)
+  LABELS "vm;socketcan;harness" SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan TIMEOUT 1200 COST 80)
 
 # hil bench on a short scenario, twice: exits 0 only if both runs complete, give the same bus.log,
 # and the physics-only replay of each run's recorded commands reproduces its final state exactly
@@ -115,7 +116,8 @@ set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIME
 add_test(NAME harness.simbus_leftovers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simbus_leftovers.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/simbus-leftovers)
-set_tests_properties(harness.simbus_leftovers PROPERTIES LABELS "harness;faults;simbus" TIMEOUT 300 RUN_SERIAL TRUE)
+# Serial (it counts the segments in /dev/shm) and first (COST), before the VM tiers start.
+set_tests_properties(harness.simbus_leftovers PROPERTIES LABELS "harness;faults;simbus" TIMEOUT 300 RUN_SERIAL TRUE COST 1000)
 
 # Bad input through the command lines: size limits under a memory cap, FIFOs and devices, seeds,
 # CAN FD logs, writes beside the run folder, physics that diverges inside the documented ranges.

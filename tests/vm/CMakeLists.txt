@@ -9,10 +9,13 @@ set_tests_properties(vm_socketcan PROPERTIES
 # the vehicle bus, can2 + can3 on the instrument bus; classic CAN at 1 Mbit/s, txqueuelen 10): the
 # SocketCAN transport suite on them, hil preflight and hil run's refusals against the driver, and
 # fig8 and fig9 with hil-plant on can0/can2, hil-controller on can1, every frame accounted for
-# (tests/vm/realcan-tier.sh; its time: docs/can-bus.md). No RESOURCE_LOCK: its VM has its own
+# (tests/vm/realcan-tier.sh; its time: docs/can-bus.md), then the board in the loop on them:
+# hil-controller started alone on can1, a short scenario and the refusals against it (label board).
+# No RESOURCE_LOCK: its VM has its own
 # interfaces and never touches the host's vcan, so it may overlap the other VM tiers.
 add_test(NAME vm_realcan
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/realcan-tier.sh $<TARGET_FILE:hil> $<TARGET_FILE:test_bus_socketcan>
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/realcan-tier.sh --board $<TARGET_FILE:hil-controller> $<TARGET_FILE:fake_controller>
+          $<TARGET_FILE:hil> $<TARGET_FILE:test_bus_socketcan>
           ${CMAKE_SOURCE_DIR}/scenarios/fig8_wall_contact.yaml ${CMAKE_SOURCE_DIR}/scenarios/fig9_human_push.yaml)
 set_tests_properties(vm_realcan PROPERTIES
-  LABELS "vm;realcan;socketcan" SKIP_RETURN_CODE 77 TIMEOUT 1800)
+  LABELS "vm;realcan;socketcan;board" SKIP_RETURN_CODE 77 TIMEOUT 1800 COST 150)

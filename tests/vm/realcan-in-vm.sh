@@ -135,6 +135,17 @@ PY
     echo "realcan: $n on vcan0/vcan1 in the same VM: exit $?, $(secs "$t" "$(now)") s wall"
   fi
 done
+# 4. The board in the loop on the real drivers: hil-controller on can1 first, alone, then a short
+# scenario against it and the refusals (tests/board/board-tier.sh parts 1 and 4).
+if [ -n "${HIL_BOARD_CONTROLLER:-}" ] && [ "${HIL_REALCAN_SCENARIOS_ONLY:-0}" != 1 ]; then
+  root=$(cd "$(dirname "$0")/../.." && pwd)
+  t=$(now)
+  "$root/tests/board/board-tier.sh" --bus can0,can2 --controller-bus can1 --parts 1,4 \
+    --scenarios "$root/tests/board/takeoff.yaml" "$hil" "$HIL_BOARD_CONTROLLER" "$HIL_BOARD_FAKE" "$root" "$out/board" ||
+    fail "the board tier on the real drivers (hil-controller on can1)"
+  echo "realcan: board tier took $(secs "$t" "$(now)") s"
+fi
+
 echo "realcan: links at the end"
 for i in can0 can1 can2 can3; do ip -details -statistics link show "$i" | sed -n '3p;8,11p'; done
 exit $rc

@@ -4,7 +4,7 @@
 # (the vehicle bus), can2 and can3 on another (the instrument bus), classic CAN at 1 Mbit/s,
 # restart-ms 100, the drivers' default txqueuelen (10).
 #
-#   tests/vm/realcan-tier.sh [--scenarios-only] HIL TEST_BUS_SOCKETCAN [SCENARIO...]
+#   tests/vm/realcan-tier.sh [--scenarios-only] [--board CONTROLLER FAKE_CONTROLLER] HIL TEST_BUS_SOCKETCAN [SCENARIO...]
 #
 # One boot with 1 vCPU (--smp 1: the setting that loses no frame; see docs/can-bus.md) runs:
 #   1. the SocketCAN transport suite (test_bus_socketcan) on the two buses of two controllers each
@@ -14,7 +14,12 @@
 #   3. each SCENARIO (default: fig8 and fig9) with hil-plant on can0 (vehicle) and can2 (instrument),
 #      hil-controller on can1, the recorder on its own sockets on can0 and can2; every expectation
 #      must pass, and result.json's accounting must show every frame sent by each process in bus.log,
-#      none lost at a receiver, no lockstep resend.
+#      none lost at a receiver, no lockstep resend;
+#   4. with --board: the board in the loop on the real drivers (tests/board/board-tier.sh --parts 1,4):
+#      hil-controller started first, alone, as a standalone service on can1, then
+#      tests/board/takeoff.yaml against it with hil-plant on can0/can2 (the same verdicts and plant
+#      ground truth as with a spawned controller), and the refusals before the clock starts (another
+#      software version, another parameter table, a refused parameter, no answer, no controller).
 # A second, short boot runs the transmit-queue case alone (HIL_EXPECT_TX_QUEUE_FULL=1) with the
 # interrupt handlers in threads (kernel parameter threadirqs: SCHED_FIFO 50) and the test at SCHED_FIFO
 # 60 (chrt): the driver cannot complete a frame while the sender runs, so the queue of 10 frames fills
@@ -36,7 +41,13 @@ if [ "${1:-}" = --scenarios-only ]; then
   ONLY=1
   shift
 fi
-[ $# -ge 2 ] || { echo "usage: realcan-tier.sh [--scenarios-only] HIL TEST_BUS_SOCKETCAN [SCENARIO...]" >&2; exit 2; }
+BOARD=()
+if [ "${1:-}" = --board ]; then
+  BOARD=(--env "HIL_BOARD_CONTROLLER=${2:?--board needs CONTROLLER FAKE_CONTROLLER}"
+         --env "HIL_BOARD_FAKE=${3:?--board needs CONTROLLER FAKE_CONTROLLER}")
+  shift 3
+fi
+[ $# -ge 2 ] || { echo "usage: realcan-tier.sh [--scenarios-only] [--board CONTROLLER FAKE_CONTROLLER] HIL TEST_BUS_SOCKETCAN [SCENARIO...]" >&2; exit 2; }
 HIL=$1
 SUITE=$2
 shift 2
@@ -52,7 +63,7 @@ vm() {
   [ "$1" != -- ] && { karg=(--kernel-arg "$1"); shift; }
   shift
   "$HERE/run-in-vm.sh" --realcan --smp "$smp" --timeout "$timeout" "${karg[@]}" --env HIL_REQUIRE_VCAN=1 \
-    --env HIL_REALCAN_SCENARIOS_ONLY=$ONLY ${HIL_REALCAN_COMPARE:+--env HIL_REALCAN_COMPARE=$HIL_REALCAN_COMPARE} \
+    --env HIL_REALCAN_SCENARIOS_ONLY=$ONLY ${HIL_REALCAN_COMPARE:+--env HIL_REALCAN_COMPARE=$HIL_REALCAN_COMPARE} "${BOARD[@]}" \
     -- "$@" >"$out" 2>&1
   r=$?
   cat "$out"

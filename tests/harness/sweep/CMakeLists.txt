@@ -19,32 +19,36 @@ add_test(NAME harness.sweep.docs_snippets
          COMMAND ${_here}/docs_snippets.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR} ${_out}/docs_snippets)
 set_tests_properties(harness.sweep.docs_snippets PROPERTIES LABELS "harness;sweep;docs" TIMEOUT 120)
 
-# The tests below run several runs at once (--jobs 2 or more on a 2-core machine). RUN_SERIAL keeps
-# ctest from adding other tests beside them: a run's recorder must keep up with its lockstep plant.
+# The tests below run several lockstep runs at once (--jobs 2 or more on a 2-core machine). Other
+# tests may run beside them: in lockstep the recorder holds the senders of its bus, so a loaded
+# machine slows a run down and changes nothing in it. COST starts the long ones early (ctest runs
+# tests in descending cost; a fresh clone has no measured costs), so they do not trail at the end.
 add_test(NAME harness.sweep.parallel_runs_are_isolated
          COMMAND ${_here}/parallel_isolation.sh $<TARGET_FILE:hil> ${_here}/parallel_fig8.yaml ${_out}/parallel)
-set_tests_properties(harness.sweep.parallel_runs_are_isolated PROPERTIES LABELS "harness;sweep" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(harness.sweep.parallel_runs_are_isolated PROPERTIES LABELS "harness;sweep" TIMEOUT 600)
 
 add_test(NAME harness.sweep.sharded_report_equals_unsharded
          COMMAND ${_here}/shard_report.sh $<TARGET_FILE:hil> ${_here}/small_hover.yaml ${_out}/shards)
-set_tests_properties(harness.sweep.sharded_report_equals_unsharded PROPERTIES LABELS "harness;sweep" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(harness.sweep.sharded_report_equals_unsharded PROPERTIES LABELS "harness;sweep" TIMEOUT 600 COST 10)
 
 # The paper's Figures 3 and 4 on the quadrotor: every run and every sweep check passes.
 # Their folders are also the local sweeps the Slurm tier compares its merged reports with (fixtures).
 foreach(fig fig3_stiffness_ratio fig4_mass_ratio)
   add_test(NAME harness.sweep.${fig}
            COMMAND sh -c "rm -rf '${_out}/${fig}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/${fig}.yaml' --out '${_out}/${fig}' --jobs 2")
-  set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 RUN_SERIAL TRUE
+  set_tests_properties(harness.sweep.${fig} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 600 COST 8
                        FIXTURES_SETUP sweep_${fig})
 endforeach()
 
 # Control fidelity over the operating envelope (scenarios/fidelity/, docs/controller.md "Fidelity"):
 # the CI subsets of the contact and push sweeps, every run and every cross-run check against the
-# closed forms. The full grids are the longer tier, run by hand.
+# closed forms. The full grids are the longer tier, run by hand. Label fidelity: the sanitizer pass
+# of CI leaves them out (.ci/run): they run the same harness, plant and controller code as the
+# scenario tests, which it does run, 65 times over, and judge numbers the sanitizers do not change.
 foreach(fid contact_ci push_ci)
   add_test(NAME harness.sweep.fidelity_${fid}
            COMMAND sh -c "rm -rf '${_out}/fidelity_${fid}' && '$<TARGET_FILE:hil>' sweep '${CMAKE_SOURCE_DIR}/scenarios/fidelity/${fid}.yaml' --out '${_out}/fidelity_${fid}' --jobs 2")
-  set_tests_properties(harness.sweep.fidelity_${fid} PROPERTIES LABELS "harness;sweep;scenario" TIMEOUT 900 RUN_SERIAL TRUE)
+  set_tests_properties(harness.sweep.fidelity_${fid} PROPERTIES LABELS "harness;sweep;scenario;fidelity" TIMEOUT 900 COST 60)
 endforeach()
 
 # The Slurm tier: a one-node cluster in a scratch folder, fig3 and fig4 as job arrays whose merged
@@ -55,7 +59,7 @@ if(NOT HIL_SANITIZE)
   add_test(NAME harness.sweep.slurm
            COMMAND ${_here}/slurm_tier.sh $<TARGET_FILE:hil> ${_here} ${_out}/slurm
                    ${_out}/fig3_stiffness_ratio ${_out}/fig4_mass_ratio)
-  set_tests_properties(harness.sweep.slurm PROPERTIES LABELS "slurm;harness;sweep" TIMEOUT 900 RUN_SERIAL TRUE
+  set_tests_properties(harness.sweep.slurm PROPERTIES LABELS "slurm;harness;sweep" TIMEOUT 900 COST 45
                        SKIP_RETURN_CODE 77
                        FIXTURES_REQUIRED "sweep_fig3_stiffness_ratio;sweep_fig4_mass_ratio")
 endif()
