@@ -31,4 +31,5 @@ install(TARGETS hil_preset EXPORT hilTargets)
 install(DIRECTORY preset/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(dronecan)
+add_subdirectory(cli)
 add_subdirectory(input)

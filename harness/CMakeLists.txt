@@ -31,7 +31,7 @@ add_library(hil_harness_core STATIC
   src/judge.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_input hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node yaml-cpp)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_input hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node hil_cli yaml-cpp spdlog::spdlog)
 hil_project_target(hil_harness_core)
 
 # hil_sweep: sweep files, their expansion into runs, shards, parallel runs, merged reports.
@@ -76,7 +76,7 @@ add_executable(hil
   src/verb_judge.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot hil_cli CLI11::CLI11 spdlog::spdlog)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
+#include <spdlog/spdlog.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -34,6 +35,12 @@ Child Child::spawn(const SpawnSpec& spec) {
   // Everything the child needs is prepared before fork(): after it only async-signal-safe calls.
   std::vector<std::string> argv_s{spec.exe};
   argv_s.insert(argv_s.end(), spec.args.begin(), spec.args.end());
+  if (spdlog::should_log(spdlog::level::debug)) {  // -v: the exact command line of each child
+    std::string line;
+    for (const std::string& a : argv_s) line += (line.empty() ? "" : " ") + a;
+    spdlog::debug("starting {}{}", line,
+                  spec.output_path.empty() ? "" : " (output in " + spec.output_path + ")");
+  }
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);

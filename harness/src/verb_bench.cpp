@@ -2,6 +2,7 @@
 // scenario with the split of its wall time, the physics-only figure of the same trajectory, real-time latency
 // against the bare bus round trip, the bus budget and peak memory. See bench/stack_bench.hpp for the method.
 // Writes bench.json (every run's figures) in --out; prints the tables docs/performance.md quotes.
+#include <spdlog/spdlog.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "bench/stack_bench.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "json_writer.hpp"
@@ -303,24 +305,25 @@ int verb_bench(int argc, char** argv) {
       "repeatable: variants alternate run by run)");
   app.add_flag("-q,--quiet", quiet, "no progress lines");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil bench");
   try {
     app.parse(argc, argv);
     for (const auto& s : variants) o.variants.push_back(parse_variant(s));
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   if (o.variants.empty()) o.variants.emplace_back();
   std::set<std::string> names;
   for (const auto& v : o.variants)
     if (!names.insert(v.name).second) {
-      std::fprintf(stderr, "hil bench: variant name '%s' used twice\n", v.name.c_str());
+      spdlog::error("variant name '{}' used twice", v.name.c_str());
       return 2;
     }
   if (o.scenarios.empty())
     o.scenarios = {"scenarios/fig8_wall_contact.yaml", "scenarios/fig9_human_push.yaml"};
   for (const auto& s : o.scenarios)
     if (access(s.c_str(), R_OK) != 0) {
-      std::fprintf(stderr, "hil bench: cannot read scenario %s\n", s.c_str());
+      spdlog::error("cannot read scenario {}", s.c_str());
       return 2;
     }
   o.progress = !quiet;

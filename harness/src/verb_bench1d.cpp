@@ -1,6 +1,8 @@
 // hil bench1d: the paper's Section III benchmark (Figures 3 and 4), see bench1d/bench1d.hpp.
 // Writes one CSV per run, one PNG per figure (gnuplot) and summary.csv into --out, and prints the
 // summary table. Bad options: a message and exit 2, before anything is written.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "bench1d/bench1d.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
@@ -131,11 +134,11 @@ int verb_bench1d(int argc, char** argv) {
   app.add_flag("--no-plot", no_plot, "write the CSVs and the summary only (no gnuplot)");
 
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil bench1d");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
 
   std::vector<Run> runs;
@@ -168,7 +171,7 @@ int verb_bench1d(int argc, char** argv) {
     if (!no_plot && !plot::gnuplot_available())
       throw std::runtime_error("gnuplot not found (Debian package gnuplot-nox); or pass --no-plot");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil bench1d: error: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
 
@@ -214,7 +217,7 @@ int verb_bench1d(int argc, char** argv) {
     std::printf("wrote %zu CSV files, summary.csv%s to %s\n", runs.size(),
                 no_plot ? "" : ", fig3.png, fig4.png", out_dir.c_str());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil bench1d: error: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   return 0;

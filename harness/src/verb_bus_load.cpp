@@ -1,8 +1,11 @@
 // hil bus-load: the worst-case bus utilisation of the default vehicle-bus schedule.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "verbs.hpp"
@@ -23,13 +26,14 @@ int verb_bus_load(int argc, char** argv) {
                  "CAN FD data-phase bit rate [bit/s] (default: the nominal rate)")
       ->check(CLI::Range(10'000U, 8'000'000U));
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil bus-load");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // bad flags: exit 2, as every verb
+    return cli::parse_error_exit(app, e);
   }
   if (data_bitrate != 0 && !fd) {
-    std::fprintf(stderr, "hil bus-load: --data-bitrate needs --fd\n");
+    spdlog::error("--data-bitrate needs --fd");
     return 2;
   }
   using namespace hil::dronecan;

@@ -1,8 +1,11 @@
 // hil check FILE...: validates scenario files without running anything. Exit 0 when every file is
 // valid, 2 at the first invalid one (the error names file:line:col and the key path).
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "scenario.hpp"
 #include "verbs.hpp"
@@ -16,10 +19,11 @@ int verb_check(int argc, char** argv) {
   app.add_option("FILE", files, "scenario files")->required();
   app.add_flag("-q,--quiet", quiet, "print nothing when the files are valid");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil check");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   for (const auto& f : files) {
     try {
@@ -32,7 +36,7 @@ int verb_check(int argc, char** argv) {
             static_cast<unsigned long long>(sc.world.seed), sc.world.walls.size(), sc.world.pushes.size(),
             sc.world.ground_station.size(), sc.expect.size());
     } catch (const InputError& e) {
-      std::fprintf(stderr, "%s\n", e.what());
+      spdlog::error("{}", e.what());
       return 2;
     }
   }

@@ -5,6 +5,8 @@
 // completed but do not decode, transfers abandoned incomplete, non-DroneCAN frames (11-bit, RTR,
 // error frames) as raw frames, and lines that are not candump lines. Nothing is dropped silently.
 // Reassembly is per interface, in monitor mode (services to every node are accepted).
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <map>
@@ -12,6 +14,7 @@
 #include <string>
 
 #include "hil/bus/candump.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/dronecan/format.hpp"
 #include "hil/dronecan/node.hpp"
 #include "hil/input/cli_numbers.hpp"
@@ -167,17 +170,18 @@ int verb_decode(int argc, char** argv) {
   app.add_flag("--json", json, "one JSON object per line");
   app.add_flag("--fd", fd, "the buses are CAN FD (no tail-array optimisation; FD frames accepted)");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil decode");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // bad flags: exit 2, as every verb
+    return cli::parse_error_exit(app, e);
   }
 
   std::unique_ptr<bus::CandumpReader> in;
   try {
     in = std::make_unique<bus::CandumpReader>(path);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil decode: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   const DataTypeIds ids;
@@ -193,7 +197,7 @@ int verb_decode(int argc, char** argv) {
     try {
       if (!in->next_line_record(rec, e)) break;
     } catch (const std::exception& x) {
-      std::fprintf(stderr, "hil decode: %s\n", x.what());
+      spdlog::error("{}", x.what());
       return 2;
     }
     const uint64_t line_no = in->line();
@@ -216,11 +220,11 @@ int verb_decode(int argc, char** argv) {
     if (it == receivers.end()) {
       if (receivers.size() >= kMaxInterfaces) {
         std::fflush(stdout);
-        std::fprintf(stderr,
-                     "hil decode: %s:%llu: interface '%.*s' is one more than the %zu interfaces a log may "
-                     "name (each has its own transfer reassembly; docs/bad-input.md)\n",
-                     path.c_str(), static_cast<unsigned long long>(line_no),
-                     static_cast<int>(rec.iface().size()), rec.iface().data(), kMaxInterfaces);
+        spdlog::error(
+            "{}:{}: interface '{}' is one more than the {} interfaces a log may name (each has its own "
+            "transfer reassembly; docs/bad-input.md)",
+            path.c_str(), static_cast<unsigned long long>(line_no),
+            std::string_view(rec.iface().data(), rec.iface().size()), kMaxInterfaces);
         return 2;
       }
       it = receivers
@@ -247,11 +251,11 @@ int verb_decode(int argc, char** argv) {
   std::fflush(stdout);
   if (fd_frames_refused > 0) {
     // Every CAN FD frame was refused as classic CAN: the log is of an FD bus.
-    std::fprintf(stderr,
-                 "hil decode: %s: %llu of %llu frames are CAN FD frames, which a classic CAN decode rejects: "
-                 "this is a log of a CAN FD bus; decode it with --fd\n",
-                 path.c_str(), static_cast<unsigned long long>(fd_frames_refused),
-                 static_cast<unsigned long long>(frames));
+    spdlog::error(
+        "{}: {} of {} frames are CAN FD frames, which a classic CAN decode rejects: this is a log of a CAN "
+        "FD bus; decode it with --fd",
+        path.c_str(), static_cast<unsigned long long>(fd_frames_refused),
+        static_cast<unsigned long long>(frames));
     return 2;
   }
   return 0;

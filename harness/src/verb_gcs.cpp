@@ -1,5 +1,6 @@
 // hil gcs: the operator's ground station (vehicle/gcs.hpp has the commands and the rules).
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "vehicle/gcs.hpp"
 #include "verbs.hpp"
@@ -57,32 +59,33 @@ int verb_gcs(int argc, char** argv) {
   std::vector<char*> own_argv;
   for (auto& s : own) own_argv.push_back(s.data());
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil gcs");
   try {
     app.parse(static_cast<int>(own_argv.size()), own_argv.data());
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   o.node_id = static_cast<uint8_t>(node);
   o.controller = static_cast<uint8_t>(ctl);
   o.bus_clock = clock == "bus";
   if (!o.script.empty() && !cmd.empty()) {
-    std::fprintf(stderr, "hil gcs: --script and commands exclude each other\n");
+    spdlog::error("--script and commands exclude each other");
     return 2;
   }
   if (o.script.empty() && cmd.empty()) {
-    std::fprintf(stderr,
-                 "hil gcs: give a COMMAND (arm, disarm, hover, hold, force, ramp, limit, land, watch) or "
-                 "--script FILE (see --help)\n");
+    spdlog::error(
+        "give a COMMAND (arm, disarm, hover, hold, force, ramp, limit, land, watch) or --script FILE (see "
+        "--help)");
     return 2;
   }
   if (o.ready_fd >= 0 && fcntl(o.ready_fd, F_GETFD) < 0) {
-    std::fprintf(stderr, "hil gcs: --ready-fd %d is not open\n", o.ready_fd);
+    spdlog::error("--ready-fd {} is not open", o.ready_fd);
     return 2;
   }
   try {
     o.commands = parse_gcs_commands(cmd);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil gcs: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   return run_gcs(o);

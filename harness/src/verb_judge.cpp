@@ -1,10 +1,13 @@
 // hil judge SCENARIO BUS.LOG: judges a candump log (recorded on the vehicle with candump -l, or a run's
 // bus.log) with the scenario's expectations that need only bus signals (judge.hpp). Exit 0 when every
 // judgeable expectation passed, 1 when one failed or none could be judged, 2 for bad input.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "json_writer.hpp"
 #include "judge.hpp"
@@ -26,27 +29,28 @@ int verb_judge(int argc, char** argv) {
                  "ImuSample's timestamp in the log)");
   app.add_option("--json", json, "also write the verdicts as JSON to this file");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil judge");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   Scenario sc;
   try {
     sc = load_scenario(file);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   if (t0_s && !(std::isfinite(*t0_s) && *t0_s >= 0)) {
-    std::fprintf(stderr, "hil judge: --t0: must be a time >= 0 s\n");
+    spdlog::error("--t0: must be a time >= 0 s");
     return 2;
   }
   LogJudgement j;
   try {
     j = judge_bus_log(sc, log, t0_s ? std::optional<int64_t>(std::llround(*t0_s * 1e6)) : std::nullopt);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil judge: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   using S = LogVerdict::Status;
@@ -83,7 +87,7 @@ int verb_judge(int argc, char** argv) {
     try {
       write_file_atomically(json, w.str());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "hil judge: %s\n", e.what());
+      spdlog::error("{}", e.what());
       return 2;
     }
   }

@@ -10,6 +10,7 @@
 // Exit 0 done; 1 the controller refused (a set left the value as it was, an unknown name, SAVE or ERASE
 // not ok, a restart refused or not seen) or did not answer; 2 bad arguments or a bus that cannot be
 // opened.
+#include <spdlog/spdlog.h>
 #include <time.h>
 
 #include <CLI/CLI.hpp>
@@ -19,6 +20,7 @@
 #include <cstdio>
 
 #include "external.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/control/params.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "vehicle/controller_link.hpp"
@@ -110,10 +112,11 @@ int verb_params(int argc, char** argv) {
   app.add_flag("--fd", lo.fd, "CAN FD frames");
   app.add_option("COMMAND", words, "list | get NAME | set NAME VALUE | save | erase | restart")->required();
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil params");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   lo.server = static_cast<uint8_t>(node);
   lo.client = static_cast<uint8_t>(client);
@@ -123,22 +126,20 @@ int verb_params(int argc, char** argv) {
   if ((cmd != "list" && cmd != "get" && cmd != "set" && cmd != "save" && cmd != "erase" &&
        cmd != "restart") ||
       words.size() != want_args) {
-    std::fprintf(stderr,
-                 "hil params: expected list, get NAME, set NAME VALUE, save, erase or restart (got '%s'%s)\n",
-                 cmd.c_str(), words.size() != want_args ? " with a wrong number of arguments" : "");
+    spdlog::error("expected list, get NAME, set NAME VALUE, save, erase or restart (got '{}'{})", cmd.c_str(),
+                  words.size() != want_args ? " with a wrong number of arguments" : "");
     return 2;
   }
   std::unique_ptr<ControllerLink> link;
   try {
     link = std::make_unique<ControllerLink>(lo);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil params: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   const std::string who = "node " + std::to_string(node) + " on " + lo.bus;
   auto silent = [&](const char* what) {
-    std::fprintf(stderr, "hil params: no answer from %s to %s within %.2f s (3 tries)\n", who.c_str(), what,
-                 timeout_s);
+    spdlog::error("no answer from {} to {} within {:.2f} s (3 tries)", who.c_str(), what, timeout_s);
     return 1;
   };
 
@@ -166,7 +167,7 @@ int verb_params(int argc, char** argv) {
     const auto r = link->get(name);
     if (!r) return silent("GetSet");
     if (r->name_len == 0) {
-      std::fprintf(stderr, "hil params: %s has no parameter '%s'\n", who.c_str(), name.c_str());
+      spdlog::error("{} has no parameter '{}'", who.c_str(), name.c_str());
       return 1;
     }
     if (cmd == "get") {
@@ -177,8 +178,7 @@ int verb_params(int argc, char** argv) {
     }
     const auto v = parse_value(words[2], r->value);
     if (!v) {
-      std::fprintf(stderr, "hil params: '%s' is not a %s value for %s\n", words[2].c_str(),
-                   kind_text(r->value), name.c_str());
+      spdlog::error("'{}' is not a {} value for {}", words[2].c_str(), kind_text(r->value), name.c_str());
       return 2;
     }
     const auto s = link->set(name, *v);
@@ -204,7 +204,7 @@ int verb_params(int argc, char** argv) {
   }
   // restart: one try (a second request would restart the new process), then its NodeStatus.
   if (!link->wait_for_server(3'000'000)) {
-    std::fprintf(stderr, "hil params: no NodeStatus from %s within 3 s\n", who.c_str());
+    spdlog::error("no NodeStatus from {} within 3 s", who.c_str());
     return 1;
   }
   const uint32_t before = link->liveness().last.uptime_sec;

@@ -1,11 +1,14 @@
 // hil preflight --bus URI [--timeout S]: lists the nodes on a vehicle bus and checks what the
 // controller needs (vehicle/preflight.hpp). Exit 0 ready, 1 something is missing or unhealthy (named),
 // 2 bad arguments or a bus that cannot be opened.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "vehicle/preflight.hpp"
@@ -47,10 +50,11 @@ int verb_preflight(int argc, char** argv) {
   app.add_option("--node-id", own, "preflight's own node ID (for its GetNodeInfo requests)")
       ->check(CLI::Range(1, 127));
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil preflight");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   if (!params.empty()) {
     try {
@@ -64,7 +68,7 @@ int verb_preflight(int argc, char** argv) {
       o.node_status_timeout_us = us(control::ParamId::fs_node_timeout);
       o.esc_status_timeout_us = us(control::ParamId::fs_esc_timeout);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "hil preflight: %s\n", e.what());
+      spdlog::error("{}", e.what());
       return 2;
     }
   }
@@ -82,7 +86,7 @@ int verb_preflight(int argc, char** argv) {
   try {
     r = run_preflight(o);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil preflight: cannot open bus '%s': %s\n", o.bus.c_str(), e.what());
+    spdlog::error("cannot open bus '{}': {}", o.bus.c_str(), e.what());
     return 2;
   }
   std::fputs(preflight_report(o, r).c_str(), stdout);

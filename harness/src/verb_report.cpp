@@ -1,9 +1,12 @@
 // hil report DIR...: merges the results of many runs (run folders, sweep output folders, shards from
 // many machines; every result.json below each DIR) into one summary (sweep/summary.hpp).
 // Exit 0 every run and sweep check passed and every sweep is complete, 1 otherwise, 2 bad input.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "sweep/summary.hpp"
 #include "verbs.hpp"
@@ -21,16 +24,17 @@ int verb_report(int argc, char** argv) {
   app.add_option("--out", out, "summary folder (default: report/)");
   app.add_flag("--no-plots", no_plots, "no overlay plots");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil report");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   sweep::Collection c;
   try {
     c = sweep::collect(dirs);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "hil report: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   try {
@@ -42,7 +46,7 @@ int verb_report(int argc, char** argv) {
     std::printf("  summary: %s/ (runs.csv, junit.xml, checks.csv, timing.csv, plots)\n", out.c_str());
     return s.pass() ? 0 : 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil report: cannot write the summary: %s\n", e.what());
+    spdlog::error("cannot write the summary: {}", e.what());
     return 2;
   }
 }

@@ -1,6 +1,7 @@
 // hil run SCENARIO: runs one scenario (plant and controller on the scenario's buses), records every
 // frame, judges the expectations and writes the run folder. Exit 0 pass, 1 an expectation or a run
 // check failed, 2 bad scenario or setup.
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
 #include "hil/bus/can_link.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "hil/input/numbers.hpp"
 #include "report.hpp"
@@ -87,14 +89,15 @@ int verb_run(int argc, char** argv) {
       ->default_val(bitrate)
       ->check(CLI::Range(0U, 1'000'000U));
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   if (recorder_poll_us != -1 && recorder_poll_us < 50) {
-    std::fprintf(stderr, "hil run: --recorder-poll-us: %lld is not -1 or in [50, 100000]\n",
-                 static_cast<long long>(recorder_poll_us));
+    spdlog::error("--recorder-poll-us: {} is not -1 or in [50, 100000]",
+                  static_cast<long long>(recorder_poll_us));
     return 2;
   }
   ScenarioOverrides ov;
@@ -102,12 +105,12 @@ int verb_run(int argc, char** argv) {
     try {
       ov.seed = input::parse_seed(seed_text, "--seed");
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "hil run: %s\n", e.what());
+      spdlog::error("{}", e.what());
       return 2;
     }
   }
   if (realtime && lockstep) {
-    std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
+    spdlog::error("--realtime and --lockstep exclude each other");
     return 2;
   }
   if (realtime) ov.mode = RunMode::kRealtime;
@@ -125,19 +128,19 @@ int verb_run(int argc, char** argv) {
     // hil-plant's set-up checks once more with the arguments given here (--plant-arg).
     if (!plant_args.empty()) check_plant_setup(sc, plant_args);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   if (!controller_bus.empty() && bus::socketcan_interface(sc.buses.vehicle).empty()) {
-    std::fprintf(stderr, "hil run: --controller-bus %s: the vehicle bus (%s) is not a SocketCAN interface\n",
-                 controller_bus.c_str(), sc.buses.vehicle.c_str());
+    spdlog::error("--controller-bus {}: the vehicle bus ({}) is not a SocketCAN interface",
+                  controller_bus.c_str(), sc.buses.vehicle.c_str());
     return 2;
   }
   if (!controller_bus.empty() && sc.harness.external_controller) {
-    std::fprintf(stderr,
-                 "hil run: --controller-bus %s: the controller is external (hil run does not start it); it "
-                 "is on the interface it was started on\n",
-                 controller_bus.c_str());
+    spdlog::error(
+        "--controller-bus {}: the controller is external (hil run does not start it); it is on the interface "
+        "it was started on",
+        controller_bus.c_str());
     return 2;
   }
   RunOptions opt;
@@ -151,7 +154,7 @@ int verb_run(int argc, char** argv) {
   opt.recorder_poll_us = recorder_poll_us;
   opt.spin_us = spin_us;
   if (const std::string err = parse_pin(pin, opt); !err.empty()) {
-    std::fprintf(stderr, "hil run: %s\n", err.c_str());
+    spdlog::error("{}", err.c_str());
     return 2;
   }
   opt.plant_args = plant_args;
@@ -166,13 +169,13 @@ int verb_run(int argc, char** argv) {
   try {
     run = execute_run(sc, opt);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil run: %s\n", e.what());
+    spdlog::error("{}", e.what());
     if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
-  for (const std::string& w : run.link_warnings) std::fprintf(stderr, "hil run: warning: %s\n", w.c_str());
+  for (const std::string& w : run.link_warnings) spdlog::warn("{}", w.c_str());
   if (run.end == RunEnd::kSetupFailed) {
-    std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    spdlog::error("setup failed: {}", run.message.c_str());
     if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
@@ -218,7 +221,7 @@ int verb_run(int argc, char** argv) {
     write_junit_xml(rep, opt.out_dir + "/junit.xml");
     (void)finish_plots(plots, plot_note);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil run: cannot write the report: %s\n", e.what());
+    spdlog::error("cannot write the report: {}", e.what());
     return 2;
   }
   if (quiet) {

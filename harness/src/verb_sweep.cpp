@@ -4,6 +4,7 @@
 // Exit 0 every run passed (and the sweep checks, when this invocation holds every run), 1 a run or a
 // check failed, 2 bad input (nothing is written), 130 interrupted.
 // With --submit slurm it runs nothing here: the runs go to a Slurm job array (sweep/submit.hpp).
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "process.hpp"
 #include "run.hpp"
@@ -112,10 +114,11 @@ int verb_sweep(int argc, char** argv) {
   app.add_flag("--scripts-only", so_submit.scripts_only,
                "with --submit: write the job scripts and the sweep's files into --out, submit nothing");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil sweep");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
 
   SweepSpec spec;
@@ -129,10 +132,10 @@ int verb_sweep(int argc, char** argv) {
     else if (!shard_text.empty())
       shard = parse_shard(shard_text);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "hil sweep: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   if (!submit.empty() || so_submit.shards > 0 || !so_submit.sbatch_args.empty() || so_submit.wait ||
@@ -145,15 +148,14 @@ int verb_sweep(int argc, char** argv) {
                      "not --jobs"
                    : nullptr;
     if (clash != nullptr) {
-      std::fprintf(stderr, "hil sweep: %s\n", clash);
+      spdlog::error("{}", clash);
       return 2;
     }
     for (const auto& r : ex.runs)
       if (!r.shared_bus.empty()) {
-        std::fprintf(stderr,
-                     "hil sweep: --submit: run %s uses the bus %s, a kernel interface of one machine: "
-                     "run it here with --jobs 1\n",
-                     r.id.c_str(), r.shared_bus.c_str());
+        spdlog::error(
+            "--submit: run {} uses the bus {}, a kernel interface of one machine: run it here with --jobs 1",
+            r.id.c_str(), r.shared_bus.c_str());
         return 2;
       }
     so_submit.out = out.empty() ? default_out_dir(spec.name) : out;
@@ -185,16 +187,14 @@ int verb_sweep(int argc, char** argv) {
 
   HarnessOptions controller_choice;
   if (!controller.empty() && !parse_controller_choice(controller, controller_choice)) {
-    std::fprintf(stderr, "hil sweep: --controller: '%s' is not spawn, external or external=NODE_ID\n",
-                 controller.c_str());
+    spdlog::error("--controller: '{}' is not spawn, external or external=NODE_ID", controller.c_str());
     return 2;
   }
   if (out.empty()) out = default_out_dir(spec.name);
   if (controller_choice.external_controller) {
     if (jobs > 1) {
-      std::fprintf(stderr,
-                   "hil sweep: --controller %s: one controller serves the runs one at a time: use --jobs 1\n",
-                   controller.c_str());
+      spdlog::error("--controller {}: one controller serves the runs one at a time: use --jobs 1",
+                    controller.c_str());
       return 2;
     }
     jobs = 1;
@@ -204,9 +204,8 @@ int verb_sweep(int argc, char** argv) {
   for (const std::size_t i : selected)
     if (!ex.runs[i].shared_bus.empty()) {
       if (jobs > 1) {
-        std::fprintf(stderr,
-                     "hil sweep: run %s uses the bus %s, which parallel runs would share: use --jobs 1\n",
-                     ex.runs[i].id.c_str(), ex.runs[i].shared_bus.c_str());
+        spdlog::error("run {} uses the bus {}, which parallel runs would share: use --jobs 1",
+                      ex.runs[i].id.c_str(), ex.runs[i].shared_bus.c_str());
         return 2;
       }
       jobs = 1;
@@ -214,7 +213,7 @@ int verb_sweep(int argc, char** argv) {
   if (jobs <= 0) jobs = available_cores();
   const std::string exe = self_exe();
   if (exe.empty()) {
-    std::fprintf(stderr, "hil sweep: cannot find its own executable (/proc/self/exe)\n");
+    spdlog::error("cannot find its own executable (/proc/self/exe)");
     return 2;
   }
   const std::string base_dir =
@@ -242,16 +241,16 @@ int verb_sweep(int argc, char** argv) {
         joblist.back().args.insert(joblist.back().args.end(), {"--controller", controller});
     }
   } catch (const InputError& e) {
-    std::fprintf(stderr, "hil sweep: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil sweep: cannot prepare %s: %s\n", out.c_str(), e.what());
+    spdlog::error("cannot prepare {}: {}", out.c_str(), e.what());
     return 2;
   }
 
   const bool tty = isatty(STDERR_FILENO) != 0;
-  std::fprintf(stderr, "hil sweep: %s: %zu runs%s, %d at a time, into %s/\n", spec.name.c_str(),
-               ex.runs.size(), shard_note.c_str(), jobs, out.c_str());
+  spdlog::info("{}: {} runs{}, {} at a time, into {}/", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
+               jobs, out.c_str());
   RunnerOptions ro;
   ro.exe = exe;
   ro.jobs = jobs;
@@ -299,7 +298,7 @@ int verb_sweep(int argc, char** argv) {
     if (interrupted()) return 130;
     return s.pass() ? 0 : 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil sweep: cannot write the summary: %s\n", e.what());
+    spdlog::error("cannot write the summary: {}", e.what());
     return interrupted() ? 130 : 2;
   }
 }

@@ -1,7 +1,8 @@
 #include "verbs.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <array>
-#include <cstdio>
 
 namespace hil::harness {
 
@@ -25,8 +26,8 @@ std::span<const Verb> verbs() {
 }
 
 int not_built_yet(std::string_view verb, std::string_view what) {
-  std::fprintf(stderr, "hil %.*s: not built yet (%.*s)\n", static_cast<int>(verb.size()), verb.data(),
-               static_cast<int>(what.size()), what.data());
+  spdlog::error("not built yet ({})", what);  // the logger is named "hil VERB"
+  (void)verb;
   return 2;
 }
 

@@ -1,12 +1,13 @@
 // hil-plant: the emulated world on the other side of the bus. Everything but argument parsing and
 // signal handling is in the hil_plant_node library (plant/app/include/hil/plant_app/).
 #include <signal.h>
+#include <spdlog/spdlog.h>
 
 #include <csignal>
-#include <cstdio>
 #include <exception>
 #include <new>
 
+#include "hil/cli/log.hpp"
 #include "hil/plant_app/app.hpp"
 #include "hil/plant_app/options.hpp"
 
@@ -44,20 +45,21 @@ void install_handlers() {
 int main(int argc, char** argv) {
   using namespace hil::plant_app;
   install_handlers();
+  hil::cli::setup_logging("hil-plant");  // the format of all three binaries (hil/cli/log.hpp)
   try {
     const std::optional<Options> options = parse_options(argc, argv);
-    if (!options) return kExitOk;  // --help
+    if (!options) return kExitOk;  // --help, --version
     const RunConfig config = make_run_config(*options);
     return run_plant(*options, config, &g_stop, &g_controller_gone);
   } catch (const ConfigError& e) {
-    std::fprintf(stderr, "hil-plant: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return kExitUsage;
   } catch (const std::bad_alloc&) {
     // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
-    std::fprintf(stderr, "hil-plant: out of memory\n");
+    spdlog::error("out of memory");
     return kExitRuntimeError;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-plant: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return kExitRuntimeError;
   }
 }

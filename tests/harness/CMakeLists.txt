@@ -104,11 +104,12 @@ add_test(NAME harness.log_interop
                  ${CMAKE_CURRENT_SOURCE_DIR}/interop_hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/interop-run)
 set_tests_properties(harness.log_interop PROPERTIES LABELS "harness;cli;interop" SKIP_RETURN_CODE 77 TIMEOUT 120)
 
-# The exit-code convention (0 pass or --help, 1 a failed expectation, 2 bad usage) on every verb
-# and both process binaries, and "did you mean" for a mistyped verb.
+# The command-line conventions on every verb and both process binaries: exit codes (0 pass or
+# --help, 1 a failed expectation, 2 bad usage), --version with the commit, -q/-v, "did you mean" for
+# a mistyped verb or option, defaults in --help.
 add_test(NAME harness.cli_exit_codes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
-                 $<TARGET_FILE:hil-controller>)
+                 $<TARGET_FILE:hil-controller> ${CMAKE_CURRENT_BINARY_DIR}/cli-exit-codes)
 set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
 
 # No simbus segment outlives its processes: SIGKILL of each process of a run, named buses, hil gcs.

@@ -1,9 +1,10 @@
 #include "hil/controller_node/cli.hpp"
 
-#include <CLI/CLI.hpp>
-#include <iostream>
+#include <spdlog/spdlog.h>
 
-#include "hil/dronecan/build_info.hpp"
+#include <CLI/CLI.hpp>
+
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 
 namespace hil::controller_node {
@@ -15,10 +16,6 @@ CliResult parse_cli(int argc, char** argv) {
       "hil-controller: the vehicle's DroneCAN controller node (the paper's modified impedance control)",
       "hil-controller"};
   o.argv.assign(argv, argv + argc);
-  const auto& build = dronecan::this_build();
-  app.set_version_flag("--version",
-                       std::string(build.version) +
-                           (build.has_commit ? " (commit " + std::string(build.commit_text) + ")" : ""));
   app.add_option("--bus", o.bus, "bus URI: simbus:NAME, socketcan:IFNAME or an interface name (vcan0, can0)");
   app.add_option("--node-id", o.node_id, "this node's DroneCAN node ID")->check(CLI::Range(1, 127));
   app.add_option("--params", o.params, "controller parameter file (YAML; --print-params lists the keys)");
@@ -45,16 +42,11 @@ CliResult parse_cli(int argc, char** argv) {
   app.add_flag("--print-params", o.print_params,
                "print the parameter table (key, unit, default, range, meaning) and exit");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil-controller");  // --version, -q/-v, defaults in --help
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) {  // --help, --version
-      (void)app.exit(e);
-      r.exit_code = 0;
-      return r;
-    }
-    std::cerr << "hil-controller: " << e.what() << " (see --help)\n";
-    r.exit_code = 2;
+    r.exit_code = cli::parse_error_exit(app, e);  // 0 for --help/--version, else 2
     return r;
   }
   if (!o.print_params) {
@@ -63,7 +55,7 @@ CliResult parse_cli(int argc, char** argv) {
     if (o.node_id == 0) missing += " --node-id";
     if (o.params.empty()) missing += " --params";
     if (!missing.empty()) {
-      std::cerr << "hil-controller: missing required option(s):" << missing << " (see --help)\n";
+      spdlog::error("missing required option(s):{} (see --help)", missing);
       r.exit_code = 2;
     }
   }

@@ -1,7 +1,6 @@
 #include "hil/controller_node/run.hpp"
 
 #include <signal.h>
-#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <time.h>
 #include <unistd.h>
@@ -20,6 +19,7 @@
 
 #include "hil/bus/can_link.hpp"
 #include "hil/bus/transport.hpp"
+#include "hil/cli/log.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/controller_node/cli.hpp"
 #include "hil/controller_node/cycle_timing.hpp"
@@ -117,12 +117,6 @@ class LogLimiter {
   uint64_t suppressed_ = 0;
 };
 
-void setup_logger() {
-  auto logger = spdlog::stderr_logger_st("hil-controller");
-  logger->set_pattern("hil-controller [%l] %v");
-  spdlog::set_default_logger(logger);
-}
-
 std::optional<control::ControllerConfig> load_config(const CliOptions& o, control::ParamValues& values) {
   try {
     values = control::load_params_file(o.params);
@@ -149,7 +143,7 @@ std::optional<control::ControllerConfig> load_config(const CliOptions& o, contro
 }  // namespace
 
 int run_controller(const CliOptions& o) {
-  setup_logger();
+  cli::setup_logging("hil-controller");  // the format of all three binaries (hil/cli/log.hpp)
   control::ParamValues values;
   if (o.print_params) {
     if (!o.params.empty() && !load_config(o, values)) return 2;
@@ -348,16 +342,17 @@ int run_controller(const CliOptions& o) {
 }
 
 int controller_main(int argc, char** argv) {
+  cli::setup_logging("hil-controller");
   try {
     const CliResult r = parse_cli(argc, argv);
     if (r.exit_code) return *r.exit_code;
     return run_controller(r.options);
   } catch (const std::bad_alloc&) {
     // Every input has a size limit (docs/bad-input.md); this is a backstop, never an abort.
-    std::fputs("hil-controller: out of memory\n", stderr);
+    spdlog::error("out of memory");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-controller: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 1;
   }
 }

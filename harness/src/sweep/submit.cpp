@@ -1,5 +1,6 @@
 #include "sweep/submit.hpp"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,7 +26,7 @@ constexpr double kCommandTimeoutS = 120.0;  // sbatch retries a busy controller 
 constexpr int kMaxQueryFailures = 30;       // --wait: give up after this many failed polls in a row
 
 int fail(const std::string& msg) {
-  std::fprintf(stderr, "hil sweep: --submit slurm: %s\n", msg.c_str());
+  spdlog::error("--submit slurm: {}", msg);
   return 2;
 }
 
@@ -107,10 +108,8 @@ int wait_for(const std::string& name, const std::string& aid, const std::string&
     failures = got ? 0 : failures + 1;
     if (failures >= kMaxQueryFailures) {
       if (tty) std::fprintf(stderr, "\n");
-      std::fprintf(
-          stderr,
-          "hil sweep: cannot follow jobs %s (%s); they go on: squeue -j %s, the report in %s/report/\n",
-          ids.c_str(), last_error.c_str(), ids.c_str(), out.c_str());
+      spdlog::error("cannot follow jobs {} ({}); they go on: squeue -j {}, the report in {}/report/", ids,
+                    last_error, ids, out);
       return 2;
     }
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

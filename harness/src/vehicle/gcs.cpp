@@ -1,6 +1,7 @@
 #include "vehicle/gcs.hpp"
 
 #include <signal.h>
+#include <spdlog/spdlog.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -394,7 +395,7 @@ int Station::run() {
     if (s == bus::Status::kOk)
       on_frame(f);
     else if (s != bus::Status::kTimeout && s != bus::Status::kInterrupted && s != bus::Status::kErrorFrame) {
-      std::fprintf(stderr, "hil gcs: receive: %s\n", bus::to_string(s));
+      spdlog::error("receive: {}", bus::to_string(s));
       return 1;
     }
     if (o_.bus_clock && !have_bus_t_) continue;  // no time yet
@@ -405,7 +406,7 @@ int Station::run() {
       next_status = (t / 1'000'000 + 1) * 1'000'000;
     }
     if (ctl_restarted_ && content_.current().action != dc::InteractionCommand::Action::kDisarm) {
-      std::fprintf(stderr, "hil gcs: the controller restarted (its uptime went back): sending DISARM\n");
+      spdlog::warn("the controller restarted (its uptime went back): sending DISARM");
       send_command(content_.apply(GcsCommand{GcsCommand::Kind::kDisarm, {}, {}, 0, 0}, vehicle_p()), true);
       next_cmd = o_.commands.size();
       next_repeat = t + repeat_us;
@@ -469,7 +470,7 @@ int Station::run() {
     draw(false);
   }
   draw(true);
-  std::fprintf(stderr, "hil gcs: %llu new commands, %llu repeats, %llu states received%s\n",
+  spdlog::info("{} new commands, {} repeats, {} states received{}",
                static_cast<unsigned long long>(new_sent_), static_cast<unsigned long long>(repeats_sent_),
                static_cast<unsigned long long>(states_),
                tx_failed_ ? " (some frames could not be sent)" : "");
@@ -490,14 +491,14 @@ int run_gcs(const GcsOptions& o) {
     bo.fd = o.fd;
     bus = bus::open_bus(o.bus, bo);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil gcs: cannot open bus '%s': %s\n", o.bus.c_str(), e.what());
+    spdlog::error("cannot open bus '{}': {}", o.bus.c_str(), e.what());
     return 2;
   }
   try {
     Station st(o, std::move(bus));
     return st.run();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil gcs: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
 }

@@ -1,6 +1,7 @@
 #include "hil/plant_app/app.hpp"
 
 #include <sched.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -25,7 +26,7 @@ namespace {
 constexpr int32_t kLockstepTxWaitUs = 100'000;
 
 void say(const std::string& s) {
-  std::fprintf(stderr, "hil-plant: %s\n", s.c_str());
+  spdlog::error("{}", s);
 }
 
 // Output files are checked before the run starts: a run whose report cannot be written is a setup
@@ -152,7 +153,12 @@ int run_plant(const Options& o, const RunConfig& c, const volatile std::sig_atom
       if (code == kExitOk) code = kExitRuntimeError;
     }
   }
-  if (!r.message.empty()) say(r.message);
+  if (!r.message.empty()) {
+    if (code == kExitOk)
+      spdlog::info("{}", r.message);
+    else
+      say(r.message);
+  }
   return code;
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "hil/bus/can_link.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/dronecan/standard_types.hpp"
@@ -114,13 +115,15 @@ std::optional<Options> parse_options(int argc, const char* const* argv) {
       "--latency-from-stamps", o.latency_from_stamps,
       "a RawCommand acts from its bus stamp when that is later than t_k + latency (simbus bitrate model)");
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil-plant");  // --version, -q/-v
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return std::nullopt;
   } catch (const CLI::ParseError& e) {
-    throw ConfigError(e.what());
+    if (e.get_exit_code() == 0) {  // --help, --version
+      (void)app.exit(e);
+      return std::nullopt;
+    }
+    throw ConfigError(cli::parse_error_text(app, e));
   }
   if (!seed_text.empty() || app.count("--seed") > 0) {
     try {
