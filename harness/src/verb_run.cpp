@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -19,9 +20,52 @@
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
+#include "text_file.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
+namespace {
+
+// The first line of a message, without the colon that introduces the lines after it.
+std::string first_line(const std::string& s) {
+  std::string l = s.substr(0, s.find('\n'));
+  if (!l.empty() && l.back() == ':') l.pop_back();
+  return l;
+}
+
+// When gnuplot could not draw a figure, its messages (pages of them, at times) go to
+// DIR/gnuplot.log; the summary keeps one line that names the file.
+std::string short_plot_note(const std::string& note, std::size_t drawn, std::size_t figures,
+                            const std::string& dir) {
+  if (note.empty() || drawn >= figures || note.rfind("gnuplot is not installed", 0) == 0) return note;
+  const std::string log = dir + "/gnuplot.log";
+  try {
+    write_file_atomically(log, note.back() == '\n' ? note : note + "\n");
+  } catch (const std::exception& e) {
+    return first_line(note).substr(0, 160) + " (" + e.what() + ")";
+  }
+  return std::to_string(figures - std::min(drawn, figures)) + " of " + std::to_string(figures) +
+         " plots not drawn; gnuplot's messages are in " + log;
+}
+
+// A failed run's reason in one or two lines on stderr: the first failed run check (the run's end
+// when it did not complete) and the first failed expectation.
+void print_failure_reason(const Report& rep) {
+  std::fflush(stdout);  // after the summary, also through a pipe
+  for (const RunCheck& c : rep.checks)
+    if (!c.pass) {
+      spdlog::error("FAIL: {}: {}", c.name, first_line(c.detail));
+      break;
+    }
+  if (rep.run->before_clock) return;
+  for (const auto& v : rep.judgement->verdicts)
+    if (!v.pass) {
+      spdlog::error("first failed expectation: {}: {}", v.expectation->name, first_line(v.detail));
+      break;
+    }
+}
+
+}  // namespace
 
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
@@ -219,7 +263,8 @@ int verb_run(int argc, char** argv) {
     write_telemetry_csv(series, decoded, telemetry);
     write_result_json(rep, opt.out_dir + "/result.json");
     write_junit_xml(rep, opt.out_dir + "/junit.xml");
-    (void)finish_plots(plots, plot_note);
+    const std::size_t drawn = finish_plots(plots, plot_note).size();
+    plot_note = short_plot_note(plot_note, drawn, plots.png_paths.size(), opt.out_dir);
   } catch (const std::exception& e) {
     spdlog::error("cannot write the report: {}", e.what());
     return 2;
@@ -243,6 +288,7 @@ int verb_run(int argc, char** argv) {
     }
     if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
   }
+  if (!rep.pass()) print_failure_reason(rep);
   if (run.end == RunEnd::kInterrupted) return 130;
   if (run.before_clock) return 2;  // an external controller that was not there or not usable: nothing ran
   return rep.pass() ? 0 : 1;

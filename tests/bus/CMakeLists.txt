@@ -33,6 +33,7 @@ gtest_discover_tests(test_bus_socketcan DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "bus;socketcan;unit" RESOURCE_LOCK vcan SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_subdirectory(dronecan)
+add_subdirectory(cli)
 
 # simbus's medium model and injected bus-off; the frame times come from the bus-load model.
 hil_add_gtest(test_bus_simbus_model SOURCES test_simbus_model.cpp LIBS hil_bus hil_dronecan LABELS "bus;faults")

@@ -42,10 +42,12 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
   std::string best;
   std::size_t best_d = 3;
   for (const std::string& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
-    if (d < best_d || (best.empty() && word.size() >= 3 && c.rfind(word, 0) == 0)) {
+    std::size_t d = edit_distance(word, c);
+    if (word.size() >= 3 && c.rfind(word, 0) == 0)
+      d = std::min<std::size_t>(d, 1);  // a prefix: as near as one edit
+    if (d < best_d) {
       best = c;
-      best_d = std::min(d, best_d);
+      best_d = d;
     }
   }
   return best;

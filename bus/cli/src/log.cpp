@@ -1,6 +1,7 @@
 #include "hil/cli/log.hpp"
 
 #include <spdlog/pattern_formatter.h>
+#include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -43,9 +44,13 @@ class LevelTag final : public spdlog::custom_flag_formatter {
 
 }  // namespace
 
-void setup_logging(std::string_view program) {
-  auto logger = std::make_shared<spdlog::logger>(std::string(program),
-                                                 std::make_shared<spdlog::sinks::stderr_sink_mt>());
+void setup_logging(std::string_view program, std::ostream* out) {
+  spdlog::sink_ptr sink;
+  if (out != nullptr)
+    sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(*out);
+  else
+    sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
+  auto logger = std::make_shared<spdlog::logger>(std::string(program), std::move(sink));
   auto f = std::make_unique<spdlog::pattern_formatter>();
   f->add_flag<LevelTag>('*').set_pattern("%n: %*%v");
   logger->set_formatter(std::move(f));

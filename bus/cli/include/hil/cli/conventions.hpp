@@ -36,8 +36,9 @@ void add_conventions(CLI::App& app, std::string_view program);
 /// stderr (the error, the nearest known option of an unknown one, "see --help") and gives 2.
 [[nodiscard]] int parse_error_exit(CLI::App& app, const CLI::ParseError& e);
 
-/// The candidate nearest to `word` within two edits (Levenshtein), or one `word` is the start of
-/// (at least 3 characters); "" when none is. Used for verbs, options, keys and signals.
+/// The candidate nearest to `word` within two edits (Levenshtein; a candidate that `word` of at
+/// least 3 characters is the start of counts as one edit away; the first of equals wins); "" when
+/// none is that near. Used for verbs and options.
 [[nodiscard]] std::string nearest(std::string_view word, const std::vector<std::string>& candidates);
 
 }  // namespace hil::cli

@@ -11,6 +11,7 @@
 // never logs (docs/development.md).
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <string_view>
 
@@ -18,9 +19,10 @@ namespace hil::cli {
 
 enum class Verbosity { kQuiet, kNormal, kVerbose };
 
-/// Makes spdlog's default logger write the format above to stderr, at the normal level (info).
-/// Called again (a verb after the dispatcher), it replaces the logger and keeps the verbosity.
-void setup_logging(std::string_view program);
+/// Makes spdlog's default logger write the format above to stderr (or to `out`: tests), at the
+/// level of the verbosity (normal: info). Called again (a verb after the dispatcher), it replaces
+/// the logger and keeps the verbosity.
+void setup_logging(std::string_view program, std::ostream* out = nullptr);
 
 /// -q: errors only; -v: debug and up; normal: info and up.
 void set_verbosity(Verbosity v);
