@@ -1,9 +1,11 @@
 // hil run SCENARIO: runs one scenario (plant and controller on the scenario's buses), records every
 // frame, judges the expectations and writes the run folder. Exit 0 pass, 1 an expectation or a run
 // check failed, 2 bad scenario or setup.
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -12,14 +14,58 @@
 #include "evaluate.hpp"
 #include "fault_metrics.hpp"
 #include "hil/bus/can_link.hpp"
+#include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "hil/input/numbers.hpp"
 #include "report.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
+#include "text_file.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
+namespace {
+
+// The first line of a message, without the colon that introduces the lines after it.
+std::string first_line(const std::string& s) {
+  std::string l = s.substr(0, s.find('\n'));
+  if (!l.empty() && l.back() == ':') l.pop_back();
+  return l;
+}
+
+// When gnuplot could not draw a figure, its messages (pages of them, at times) go to
+// DIR/gnuplot.log; the summary keeps one line that names the file.
+std::string short_plot_note(const std::string& note, std::size_t drawn, std::size_t figures,
+                            const std::string& dir) {
+  if (note.empty() || drawn >= figures || note.rfind("gnuplot is not installed", 0) == 0) return note;
+  const std::string log = dir + "/gnuplot.log";
+  try {
+    write_file_atomically(log, note.back() == '\n' ? note : note + "\n");
+  } catch (const std::exception& e) {
+    return first_line(note).substr(0, 160) + " (" + e.what() + ")";
+  }
+  return std::to_string(figures - std::min(drawn, figures)) + " of " + std::to_string(figures) +
+         " plots not drawn; gnuplot's messages are in " + log;
+}
+
+// A failed run's reason in one or two lines on stderr: the first failed run check (the run's end
+// when it did not complete) and the first failed expectation.
+void print_failure_reason(const Report& rep) {
+  std::fflush(stdout);  // after the summary, also through a pipe
+  for (const RunCheck& c : rep.checks)
+    if (!c.pass) {
+      spdlog::error("FAIL: {}: {}", c.name, first_line(c.detail));
+      break;
+    }
+  if (rep.run->before_clock) return;
+  for (const auto& v : rep.judgement->verdicts)
+    if (!v.pass) {
+      spdlog::error("first failed expectation: {}: {}", v.expectation->name, first_line(v.detail));
+      break;
+    }
+}
+
+}  // namespace
 
 int verb_run(int argc, char** argv) {
   CLI::App app{"Run one scenario: hil-plant and hil-controller on its buses; record, judge, report",
@@ -87,14 +133,15 @@ int verb_run(int argc, char** argv) {
       ->default_val(bitrate)
       ->check(CLI::Range(0U, 1'000'000U));
   hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::parse_error_exit(app, e);
   }
   if (recorder_poll_us != -1 && recorder_poll_us < 50) {
-    std::fprintf(stderr, "hil run: --recorder-poll-us: %lld is not -1 or in [50, 100000]\n",
-                 static_cast<long long>(recorder_poll_us));
+    spdlog::error("--recorder-poll-us: {} is not -1 or in [50, 100000]",
+                  static_cast<long long>(recorder_poll_us));
     return 2;
   }
   ScenarioOverrides ov;
@@ -102,12 +149,12 @@ int verb_run(int argc, char** argv) {
     try {
       ov.seed = input::parse_seed(seed_text, "--seed");
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "hil run: %s\n", e.what());
+      spdlog::error("{}", e.what());
       return 2;
     }
   }
   if (realtime && lockstep) {
-    std::fprintf(stderr, "hil run: --realtime and --lockstep exclude each other\n");
+    spdlog::error("--realtime and --lockstep exclude each other");
     return 2;
   }
   if (realtime) ov.mode = RunMode::kRealtime;
@@ -125,19 +172,19 @@ int verb_run(int argc, char** argv) {
     // hil-plant's set-up checks once more with the arguments given here (--plant-arg).
     if (!plant_args.empty()) check_plant_setup(sc, plant_args);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    spdlog::error("{}", e.what());
     return 2;
   }
   if (!controller_bus.empty() && bus::socketcan_interface(sc.buses.vehicle).empty()) {
-    std::fprintf(stderr, "hil run: --controller-bus %s: the vehicle bus (%s) is not a SocketCAN interface\n",
-                 controller_bus.c_str(), sc.buses.vehicle.c_str());
+    spdlog::error("--controller-bus {}: the vehicle bus ({}) is not a SocketCAN interface",
+                  controller_bus.c_str(), sc.buses.vehicle.c_str());
     return 2;
   }
   if (!controller_bus.empty() && sc.harness.external_controller) {
-    std::fprintf(stderr,
-                 "hil run: --controller-bus %s: the controller is external (hil run does not start it); it "
-                 "is on the interface it was started on\n",
-                 controller_bus.c_str());
+    spdlog::error(
+        "--controller-bus {}: the controller is external (hil run does not start it); it is on the interface "
+        "it was started on",
+        controller_bus.c_str());
     return 2;
   }
   RunOptions opt;
@@ -151,7 +198,7 @@ int verb_run(int argc, char** argv) {
   opt.recorder_poll_us = recorder_poll_us;
   opt.spin_us = spin_us;
   if (const std::string err = parse_pin(pin, opt); !err.empty()) {
-    std::fprintf(stderr, "hil run: %s\n", err.c_str());
+    spdlog::error("{}", err.c_str());
     return 2;
   }
   opt.plant_args = plant_args;
@@ -166,13 +213,13 @@ int verb_run(int argc, char** argv) {
   try {
     run = execute_run(sc, opt);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil run: %s\n", e.what());
+    spdlog::error("{}", e.what());
     if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
-  for (const std::string& w : run.link_warnings) std::fprintf(stderr, "hil run: warning: %s\n", w.c_str());
+  for (const std::string& w : run.link_warnings) spdlog::warn("{}", w.c_str());
   if (run.end == RunEnd::kSetupFailed) {
-    std::fprintf(stderr, "hil run: setup failed: %s\n", run.message.c_str());
+    spdlog::error("setup failed: {}", run.message.c_str());
     if (!out_existed) std::filesystem::remove_all(opt.out_dir, out_ec);
     return 2;
   }
@@ -216,9 +263,10 @@ int verb_run(int argc, char** argv) {
     write_telemetry_csv(series, decoded, telemetry);
     write_result_json(rep, opt.out_dir + "/result.json");
     write_junit_xml(rep, opt.out_dir + "/junit.xml");
-    (void)finish_plots(plots, plot_note);
+    const std::size_t drawn = finish_plots(plots, plot_note).size();
+    plot_note = short_plot_note(plot_note, drawn, plots.png_paths.size(), opt.out_dir);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil run: cannot write the report: %s\n", e.what());
+    spdlog::error("cannot write the report: {}", e.what());
     return 2;
   }
   if (quiet) {
@@ -240,6 +288,7 @@ int verb_run(int argc, char** argv) {
     }
     if (!plot_note.empty()) std::printf("  plots: %s\n", plot_note.c_str());
   }
+  if (!rep.pass()) print_failure_reason(rep);
   if (run.end == RunEnd::kInterrupted) return 130;
   if (run.before_clock) return 2;  // an external controller that was not there or not usable: nothing ran
   return rep.pass() ? 0 : 1;
