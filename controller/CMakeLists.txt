@@ -21,7 +21,7 @@ add_library(hil_control STATIC
 target_include_directories(hil_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_control PUBLIC Eigen3::Eigen hil_preset)
+target_link_libraries(hil_control PUBLIC Eigen3::Eigen hil_preset hil_failsafe_codes)
 hil_project_target(hil_control)
 
 # hil_control_params: the YAML loader of the parameter table (yaml-cpp), kept apart so that the pure

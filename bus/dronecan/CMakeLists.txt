@@ -1,3 +1,14 @@
+# hil_failsafe_codes: the failsafe reasons and actions of hil.interaction.State (header only,
+# codes/include/hil/dronecan/failsafe_codes.hpp): the one table the controller, the wire type, the
+# harness and the docs use. No dependency: the pure control library includes it too.
+add_library(hil_failsafe_codes INTERFACE)
+target_include_directories(hil_failsafe_codes INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/codes/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(hil_failsafe_codes PROPERTIES EXPORT_NAME failsafe_codes)
+install(TARGETS hil_failsafe_codes EXPORT hilTargets)
+install(DIRECTORY codes/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
 # hil_dronecan: the DroneCAN (UAVCAN v0) codec and the vehicle message catalog, on top of hil_bus.
 # No allocation, clock or I/O on the per-frame paths; the DSDL parser (dsdl.cpp) is for load/test time.
 add_library(hil_dronecan STATIC
@@ -17,7 +28,7 @@ add_library(hil_dronecan STATIC
 target_include_directories(hil_dronecan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_dronecan PUBLIC hil_bus hil_build_info)
+target_link_libraries(hil_dronecan PUBLIC hil_bus hil_build_info hil_failsafe_codes)
 hil_project_target(hil_dronecan)
 
 # hil_build_info: this build's version and VCS commit (cmake/HilBuildInfo.cmake generates the source).

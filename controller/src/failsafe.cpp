@@ -3,28 +3,14 @@
 namespace hil::control {
 
 std::string_view reason_name(FailsafeReason r) {
-  switch (r) {
-    case FailsafeReason::kNone: return "none";
-    case FailsafeReason::kImuSilence: return "imu_silence";
-    case FailsafeReason::kMocapSilence: return "mocap_silence";
-    case FailsafeReason::kEscOffline: return "esc_offline";
-    case FailsafeReason::kNonFinite: return "non_finite";
-    case FailsafeReason::kNodeStatusMissing: return "node_status_missing";
-    case FailsafeReason::kImuStuck: return "imu_stuck";
-    case FailsafeReason::kMocapStuck: return "mocap_stuck";
-    case FailsafeReason::kRotorLost: return "rotor_lost";
-  }
-  return "unknown";
+  if (r == FailsafeReason::kNone) return "none";
+  const dronecan::FailsafeReasonInfo* i = dronecan::failsafe_reason_info(static_cast<unsigned>(r));
+  return i ? i->name : "unknown";
 }
 
 std::string_view action_name(FailsafeAction a) {
-  switch (a) {
-    case FailsafeAction::kNone: return "none";
-    case FailsafeAction::kHold: return "hold";
-    case FailsafeAction::kLand: return "land";
-    case FailsafeAction::kDisarm: return "disarm";
-  }
-  return "unknown";
+  const dronecan::FailsafeActionInfo* i = dronecan::failsafe_action_info(static_cast<unsigned>(a));
+  return i ? i->name : "unknown";
 }
 
 void FailsafeLatch::update(FailsafeReason r, bool condition, int64_t now_us) {

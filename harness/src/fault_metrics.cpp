@@ -1,17 +1,27 @@
 #include "fault_metrics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+
+#include "hil/dronecan/failsafe_codes.hpp"
 
 namespace hil::harness {
 namespace {
 
-constexpr const char* kActions[] = {"none", "hold", "land", "disarm"};
+// The action names in code order: the wire's table (hil/dronecan/failsafe_codes.hpp).
+constexpr auto kActions = [] {
+  std::array<std::string_view, std::size(dronecan::kFailsafeActions)> a{};
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = dronecan::kFailsafeActions[i].name;
+  return a;
+}();
 
-int code_of(const char* const* names, std::size_t n, const std::string& name) {
+int code_of(const std::array<std::string_view, std::size(kActions)>& names, std::size_t n,
+            const std::string& name) {
   for (std::size_t i = 0; i < n; ++i)
     if (name == names[i]) return static_cast<int>(i);
   return -1;
@@ -22,7 +32,7 @@ std::string reason_name(double code) {
 }
 std::string action_name(double code) {
   const auto c = static_cast<std::size_t>(code);
-  return c < std::size(kActions) ? kActions[c] : "action " + std::to_string(c);
+  return c < std::size(kActions) ? std::string(kActions[c]) : "action " + std::to_string(c);
 }
 
 std::string fmt(double v) {
@@ -385,19 +395,16 @@ std::vector<RunEvent> run_events(const Scenario& sc, const SeriesTable& s, const
 }
 
 std::string failsafe_reason_name(int code) {
-  // The wire's codes (hil.interaction.State.failsafe_reason): the controller's reasons by their
-  // own names, and the two codes the wire reserves that this controller never raises.
+  // The wire's table (hil/dronecan/failsafe_codes.hpp), which the controller raises by.
   if (code == 0) return "none";
-  for (const control::FailsafeReason r : control::kFailsafeReasons)
-    if (static_cast<int>(r) == code) return std::string(control::reason_name(r));
-  if (code == 6) return "command_timeout";
-  if (code == 7) return "other";
-  return "reason " + std::to_string(code);
+  const dronecan::FailsafeReasonInfo* r =
+      code > 0 ? dronecan::failsafe_reason_info(static_cast<unsigned>(code)) : nullptr;
+  return r ? std::string(r->name) : "reason " + std::to_string(code);
 }
 
 std::optional<int> failsafe_reason_code(const std::string& name) {
-  for (const control::FailsafeReason r : control::kFailsafeReasons)
-    if (control::reason_name(r) == name) return static_cast<int>(r);
+  for (const dronecan::FailsafeReasonInfo& r : dronecan::kFailsafeReasons)
+    if (r.name == name) return static_cast<int>(r.reason);
   return std::nullopt;
 }
 

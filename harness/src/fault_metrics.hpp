@@ -49,9 +49,10 @@ MetricValue fault_metric(const Scenario& sc, const SeriesTable& s, const Expecta
                          const RunFacts* facts);
 
 /// The name of a failsafe reason code of hil.interaction.State ("imu_silence", ...; "reason N" for
-/// a code nobody defines): the controller's own names (hil::control::reason_name), one table.
+/// a code nobody defines): the wire's table (hil/dronecan/failsafe_codes.hpp), which the controller
+/// raises by.
 std::string failsafe_reason_name(int code);
-/// The code of a reason the controller raises, by its name; nullopt for another name.
+/// The code of a reason of that table, by its name; nullopt for another name.
 std::optional<int> failsafe_reason_code(const std::string& name);
 
 /// Something that happened in the run, in simulated time.

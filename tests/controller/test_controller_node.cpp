@@ -91,7 +91,7 @@ TEST(ControllerNodeConvert, StateCarriesTheLibraryFailsafeCodesByName) {
                                    {R::kMocapSilence, W::kMocapSilence},
                                    {R::kEscOffline, W::kEscOffline},
                                    {R::kNonFinite, W::kNonFinite},
-                                   {R::kNodeStatusMissing, W::kNodeMissing}};
+                                   {R::kNodeStatusMissing, W::kNodeStatusMissing}};
   for (const auto& [lib, wire] : pairs) {
     control::InteractionStateOut s;
     s.failsafe_reason = lib;

@@ -1,9 +1,9 @@
 // docs_reference SOURCE_DIR [--write]: the generated reference tables of docs/reference.md, from the
-// code itself: every controller parameter (the parameter table, params.hpp) and every message and
-// service of the project's DSDL (bus/dsdl/, parsed by the project's DSDL parser: identifiers,
-// signatures, sizes, fields). Without --write it compares the file with what it would write and
-// exits 1 naming the first differing line (ctest docs.reference: the docs drifted from the code);
-// with --write it rewrites the file.
+// code itself: every controller parameter (the parameter table, params.hpp), the failsafe reasons and
+// actions (failsafe_codes.hpp) and every message and service of the project's DSDL (bus/dsdl/, parsed
+// by the project's DSDL parser: identifiers, signatures, sizes, fields). Without --write it compares
+// the file with what it would write and exits 1 naming the first differing line (ctest
+// docs.reference: the docs drifted from the code); with --write it rewrites the file.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +13,7 @@
 
 #include "hil/control/params.hpp"
 #include "hil/dronecan/dsdl.hpp"
+#include "hil/dronecan/failsafe_codes.hpp"
 
 namespace {
 
@@ -42,6 +43,23 @@ std::string params_table() {
          cell(control::format_value(p, p.default_value)) + " | " + cell(control::format_value(p, p.min)) +
          " | " + cell(control::format_value(p, p.max)) + " | " + cell(meaning) + " |\n";
   }
+  return s;
+}
+
+std::string failsafe_table() {
+  namespace dc = hil::dronecan;
+  std::string s =
+      "| code | reason | action | raised when |\n"
+      "|---|---|---|---|\n";
+  for (const auto& r : dc::kFailsafeReasons) {
+    const dc::FailsafeActionInfo* a = dc::failsafe_action_info(static_cast<unsigned>(r.action));
+    s += "| " + std::to_string(static_cast<int>(r.reason)) + " | `" + std::string(r.name) + "` | `" +
+         std::string(a->name) + "` | " + cell(r.condition) + " |\n";
+  }
+  s += "\n| code | action | what the controller does |\n|---|---|---|\n";
+  for (const auto& a : dc::kFailsafeActions)
+    s += "| " + std::to_string(static_cast<int>(a.action)) + " | `" + std::string(a.name) + "` | " +
+         cell(a.meaning) + " |\n";
   return s;
 }
 
@@ -108,6 +126,15 @@ std::string document(const std::filesystem::path& src) {
          "parameter\n"
          "file ([controller.md](controller.md#parameters)) and `hil-controller --print-params` use it.\n\n" +
          params_table() +
+         "\n## Failsafe reasons and actions\n\n"
+         "The codes of `hil.interaction.State.failsafe_reason` and `failsafe_action`, the action each "
+         "reason\n"
+         "demands and when `hil-controller` raises it (`bus/dronecan/codes/include/hil/dronecan/"
+         "failsafe_codes.hpp`,\n"
+         "checked against the DSDL's constants; [faults.md](faults.md)). Codes 6 and 7 are retired, "
+         "11 to 63 free;\n"
+         "a scenario's `reason:` and `action:` and result.json's events use these names.\n\n" +
+         failsafe_table() +
          "\n## Messages and services of the project's DSDL\n\n"
          "Every definition under `bus/dsdl/` ([dronecan.md](dronecan.md)): its default data type ID, data "
          "type\n"

@@ -1,9 +1,10 @@
 // Facts shared across the bus, each defined once, checked here against every place that uses it:
 // - the vehicle preset (hil/preset/vehicle.hpp): the controller's parameter defaults and the
 //   plant's World defaults are the same numbers (gravity included);
-// - the failsafe reason codes: the controller's (hil/control/failsafe.hpp), the wire's enum
-//   (hil/dronecan/hil_types.hpp), the DSDL's constants (hil.interaction.State) and the names the
-//   harness judges and reports by (fault_metrics.hpp, scenario `reason:`).
+// - the failsafe reasons and actions: the DSDL's constants (hil.interaction.State) are the one table
+//   of hil/dronecan/failsafe_codes.hpp, both ways; the controller (hil/control/failsafe.hpp), the
+//   wire's text (hil_types.hpp) and the harness's names (fault_metrics.hpp, scenario `reason:`)
+//   are that table's.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -11,9 +12,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "fault_metrics.hpp"
+#include "hil/control/failsafe.hpp"
 #include "hil/control/params.hpp"
+#include "hil/dronecan/failsafe_codes.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/plant/world.hpp"
 
@@ -42,45 +46,73 @@ TEST(SharedFacts, TheVehiclePresetIsTheSameOnBothSidesOfTheBus) {
   EXPECT_EQ(c.contact_B_m, w.vehicle.probe_B_m);
 }
 
-TEST(SharedFacts, FailsafeReasonCodesAgreeEverywhere) {
-  // The DSDL's constants, read from the definition itself.
+// The DSDL's constants NAME -> value whose name starts with prefix (the State definition itself).
+std::map<std::string, int> dsdl_constants(const std::string& prefix) {
   std::ifstream in(std::string(HIL_DSDL_DIR) + "/hil/interaction/20604.State.uavcan");
-  ASSERT_TRUE(in) << HIL_DSDL_DIR;
+  EXPECT_TRUE(in) << HIL_DSDL_DIR;
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  std::map<std::string, int> dsdl;
-  const std::regex constant(R"(uint6 FAILSAFE_REASON_([A-Z_]+) = (\d+))");
+  std::map<std::string, int> out;
+  const std::regex constant(R"(^uint\d+ )" + prefix + R"(([A-Z0-9_]+) = (\d+)\s*$)", std::regex::multiline);
   for (auto it = std::sregex_iterator(text.begin(), text.end(), constant); it != std::sregex_iterator(); ++it)
-    dsdl[(*it)[1]] = std::stoi((*it)[2]);
-  // DSDL name of each controller reason (upper case of its name; node_status_missing is NODE_MISSING).
-  auto dsdl_name = [](std::string n) {
-    if (n == "node_status_missing") n = "node_missing";
-    for (char& ch : n) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    return n;
-  };
-  ASSERT_GE(std::size(hil::control::kFailsafeReasons), 8u);
-  for (const FailsafeReason r : hil::control::kFailsafeReasons) {
-    const int code = static_cast<int>(r);
-    const std::string name(hil::control::reason_name(r));
-    SCOPED_TRACE(name);
-    EXPECT_NE(name, "unknown");
-    EXPECT_EQ(dsdl.at(dsdl_name(name)), code);
-    // The wire's enum names the same code the same way (the DroneCAN library's spelling).
-    std::string wire = hil::dronecan::to_string(static_cast<WireReason>(code));
-    EXPECT_EQ(wire == "node_missing" ? "node_status_missing" : wire, name);
-    // The harness reports and parses it by the controller's name.
-    EXPECT_EQ(hil::harness::failsafe_reason_name(code), name);
-    EXPECT_EQ(hil::harness::failsafe_reason_code(name), code);
+    out[(*it)[1]] = std::stoi((*it)[2]);
+  return out;
+}
+std::string upper(std::string_view n) {
+  std::string s(n);
+  for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+TEST(SharedFacts, TheFailsafeTableIsTheDsdlsConstants) {
+  // Every constant FAILSAFE_REASON_<X> is a row of the table named x (and NONE is 0), and every row
+  // is a constant: the same set both ways.
+  std::map<std::string, int> table{{"NONE", 0}};
+  for (const auto& r : hil::dronecan::kFailsafeReasons) table[upper(r.name)] = static_cast<int>(r.reason);
+  const auto dsdl = dsdl_constants("FAILSAFE_REASON_");
+  ASSERT_GE(dsdl.size(), 9u);
+  EXPECT_EQ(dsdl, table);
+  std::map<std::string, int> actions;
+  for (const auto& a : hil::dronecan::kFailsafeActions) actions[upper(a.name)] = static_cast<int>(a.action);
+  EXPECT_EQ(dsdl_constants("FAILSAFE_ACTION_"), actions);
+  EXPECT_EQ(actions.size(), 4u);
+}
+
+TEST(SharedFacts, EveryoneNamesTheFailsafeReasonsByTheTable) {
+  using hil::dronecan::FailsafeAction;
+  ASSERT_EQ(std::size(hil::control::kFailsafeReasons), std::size(hil::dronecan::kFailsafeReasons));
+  for (std::size_t i = 0; i < std::size(hil::dronecan::kFailsafeReasons); ++i) {
+    const auto& row = hil::dronecan::kFailsafeReasons[i];
+    const int code = static_cast<int>(row.reason);
+    SCOPED_TRACE(std::string(row.name));
+    EXPECT_FALSE(row.condition.empty());
+    // The controller raises it by this code and demands the table's action.
+    EXPECT_EQ(hil::control::kFailsafeReasons[i], row.reason);
+    EXPECT_EQ(hil::control::reason_name(row.reason), row.name);
+    EXPECT_EQ(hil::control::action_of(row.reason), row.action);
+    EXPECT_NE(row.action, FailsafeAction::kNone);
     EXPECT_LT(code, hil::control::kFailsafeReasonCount);
+    // The wire's text (hil decode) and the harness (scenario `reason:`, result.json events).
+    EXPECT_EQ(std::string(hil::dronecan::to_string(static_cast<WireReason>(code))), row.name);
+    EXPECT_EQ(hil::harness::failsafe_reason_name(code), row.name);
+    EXPECT_EQ(hil::harness::failsafe_reason_code(std::string(row.name)), code);
   }
-  EXPECT_EQ(dsdl.at("NONE"), 0);
+  for (const auto& a : hil::dronecan::kFailsafeActions) {
+    EXPECT_EQ(hil::control::action_name(a.action), a.name);
+    EXPECT_EQ(std::string(hil::dronecan::to_string(a.action)), a.name);
+  }
+  EXPECT_EQ(hil::control::action_of(FailsafeReason::kNone), FailsafeAction::kNone);
   EXPECT_EQ(hil::harness::failsafe_reason_name(0), "none");
-  // The codes the wire reserves and this controller never raises keep their wire names.
-  EXPECT_EQ(hil::harness::failsafe_reason_name(dsdl.at("COMMAND_TIMEOUT")), "command_timeout");
-  EXPECT_EQ(hil::harness::failsafe_reason_name(dsdl.at("OTHER")), "other");
-  EXPECT_EQ(hil::harness::failsafe_reason_name(63), "reason 63");
+  // The retired codes 6 and 7 and the free ones are no reason of anyone's.
+  for (const int code : {6, 7, 11, 63}) {
+    SCOPED_TRACE(code);
+    EXPECT_EQ(hil::harness::failsafe_reason_name(code), "reason " + std::to_string(code));
+    EXPECT_EQ(hil::control::reason_name(static_cast<FailsafeReason>(code)), "unknown");
+    EXPECT_EQ(std::string(hil::dronecan::to_string(static_cast<WireReason>(code))), "reserved");
+  }
   EXPECT_FALSE(hil::harness::failsafe_reason_code("command_timeout"));
+  EXPECT_FALSE(hil::harness::failsafe_reason_code("none"));
 }
 
 }  // namespace

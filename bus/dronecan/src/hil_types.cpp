@@ -29,31 +29,15 @@ const char* to_string(InteractionCommand::Action a) noexcept {
 }
 
 const char* to_string(InteractionState::FailsafeAction a) noexcept {
-  switch (a) {
-    case InteractionState::FailsafeAction::kNone: return "none";
-    case InteractionState::FailsafeAction::kHold: return "hold";
-    case InteractionState::FailsafeAction::kLand: return "land";
-    case InteractionState::FailsafeAction::kDisarm: return "disarm";
-  }
-  return "invalid";
+  // The table's names are literals: data() is NUL-terminated.
+  const FailsafeActionInfo* i = failsafe_action_info(static_cast<unsigned>(a));
+  return i ? i->name.data() : "invalid";
 }
 
 const char* to_string(InteractionState::FailsafeReason r) noexcept {
-  using R = InteractionState::FailsafeReason;
-  switch (r) {
-    case R::kNone: return "none";
-    case R::kImuSilence: return "imu_silence";
-    case R::kMocapSilence: return "mocap_silence";
-    case R::kEscOffline: return "esc_offline";
-    case R::kNonFinite: return "non_finite";
-    case R::kNodeMissing: return "node_missing";
-    case R::kCommandTimeout: return "command_timeout";
-    case R::kOther: return "other";
-    case R::kImuStuck: return "imu_stuck";
-    case R::kMocapStuck: return "mocap_stuck";
-    case R::kRotorLost: return "rotor_lost";
-  }
-  return "reserved";
+  if (r == InteractionState::FailsafeReason::kNone) return "none";
+  const FailsafeReasonInfo* i = failsafe_reason_info(static_cast<unsigned>(r));
+  return i ? i->name.data() : "reserved";
 }
 
 // --- ImuSample ---------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <type_traits>
 
 namespace hil::controller_node {
 
@@ -67,40 +68,18 @@ CommandConversion to_control(const dronecan::InteractionCommand& m, uint8_t sour
   return r;
 }
 
-// The library's failsafe reasons and actions are the wire's codes (hil.interaction.State): a cast
-// converts them. Every reason the library raises is checked here; the DSDL constants and the
-// harness's names are checked against the library in tests/harness/test_failsafe_codes.cpp.
-namespace {
-using WireReason = dronecan::InteractionState::FailsafeReason;
-using WireAction = dronecan::InteractionState::FailsafeAction;
-constexpr bool same_code(control::FailsafeReason a, WireReason b) {
-  return static_cast<uint8_t>(a) == static_cast<uint8_t>(b);
-}
-static_assert(same_code(control::FailsafeReason::kNone, WireReason::kNone));
-static_assert(same_code(control::FailsafeReason::kImuSilence, WireReason::kImuSilence));
-static_assert(same_code(control::FailsafeReason::kMocapSilence, WireReason::kMocapSilence));
-static_assert(same_code(control::FailsafeReason::kEscOffline, WireReason::kEscOffline));
-static_assert(same_code(control::FailsafeReason::kNonFinite, WireReason::kNonFinite));
-static_assert(same_code(control::FailsafeReason::kNodeStatusMissing, WireReason::kNodeMissing));
-static_assert(same_code(control::FailsafeReason::kImuStuck, WireReason::kImuStuck));
-static_assert(same_code(control::FailsafeReason::kMocapStuck, WireReason::kMocapStuck));
-static_assert(same_code(control::FailsafeReason::kRotorLost, WireReason::kRotorLost));
-static_assert(std::size(control::kFailsafeReasons) == 8, "a new reason needs its wire code checked above");
-static_assert(control::kFailsafeReasonCount <= 64, "failsafe_reason is uint6 on the wire");
-static_assert(
-    static_cast<uint8_t>(control::FailsafeAction::kDisarm) == static_cast<uint8_t>(WireAction::kDisarm) &&
-    static_cast<uint8_t>(control::FailsafeAction::kLand) == static_cast<uint8_t>(WireAction::kLand) &&
-    static_cast<uint8_t>(control::FailsafeAction::kHold) == static_cast<uint8_t>(WireAction::kHold) &&
-    static_cast<uint8_t>(control::FailsafeAction::kNone) == static_cast<uint8_t>(WireAction::kNone));
-}  // namespace
+// The library's failsafe reasons and actions are the wire's types (hil/dronecan/failsafe_codes.hpp):
+// no conversion, nothing to check here.
+static_assert(std::is_same_v<control::FailsafeReason, dronecan::InteractionState::FailsafeReason>);
+static_assert(std::is_same_v<control::FailsafeAction, dronecan::InteractionState::FailsafeAction>);
 
 dronecan::InteractionState to_dronecan(const control::InteractionStateOut& s) noexcept {
   dronecan::InteractionState m;
   m.timestamp_us = s.t_us;
   m.mode = static_cast<dronecan::InteractionMode>(s.mode);
   m.armed = s.armed;
-  m.failsafe_action = static_cast<dronecan::InteractionState::FailsafeAction>(s.failsafe_action);
-  m.failsafe_reason = static_cast<dronecan::InteractionState::FailsafeReason>(s.failsafe_reason);
+  m.failsafe_action = s.failsafe_action;
+  m.failsafe_reason = s.failsafe_reason;
   m.p_v_W = arr(s.p_v_W);
   m.v_v_W = arr(s.v_v_W);
   m.f_ext_W = arr(s.f_ext_hat_W);

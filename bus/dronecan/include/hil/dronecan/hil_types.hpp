@@ -19,6 +19,7 @@
 #include <string_view>
 
 #include "hil/dronecan/codec_status.hpp"
+#include "hil/dronecan/failsafe_codes.hpp"
 #include "hil/dronecan/transfer.hpp"
 
 namespace hil::dronecan {
@@ -113,26 +114,10 @@ struct InteractionState {
   static constexpr std::size_t kMaxBytesClassic = 33;
   static constexpr std::size_t kMaxBytesFd = 33;
 
-  enum class FailsafeAction : uint8_t {
-    kNone = 0,
-    kHold = 1,
-    kLand = 2,
-    kDisarm = 3
-  };  ///< uint2, by severity
-  /// uint6 on the wire; codes 11..63 are reserved and decoded as they are (forward compatible).
-  enum class FailsafeReason : uint8_t {
-    kNone = 0,
-    kImuSilence = 1,
-    kMocapSilence = 2,
-    kEscOffline = 3,
-    kNonFinite = 4,
-    kNodeMissing = 5,
-    kCommandTimeout = 6,
-    kOther = 7,
-    kImuStuck = 8,
-    kMocapStuck = 9,
-    kRotorLost = 10,
-  };
+  /// uint2 and uint6 on the wire: the one table of failsafe_codes.hpp. Reason codes the table does
+  /// not hold are decoded as they are (forward compatible).
+  using FailsafeAction = dronecan::FailsafeAction;
+  using FailsafeReason = dronecan::FailsafeReason;
 
   int64_t timestamp_us = 0;  ///< time of the IMU sample that produced this state [µs]
   InteractionMode mode = InteractionMode::kIdle;
