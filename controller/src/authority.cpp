@@ -141,4 +141,9 @@ Authority compute_authority(const AuthorityInputs& in) {
   return a;
 }
 
+const Authority& default_authority() {
+  static const Authority a = compute_authority(AuthorityInputs{});
+  return a;
+}
+
 }  // namespace hil::control

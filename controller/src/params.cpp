@@ -231,8 +231,7 @@ ControllerConfig make_config(const ParamValues& pv) {
   c.thrust.gravity_m_s2 = c.gravity_m_s2;
   c.thrust.tilt_max_rad = g(P::thrust_tilt_max);
   c.thrust.thrust_min_N = g(P::thrust_min);
-  c.thrust.thrust_max_N =
-      g(P::thrust_max_fraction) * 4.0 * c.rotor.k_f * c.rotor.omega_max_rad_s * c.rotor.omega_max_rad_s;
+  c.thrust.thrust_max_N = thrust_max_N(g(P::thrust_max_fraction), c.rotor.k_f, c.rotor.omega_max_rad_s);
   c.thrust.singular_thrust_N = g(P::thrust_singular);
   if (c.thrust.thrust_max_N <= c.mass_kg * c.gravity_m_s2)
     throw std::invalid_argument(

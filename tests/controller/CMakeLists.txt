@@ -9,7 +9,7 @@ hil_add_gtest(test_control_loop
   LIBS hil_control LABELS controller)
 # The required-node rule shared with `hil preflight`, and the controller's arming on it.
 hil_add_gtest(test_control_node_check SOURCES test_node_check.cpp LIBS hil_control LABELS controller)
-hil_add_gtest(test_control_params SOURCES test_params.cpp test_authority.cpp LIBS hil_control_params LABELS controller)
+hil_add_gtest(test_control_params SOURCES test_params.cpp test_authority.cpp test_param_defaults.cpp LIBS hil_control_params LABELS controller)
 target_compile_definitions(test_control_params PRIVATE HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(bench_controller bench_controller.cpp)

@@ -18,17 +18,23 @@
 // continuous everywhere and the law is almost-globally stable (the equilibrium 180° away is unstable).
 #pragma once
 
+#include "hil/control/authority.hpp"
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
 
 struct AttitudeControlParams {
-  Vec3 inertia_kg_m2 = Vec3(0.016, 0.016, 0.032);  ///< J = diag, body FRD, > 0
-  double omega_n_roll_pitch_rad_s = 20.0;          ///< > 0
-  double omega_n_yaw_rad_s = 8.0;                  ///< > 0
-  double zeta = 0.8;                               ///< > 0
-  double integral_gain_1_s = 4.0;                  ///< k_i >= 0, < 2 ζ ω_n on every axis (0: PD only)
-  Vec3 integral_limit_N_m = Vec3(0.8, 0.8, 0.13);  ///< per-axis bound of M_I, >= 0 (authority.hpp derives it)
+  // Defaults: the parameter table's (param_table.hpp); the integral's bound as make_config derives it.
+  Vec3 inertia_kg_m2 = Vec3(param_default(ParamId::vehicle_ixx), param_default(ParamId::vehicle_iyy),
+                            param_default(ParamId::vehicle_izz));       ///< J = diag, body FRD, > 0
+  double omega_n_roll_pitch_rad_s = param_default(ParamId::att_wn_rp);  ///< > 0
+  double omega_n_yaw_rad_s = param_default(ParamId::att_wn_yaw);        ///< > 0
+  double zeta = param_default(ParamId::att_zeta);                       ///< > 0
+  double integral_gain_1_s =
+      param_default(ParamId::att_ki);  ///< k_i >= 0, < 2 ζ ω_n on every axis (0: PD only)
+  Vec3 integral_limit_N_m =
+      default_authority().integral_limit_N_m;  ///< per-axis bound of M_I, >= 0 (authority.hpp derives it)
 };
 
 class AttitudeControl {

@@ -38,6 +38,7 @@
 #include <string>
 
 #include "hil/control/mixer.hpp"
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
@@ -45,15 +46,25 @@ namespace hil::control {
 inline constexpr double kAuthorityHeadroom = 0.8;
 
 struct AuthorityInputs {
-  double mass_kg = 1.6;
-  double gravity_m_s2 = kStandardGravity;
-  double tilt_max_rad = 0.6;
-  double thrust_max_N = 20.0;
+  // Defaults: the parameter table's (param_table.hpp), derived as make_config derives them.
+  double mass_kg = param_default(ParamId::vehicle_mass);
+  double gravity_m_s2 = param_default(ParamId::vehicle_gravity);
+  double tilt_max_rad = param_default(ParamId::thrust_tilt_max);
+  double thrust_max_N = default_thrust_max_N();
   RotorParams rotor;
-  double integral_gain_1_s = 4.0;
-  double integral_cap_N_m = 0.0;  ///< att.integral_limit: > 0 caps the derived bound; 0 = derived only
-  Vec3 k_R_N_m_rad = Vec3(6.4, 6.4, 1.152);  ///< the attitude loop's stiffness J ω_n² per body axis
-  Vec3 contact_B_m = Vec3(0.4, 0, 0);        ///< p_e
+  double integral_gain_1_s = param_default(ParamId::att_ki);
+  double integral_cap_N_m = param_default(
+      ParamId::att_ki_limit);  ///< att.integral_limit: > 0 caps the derived bound; 0 = derived only
+  /// The attitude loop's stiffness J ω_n² per body axis.
+  Vec3 k_R_N_m_rad = Vec3(param_default(ParamId::vehicle_ixx) * sq(param_default(ParamId::att_wn_rp)),
+                          param_default(ParamId::vehicle_iyy) * sq(param_default(ParamId::att_wn_rp)),
+                          param_default(ParamId::vehicle_izz) * sq(param_default(ParamId::att_wn_yaw)));
+  Vec3 contact_B_m =
+      Vec3(param_default(ParamId::vehicle_contact_x), param_default(ParamId::vehicle_contact_y),
+           param_default(ParamId::vehicle_contact_z));  ///< p_e
+
+ private:
+  static constexpr double sq(double x) { return x * x; }
 };
 
 /// The steady contact at force F (the relations above).
@@ -80,5 +91,7 @@ ContactLoad contact_load(const AuthorityInputs& in, double force_N);
 double moment_authority(const Mixer& mixer, double thrust_N, int axis);
 /// Everything above. Throws std::invalid_argument if the mixer cannot be built (see Mixer).
 Authority compute_authority(const AuthorityInputs& in);
+/// compute_authority(AuthorityInputs{}): the authority of the table's defaults (computed once).
+const Authority& default_authority();
 
 }  // namespace hil::control

@@ -52,20 +52,25 @@
 #include <array>
 #include <cstdint>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
 
 struct EstimatorParams {
-  double gravity_m_s2 = kStandardGravity;
-  double att_gain_1_s = 2.0;                ///< k_q > 0
-  double gyro_bias_gain_1_s2 = 0.5;         ///< k_b ≥ 0
-  double pos_bandwidth_rad_s = 8.0;         ///< ω_p > 0
-  double accel_bias_bandwidth_rad_s = 0.5;  ///< ω_β ≥ 0 (0: no acceleration bias state)
-  double mocap_period_s = 0.01;             ///< T_m > 0, nominal
-  double max_mocap_age_s = 0.2;             ///< poses older than this at fusion are rejected
-  double max_imu_dt_s = 0.05;               ///< longer IMU gaps are not integrated
-  double imu_period_s = 0.002;              ///< nominal; kHistory · imu_period_s must cover max_mocap_age_s
+  // Defaults: the parameter table's (param_table.hpp).
+  double gravity_m_s2 = param_default(ParamId::vehicle_gravity);
+  double att_gain_1_s = param_default(ParamId::est_att_gain);          ///< k_q > 0
+  double gyro_bias_gain_1_s2 = param_default(ParamId::est_bias_gain);  ///< k_b ≥ 0
+  double pos_bandwidth_rad_s = param_default(ParamId::est_pos_bw);     ///< ω_p > 0
+  double accel_bias_bandwidth_rad_s =
+      param_default(ParamId::est_accel_bias_bw);  ///< ω_β ≥ 0 (0: no acceleration bias state)
+  double mocap_period_s = param_default(ParamId::est_mocap_period);  ///< T_m > 0, nominal
+  double max_mocap_age_s =
+      param_default(ParamId::est_mocap_max_age);  ///< poses older than this at fusion are rejected
+  double max_imu_dt_s = param_default(ParamId::est_max_imu_dt);  ///< longer IMU gaps are not integrated
+  double imu_period_s = param_default(
+      ParamId::est_imu_period);  ///< nominal; kHistory · imu_period_s must cover max_mocap_age_s
 };
 
 struct EstimatorState {

@@ -33,13 +33,15 @@
 
 #include <cmath>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
 
 struct ForceObserverParams {
-  double mass_kg = 1.0;  ///< m, > 0
-  double tau_s = 0.05;   ///< low-pass time constant, > 0
+  // Defaults: the parameter table's (param_table.hpp).
+  double mass_kg = param_default(ParamId::vehicle_mass);  ///< m, > 0
+  double tau_s = param_default(ParamId::fo_tau);          ///< low-pass time constant, > 0
 };
 
 class ForceObserver {
@@ -59,11 +61,15 @@ class ForceObserver {
 };
 
 struct ForceLimitParams {
-  double max_force_N = 0.0;      ///< fl.max_force; 0 = not set
-  Vec3 kp_r_N_m = Vec3::Ones();  ///< K_p^r per axis, > 0 when enabled
-  Vec3 kp_v_N_m = Vec3::Ones();  ///< K_p^v per axis, > 0 when enabled
-  double tau_s = 0.5;            ///< τ_σ, > 0
-  double capacity_N = INFINITY;  ///< F_cap (authority.hpp); infinite = not bounded by the vehicle
+  // Defaults: the parameter table's (param_table.hpp); the capacity, derived, is unbounded.
+  double max_force_N = param_default(ParamId::fl_max_force);  ///< fl.max_force; 0 = not set
+  Vec3 kp_r_N_m = Vec3(param_default(ParamId::imp_x_kp), param_default(ParamId::imp_y_kp),
+                       param_default(ParamId::imp_z_kp));  ///< K_p^r per axis, > 0 when enabled
+  Vec3 kp_v_N_m = Vec3(param_default(ParamId::vm_x_stiffness), param_default(ParamId::vm_y_stiffness),
+                       param_default(ParamId::vm_z_stiffness));  ///< K_p^v per axis, > 0 when enabled
+  double tau_s = param_default(ParamId::fl_tau);                 ///< τ_σ, > 0
+  double capacity_N =
+      INFINITY;  ///< F_cap (derived: authority.hpp; make_config sets it); infinite = not bounded
 };
 
 /// The bound on the sustained contact force |f_ext| the controller applies [N], 0 = none (the rule

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
@@ -23,8 +24,9 @@ enum class ImpedanceDamping : uint8_t {
 };
 
 struct ImpedanceAxisParams {
-  double kp_N_m = 1.0;   ///< K_p^r ≥ 0
-  double kd_Ns_m = 1.0;  ///< K_d^r ≥ 0
+  // Defaults: the parameter table's x axis (param_table.hpp; make_config sets each axis from its rows).
+  double kp_N_m = param_default(ParamId::imp_x_kp);   ///< K_p^r ≥ 0
+  double kd_Ns_m = param_default(ParamId::imp_x_kd);  ///< K_d^r ≥ 0
 };
 
 /// One axis of the impedance law.

@@ -25,6 +25,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
@@ -33,13 +34,22 @@ inline constexpr int kRotorCount = 4;
 inline constexpr int kEscCommandMax = 8191;  // int14 max; RawCommand cmd[i] for ESC i
 
 struct RotorParams {
-  std::array<double, 4> x_m{0.21, 0.0, -0.21, 0.0};  ///< rotor positions in body FRD
-  std::array<double, 4> y_m{0.0, 0.21, 0.0, -0.21};
-  std::array<int, 4> spin{+1, -1, +1, -1};  ///< s_i: reaction torque sign about +z_B
-  double k_f = 8.54858e-6;                  ///< thrust constant [N/(rad/s)²]
-  double k_m = 0.016 * 8.54858e-6;          ///< drag torque constant [N·m/(rad/s)²]
-  double omega_max_rad_s = 838.0;           ///< speed at command 8191
-  double omega_min_armed_rad_s = 100.0;     ///< idle speed while armed (lower rotor limit)
+  // Defaults: the parameter table's (param_table.hpp).
+  std::array<double, 4> x_m{param_default(ParamId::rotor0_x), param_default(ParamId::rotor1_x),
+                            param_default(ParamId::rotor2_x),
+                            param_default(ParamId::rotor3_x)};  ///< rotor positions in body FRD
+  std::array<double, 4> y_m{param_default(ParamId::rotor0_y), param_default(ParamId::rotor1_y),
+                            param_default(ParamId::rotor2_y), param_default(ParamId::rotor3_y)};
+  std::array<int, 4> spin{
+      static_cast<int>(param_default(ParamId::rotor0_spin)),
+      static_cast<int>(param_default(ParamId::rotor1_spin)),
+      static_cast<int>(param_default(ParamId::rotor2_spin)),
+      static_cast<int>(param_default(ParamId::rotor3_spin))};  ///< s_i: reaction torque sign about +z_B
+  double k_f = param_default(ParamId::rotor_k_f);              ///< thrust constant [N/(rad/s)²]
+  double k_m = param_default(ParamId::rotor_k_m);              ///< drag torque constant [N·m/(rad/s)²]
+  double omega_max_rad_s = param_default(ParamId::rotor_omega_max);  ///< speed at command 8191
+  double omega_min_armed_rad_s =
+      param_default(ParamId::rotor_omega_min);  ///< idle speed while armed (lower rotor limit)
 };
 
 namespace mixer_flags {

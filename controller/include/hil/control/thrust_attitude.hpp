@@ -26,17 +26,20 @@
 
 #include <cstdint>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
 
 struct ThrustAttitudeParams {
-  double mass_kg = 1.0;  ///< m (eq. 13), > 0
-  double gravity_m_s2 = kStandardGravity;
-  double thrust_min_N = 0.1;        ///< lower clamp of f, ≥ 0
-  double thrust_max_N = 20.0;       ///< upper clamp of f, > thrust_min_N
-  double tilt_max_rad = 0.6;        ///< in (0, π/2)
-  double singular_thrust_N = 1e-3;  ///< |u − m g ẑ| below this is the singular case, > 0
+  // Defaults: the parameter table's (param_table.hpp).
+  double mass_kg = param_default(ParamId::vehicle_mass);  ///< m (eq. 13), > 0
+  double gravity_m_s2 = param_default(ParamId::vehicle_gravity);
+  double thrust_min_N = param_default(ParamId::thrust_min);       ///< lower clamp of f, ≥ 0
+  double thrust_max_N = default_thrust_max_N();                   ///< upper clamp of f, > thrust_min_N
+  double tilt_max_rad = param_default(ParamId::thrust_tilt_max);  ///< in (0, π/2)
+  double singular_thrust_N =
+      param_default(ParamId::thrust_singular);  ///< |u − m g ẑ| below this is the singular case, > 0
 };
 
 namespace thrust_flags {

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "hil/preset/vehicle.hpp"
+
 namespace hil::control {
 
 using Vec3 = Eigen::Vector3d;
@@ -19,8 +21,8 @@ using Quat = Eigen::Quaterniond;
 using Vec4 = Eigen::Vector4d;
 using Mat4 = Eigen::Matrix4d;
 
-/// Standard gravity [m/s²]; gravity acts along +z_W (down) in NED.
-inline constexpr double kStandardGravity = 9.80665;
+/// Standard gravity [m/s²] (the vehicle preset's); gravity acts along +z_W (down) in NED.
+inline constexpr double kStandardGravity = preset::kGravity_m_s2;
 
 /// Unit vector ẑ of the world frame (down).
 inline Vec3 z_hat() {

@@ -27,6 +27,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hil/control/param_table.hpp"
 #include "hil/control/types.hpp"
 
 namespace hil::control {
@@ -37,11 +38,16 @@ enum class Coupling : uint8_t {
 };
 
 struct VirtualMassAxisParams {
-  double mass_kg = 1.0;           ///< m_v > 0
-  double stiffness_N_m = 1.0;     ///< K_p^v = k_v ≥ 0, the spring to the vehicle
-  double damping_abs_Ns_m = 1.0;  ///< K_d^v = d_v2 ≥ 0, damping of the absolute velocity v_v
-  double damping_rel_Ns_m = 0.0;  ///< d_v ≥ 0, damping of v_v − v_r (generic form only)
-  double anchor_N_m = 0.0;        ///< k_a ≥ 0, the spring toward the anchor reference p_a
+  // Defaults: the parameter table's x axis (param_table.hpp; make_config sets each axis from its rows).
+  double mass_kg = param_default(ParamId::vm_x_mass);  ///< m_v > 0
+  double stiffness_N_m =
+      param_default(ParamId::vm_x_stiffness);  ///< K_p^v = k_v ≥ 0, the spring to the vehicle
+  double damping_abs_Ns_m =
+      param_default(ParamId::vm_x_damping_abs);  ///< K_d^v = d_v2 ≥ 0, damping of the absolute velocity v_v
+  double damping_rel_Ns_m =
+      param_default(ParamId::vm_x_damping_rel);  ///< d_v ≥ 0, damping of v_v − v_r (generic form only)
+  double anchor_N_m =
+      param_default(ParamId::vm_x_anchor);  ///< k_a ≥ 0, the spring toward the anchor reference p_a
 };
 
 /// The per-step inputs of one axis (held over the step).
