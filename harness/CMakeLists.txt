@@ -22,6 +22,7 @@ add_library(hil_harness_core STATIC
   src/json_writer.cpp
   src/evaluate.cpp
   src/fault_metrics.cpp
+  src/metrics.cpp
   src/report.cpp
   src/text_file.cpp
   src/vehicle/preflight.cpp

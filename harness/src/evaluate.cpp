@@ -12,6 +12,7 @@
 #include "fault_metrics.hpp"
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/node.hpp"
+#include "metrics.hpp"
 
 namespace hil::harness {
 namespace {
@@ -42,13 +43,6 @@ int ft_index_of_node(uint8_t node) {
 const Series* find(const SeriesTable& t, const std::string& name) {
   const auto it = t.find(name);
   return it == t.end() || it->second.empty() ? nullptr : &it->second;
-}
-
-/// The first wall that has an F/T sensor: its index among all walls and among sensor walls.
-std::optional<std::pair<std::size_t, int>> sensed_wall(const Scenario& sc) {
-  for (std::size_t i = 0; i < sc.world.walls.size(); ++i)
-    if (sc.world.walls[i].ft_sensor) return std::make_pair(i, 0);
-  return std::nullopt;
 }
 
 /// Ground-station state (mode and f_v) in effect at t, replaying the scripted commands.
@@ -83,194 +77,6 @@ std::array<double, 3> axis_ratio_kr_over_kv(const Scenario& sc) {
     r[static_cast<std::size_t>(i)] = kv > 0 ? kr / kv : std::nan("");
   }
   return r;
-}
-
-MetricValue missing(std::string_view name, std::string_view unit, std::string why) {
-  return {std::string(name), std::string(unit), std::nullopt, std::move(why)};
-}
-
-/// Computes one built-in metric over [t0, t1].
-MetricValue builtin(const Scenario& sc, const SeriesTable& s, const std::string& name, int64_t t0,
-                    int64_t t1) {
-  const auto wall = sensed_wall(sc);
-  const std::string ftz = wall ? "ft" + std::to_string(wall->second) + "_fz_N" : "";
-  if (name == "contact_force" || name == "peak_contact_force" || name == "contact_force_error") {
-    if (!wall) return missing(name, "N", "no wall with an F/T sensor");
-    const Series* f = find(s, ftz);
-    if (!f) return missing(name, "N", "no F/T readings in the bus log");
-    if (name == "peak_contact_force") {
-      auto v = window_stat(*f, Stat::kMax, t0, t1);
-      return {name, "N", v, "max of " + ftz};
-    }
-    auto mean = window_stat(*f, Stat::kMean, t0, t1);
-    if (name == "contact_force") return {name, "N", mean, "mean of " + ftz};
-    const auto pred = predicted_contact_force(sc, t0);
-    if (!pred || *pred <= 0)
-      return missing(name, "-", "no virtual force toward the wall is commanded at the window start");
-    if (!mean) return missing(name, "-", "no F/T readings in the window");
-    return {name, "-", std::abs(*mean - *pred) / *pred,
-            "|mean " + ftz + " (" + fmt(*mean) + " N) - closed form (" + fmt(*pred) + " N)| / " + fmt(*pred) +
-                "; closed form " + predicted_contact_force_note(sc, t0)};
-  }
-  if (name == "max_penetration") {
-    // The wall being pressed (the first with an F/T sensor), else the deepest of all walls.
-    const std::string col = wall ? "wall" + std::to_string(wall->first) + "_penetration_m" : "penetration_m";
-    const Series* p = find(s, col);
-    if (!p) return missing(name, "m", "no " + col + " in the truth");
-    return {name, "m", window_stat(*p, Stat::kMax, t0, t1), "max of " + col};
-  }
-  if (name == "contact_losses") {
-    if (sc.world.walls.empty()) return missing(name, "-", "no wall");
-    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_contact";
-    const Series* c = find(s, col);
-    if (!c) return missing(name, "-", "no " + col + " in the truth");
-    double losses = 0;
-    bool prev = false, first = true;
-    for (std::size_t i = 0; i < c->v.size(); ++i) {
-      if (c->t_us[i] < t0 || c->t_us[i] > t1) continue;
-      const bool on = c->v[i] > 0.5;
-      if (!first && prev && !on) losses += 1;
-      prev = on;
-      first = false;
-    }
-    return {name, "-", losses, "contact-to-no-contact transitions of " + col};
-  }
-  if (name == "settling_time") {
-    if (sc.world.walls.empty()) return missing(name, "s", "no wall");
-    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_fn_N";
-    const Series* f = find(s, col);
-    if (!f) return missing(name, "s", "no " + col + " in the truth");
-    const auto final_mean = window_stat(*f, Stat::kMean, t0, t1);
-    std::optional<int64_t> first_contact;
-    for (std::size_t i = 0; i < f->v.size(); ++i)
-      if (f->v[i] > 0) {
-        first_contact = f->t_us[i];
-        break;
-      }
-    if (!first_contact || !final_mean || *final_mean <= 0) return missing(name, "s", "no contact");
-    const double band = 0.05 * *final_mean;
-    int64_t settled = *first_contact;
-    for (std::size_t i = 0; i < f->v.size() && f->t_us[i] <= t1; ++i)
-      if (f->t_us[i] >= *first_contact && std::abs(f->v[i] - *final_mean) > band) settled = f->t_us[i];
-    return {name, "s", static_cast<double>(settled - *first_contact) / 1e6,
-            "from first contact (" + fmt(static_cast<double>(*first_contact) / 1e6) + " s) until " + col +
-                " stays within 5% of its mean over the window"};
-  }
-  if (name == "contact_time") {
-    if (sc.world.walls.empty()) return missing(name, "s", "no wall");
-    const std::string col = "wall" + std::to_string(wall ? wall->first : 0) + "_fn_N";
-    const Series* f = find(s, col);
-    if (!f) return missing(name, "s", "no " + col + " in the truth");
-    for (std::size_t i = 0; i < f->v.size(); ++i)
-      if (f->t_us[i] >= t0 && f->t_us[i] <= t1 && f->v[i] > 0)
-        return {name, "s", static_cast<double>(f->t_us[i]) / 1e6,
-                "first sample of " + col + " > 0 in the window"};
-    return missing(name, "s", "no contact in the window");
-  }
-  if (name == "force_estimate_rel_error") {
-    if (!wall) return missing(name, "-", "no wall with an F/T sensor");
-    // The F/T truth: the sensor's noiseless input, the force the vehicle applies along z_S = -n.
-    const std::string col = "wall" + std::to_string(wall->first) + "_ft_fz_N";
-    const Series* f = find(s, col);
-    const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
-    const Series* ex = find(s, "ctl_fext_x_N");
-    const Series* ey = find(s, "ctl_fext_y_N");
-    const Series* ez = find(s, "ctl_fext_z_N");
-    if (!f || !ex || !ey || !ez) return missing(name, "-", "no F/T truth or no controller state");
-    const auto mean = window_stat(*f, Stat::kMean, t0, t1);
-    if (!mean || *mean <= 0) return missing(name, "-", "no contact force in the window");
-    double acc = 0;
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < ex->v.size(); ++i) {
-      const int64_t t = ex->t_us[i];
-      if (t < t0 || t > t1) continue;
-      const auto ft = value_at(*f, t);
-      const auto y = value_at(*ey, t);
-      const auto z = value_at(*ez, t);
-      if (!ft || !y || !z) continue;
-      const double est = n.x() * ex->v[i] + n.y() * *y + n.z() * *z;
-      acc += (est - *ft) * (est - *ft);
-      ++k;
-    }
-    if (k == 0) return missing(name, "-", "no controller state in the window");
-    const double rms = std::sqrt(acc / static_cast<double>(k));
-    return {name, "-", rms / *mean,
-            "RMS of (n . f_ext estimate) - " + col + " (" + fmt(rms) + " N) over its mean (" + fmt(*mean) +
-                " N)"};
-  }
-  if (name == "force_estimate_error") {
-    if (!wall) return missing(name, "N", "no wall with an F/T sensor");
-    const Series* f = find(s, ftz);
-    const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
-    const Series* ex = find(s, "ctl_fext_x_N");
-    const Series* ey = find(s, "ctl_fext_y_N");
-    const Series* ez = find(s, "ctl_fext_z_N");
-    if (!f || !ex || !ey || !ez)
-      return missing(name, "N", "no F/T readings or no controller state in the bus log");
-    double acc = 0;
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < ex->v.size(); ++i) {
-      const int64_t t = ex->t_us[i];
-      if (t < t0 || t > t1) continue;
-      const auto ft = value_at(*f, t);
-      const auto y = value_at(*ey, t);
-      const auto z = value_at(*ez, t);
-      if (!ft || !y || !z) continue;
-      // The wall pushes the vehicle along +n with the force the vehicle applies to the wall (ft).
-      const double est = n.x() * ex->v[i] + n.y() * *y + n.z() * *z;
-      acc += (est - *ft) * (est - *ft);
-      ++k;
-    }
-    if (k == 0) return missing(name, "N", "no controller state in the window");
-    return {name, "N", std::sqrt(acc / static_cast<double>(k)),
-            "RMS of (n . f_ext estimate) - " + ftz + " at the controller's state times"};
-  }
-  if (name == "rest_displacement" || name == "rest_displacement_error") {
-    if (sc.world.pushes.empty()) return missing(name, "m", "no push");
-    const auto& push = sc.world.pushes.front();
-    const plant::Vec3 d = push.direction.normalized();
-    const Series* px = find(s, "p_x_m");
-    const Series* py = find(s, "p_y_m");
-    const Series* pz = find(s, "p_z_m");
-    if (!px || !py || !pz) return missing(name, "m", "no position in the truth");
-    const int64_t b0 = std::max<int64_t>(0, push.start_us - 500000);
-    const auto x0 = window_stat(*px, Stat::kMean, b0, push.start_us);
-    const auto y0 = window_stat(*py, Stat::kMean, b0, push.start_us);
-    const auto z0 = window_stat(*pz, Stat::kMean, b0, push.start_us);
-    const auto x1 = window_stat(*px, Stat::kMean, t0, t1);
-    const auto y1 = window_stat(*py, Stat::kMean, t0, t1);
-    const auto z1 = window_stat(*pz, Stat::kMean, t0, t1);
-    if (!x0 || !x1 || !y0 || !y1 || !z0 || !z1)
-      return missing(name, "m", "no position before the push or in the window");
-    const double disp = d.x() * (*x1 - *x0) + d.y() * (*y1 - *y0) + d.z() * (*z1 - *z0);
-    if (name == "rest_displacement")
-      return {name, "m", disp, "mean position in the window minus before the push, along the push"};
-    const auto pred = predicted_rest_displacement(sc, s);
-    if (!pred || *pred == 0)
-      return missing(name, "-", "no closed form (no push impulse, or an anchor on the push axis)");
-    return {name, "-", std::abs(disp - *pred) / std::abs(*pred),
-            "|" + fmt(disp) + " m - closed form " + fmt(*pred) + " m| / " + fmt(std::abs(*pred))};
-  }
-  if (name == "position_error") {
-    const Series* px = find(s, "p_x_m");
-    const Series* py = find(s, "p_y_m");
-    const Series* pz = find(s, "p_z_m");
-    if (!px || !py || !pz) return missing(name, "m", "no position in the truth");
-    double acc = 0;
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < px->v.size(); ++i) {
-      const int64_t t = px->t_us[i];
-      if (t < t0 || t > t1) continue;
-      const GsState g = gs_at(sc, t);
-      if (!g.p_ref) continue;
-      const double dx = px->v[i] - g.p_ref->x(), dy = py->v[i] - g.p_ref->y(), dz = pz->v[i] - g.p_ref->z();
-      acc += dx * dx + dy * dy + dz * dz;
-      ++k;
-    }
-    if (k == 0) return missing(name, "m", "no reference commanded in the window");
-    return {name, "m", std::sqrt(acc / static_cast<double>(k)), "RMS |p - p_ref| over the window"};
-  }
-  return missing(name, "", "unknown metric");
 }
 
 Verdict judge_one(const Expectation& e, std::optional<double> v, const std::string& what,
@@ -513,6 +319,16 @@ SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std:
       summary);
 }
 
+std::optional<SensedWall> sensed_wall(const Scenario& sc) {
+  for (std::size_t i = 0; i < sc.world.walls.size(); ++i)
+    if (sc.world.walls[i].ft_sensor) return SensedWall{i, 0};
+  return std::nullopt;
+}
+
+std::optional<plant::Vec3> commanded_reference(const Scenario& sc, int64_t t_us) {
+  return gs_at(sc, t_us).p_ref;
+}
+
 double applied_force_bound(const Scenario& sc, int64_t t_us) {
   // The controller's own rule (force_observer.hpp) on the parameters the harness gave it and the
   // ground station's bound in force at t.
@@ -527,7 +343,7 @@ std::optional<double> predicted_contact_force(const Scenario& sc, int64_t t_us) 
   const GsState g = gs_at(sc, t_us);
   if (!g.mode || *g.mode != plant::GsMode::kInteraction) return std::nullopt;
   const auto r = axis_ratio_kr_over_kv(sc);
-  const plant::Vec3 n = sc.world.walls[wall->first].normal_W.normalized();
+  const plant::Vec3 n = sc.world.walls[wall->wall].normal_W.normalized();
   // Steady state of eq. 20: K_p^r (p_r - p_v) = f_ext and K_p^v (p_v - p_r) = f_v per axis, so the
   // force on the vehicle is -diag(K_p^r/K_p^v) f_v; the wall pushes along +n. The controller never
   // lets it exceed the bound it applies.
@@ -620,19 +436,10 @@ Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* f
       j.verdicts.push_back(judge_one(e, v, "counter " + e.counter, v ? std::string() : why, equals));
       continue;
     }
-    if (e.metric == "controller_died_at" || e.metric == "failsafe_delay" || e.metric == "disarm_delay" ||
-        e.metric == "motors_off_delay" || e.metric == "touchdown_delay" || e.metric == "touchdown_speed" ||
-        e.metric == "loss_of_control_delay" || e.metric == "fault_applied_at") {
-      MetricValue m = fault_metric(sc, series, e, facts);
-      Verdict v = judge_one(e, m.value, e.metric, m.value ? m.unit : m.note);
-      if (m.value) v.detail += " (" + m.note + ")";
-      j.metrics.push_back(std::move(m));
-      j.verdicts.push_back(std::move(v));
-      continue;
-    }
-    if (is_builtin_metric(e.metric)) {
-      MetricValue m = builtin(sc, series, e.metric, e.t0_us, e.t1_us);
-      Verdict v = judge_one(e, m.value, e.metric + " over " + fmt_window(e), m.value ? m.unit : m.note);
+    if (const MetricDef* def = find_metric(e.metric)) {
+      MetricValue m = def->compute({sc, series, e, facts});
+      const std::string what = def->windowed ? e.metric + " over " + fmt_window(e) : e.metric;
+      Verdict v = judge_one(e, m.value, what, m.value ? m.unit : m.note);
       if (m.value) v.detail += " (" + m.note + ")";
       j.metrics.push_back(std::move(m));
       j.verdicts.push_back(std::move(v));
@@ -687,18 +494,9 @@ std::optional<std::string> needs_beyond_bus(const Expectation& e) {
       return std::nullopt;
     return "a counter of the processes' reports";
   }
-  if (e.metric == "controller_died_at" || e.metric == "failsafe_delay" || e.metric == "disarm_delay" ||
-      e.metric == "motors_off_delay" || e.metric == "touchdown_delay" || e.metric == "touchdown_speed" ||
-      e.metric == "loss_of_control_delay" || e.metric == "fault_applied_at")
-    return "the run's fault record";
-  if (is_builtin_metric(e.metric)) {
-    // The wall F/T sensor, the controller's State and the scenario's commands are on the bus; the
-    // penetration, the contact state, the wall's true force and the vehicle's pose are the plant's.
-    static constexpr std::string_view kBus[] = {"contact_force", "peak_contact_force", "contact_force_error",
-                                                "force_estimate_error"};
-    for (std::string_view b : kBus)
-      if (e.metric == b) return std::nullopt;
-    return "the plant's ground truth";
+  if (const MetricDef* def = find_metric(e.metric)) {
+    if (def->needs == MetricNeeds::kBus) return std::nullopt;
+    return std::string(to_string(def->needs));
   }
   if (is_bus_signal(e.metric)) return std::nullopt;
   return "the plant's ground truth (signal " + e.metric + " is not decoded from the bus)";

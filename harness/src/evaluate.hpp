@@ -64,11 +64,21 @@ struct Judgement {
 
 struct RunFacts;  // fault_metrics.hpp
 
-/// Computes the built-in metrics needed by the expectations (each over its expectation's window) and
-/// judges every expectation. Counters and the fault metrics need `facts` (the outcome and the
-/// processes' reports); without them those expectations have no value (and fail).
+/// Computes the built-in metrics (metrics.hpp, the registry) needed by the expectations (each over its
+/// expectation's window) and judges every expectation. Counters and the fault metrics need `facts` (the
+/// outcome and the processes' reports); without them those expectations have no value (and fail).
 Judgement judge(const Scenario& sc, const SeriesTable& series, const RunFacts* facts);
 Judgement judge(const Scenario& sc, const SeriesTable& series);
+
+/// The first wall that has an F/T sensor: its index among all walls, and among the walls with a
+/// sensor (the i of its ft<i>_ series).
+struct SensedWall {
+  std::size_t wall = 0;
+  int sensor = 0;
+};
+std::optional<SensedWall> sensed_wall(const Scenario& sc);
+/// The reference position the ground station commands at t (nullopt before the first p_ref_W_m).
+std::optional<plant::Vec3> commanded_reference(const Scenario& sc, int64_t t_us);
 
 /// Adds the series derived from the decoded ones: ctl_fext_normal_N, the controller's force estimate
 /// along the normal of the first wall with an F/T sensor (what that sensor measures).

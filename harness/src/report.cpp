@@ -15,6 +15,7 @@
 
 #include "evaluate.hpp"
 #include "json_writer.hpp"
+#include "metrics.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
 

@@ -20,6 +20,7 @@
 #include "hil/plant/world_file.hpp"
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/options.hpp"
+#include "metrics.hpp"
 
 namespace hil::harness {
 namespace {
@@ -27,49 +28,10 @@ namespace {
 constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
                                                        "controller", "expect",      "faults", "harness"};
 
-constexpr std::array<MetricInfo, 20> kMetrics{{
-    {"contact_force_error", "-",
-     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|, capped by "
-     "the force bound the controller applies"},
-    {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
-    {"peak_contact_force", "N", "largest wall F/T normal force"},
-    {"max_penetration", "m",
-     "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
-    {"contact_losses", "-", "times the contact opened after first being made (plant truth)"},
-    {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
-    {"contact_time", "s", "time of the first contact with the pressed wall within the window (plant truth)"},
-    {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
-    {"force_estimate_rel_error", "-",
-     "RMS of the controller's estimated contact force minus the F/T truth (the sensor's noiseless input), "
-     "over "
-     "the truth's mean"},
-    {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
-    {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
-    {"position_error", "m", "RMS distance of the vehicle from the commanded reference"},
-    // Fault metrics: times are measured from the start of fault `fault` (its at_s; for a process
-    // fault, when the harness sent the signal).
-    {"failsafe_delay", "s",
-     "from the fault to the first controller State with failsafe `reason` (and `action`, if given)"},
-    {"disarm_delay", "s", "from the fault to the first controller State that says disarmed"},
-    {"motors_off_delay", "s",
-     "from the fault to the first instant every ESC's latched command is 0 (plant truth)"},
-    {"touchdown_delay", "s",
-     "from the fault to the first contact with a floor (a wall whose normal points up)"},
-    {"touchdown_speed", "m/s",
-     "speed of the vehicle at that first floor contact (a landing is slow, a fall is not)"},
-    {"loss_of_control_delay", "s",
-     "from the fault to the first instant the vehicle is tilted more than 60 deg or hits a floor faster than "
-     "2 m/s"},
-    {"fault_applied_at", "s",
-     "simulated time at which the fault first acted (the plant's injector, or the harness's signal)"},
-    {"controller_died_at", "s",
-     "simulated time at which the harness saw hil-controller exit (none if it did not)"},
-}};
-
 /// Metrics measured from a fault's start (they take the `fault` key).
 bool fault_relative(std::string_view m) {
-  return m == "failsafe_delay" || m == "disarm_delay" || m == "motors_off_delay" || m == "touchdown_delay" ||
-         m == "touchdown_speed" || m == "loss_of_control_delay" || m == "fault_applied_at";
+  const MetricDef* d = find_metric(m);
+  return d != nullptr && d->fault_relative;
 }
 
 std::string dir_of(const std::string& path) {
@@ -429,14 +391,6 @@ void check_times_in_duration(const YAML::Node& root, const std::string& file, co
 }
 
 }  // namespace
-
-std::span<const MetricInfo> builtin_metrics() {
-  return kMetrics;
-}
-
-bool is_builtin_metric(std::string_view name) {
-  return std::any_of(kMetrics.begin(), kMetrics.end(), [&](const MetricInfo& m) { return m.name == name; });
-}
 
 std::span<const std::string_view> scenario_harness_keys() {
   return kHarnessKeys;

@@ -166,15 +166,6 @@ std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs)
 /// InputError. parse_scenario calls it with no extra arguments.
 void check_plant_setup(const Scenario& sc, const std::vector<std::string>& extra_args);
 
-/// The built-in metrics an expectation may name (besides signals), with a one-line meaning.
-struct MetricInfo {
-  std::string_view name;
-  std::string_view unit;
-  std::string_view meaning;
-};
-std::span<const MetricInfo> builtin_metrics();
-[[nodiscard]] bool is_builtin_metric(std::string_view name);
-
 /// The controller parameter file text for a scenario: every parameter, nested as the loader expects.
 [[nodiscard]] std::string params_yaml(const control::ParamValues& values);
 

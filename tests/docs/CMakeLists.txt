@@ -18,7 +18,7 @@ set_tests_properties(docs.links_selftest PROPERTIES LABELS docs TIMEOUT 30)
 # The generated reference tables (docs/reference.md: the controller's parameters, the project's DSDL)
 # must match the code: docs_reference regenerates them and compares (reference.cpp).
 add_executable(docs_reference reference.cpp)
-target_link_libraries(docs_reference PRIVATE hil_control hil_dronecan)
+target_link_libraries(docs_reference PRIVATE hil_control hil_dronecan hil_harness_core)
 hil_project_target(docs_reference)
 add_test(NAME docs.reference COMMAND docs_reference ${CMAKE_SOURCE_DIR})
 set_tests_properties(docs.reference PROPERTIES LABELS docs TIMEOUT 30)

@@ -1,9 +1,9 @@
 // docs_reference SOURCE_DIR [--write]: the generated reference tables of docs/reference.md, from the
-// code itself: every controller parameter (the parameter table, params.hpp) and every message and
-// service of the project's DSDL (bus/dsdl/, parsed by the project's DSDL parser: identifiers,
-// signatures, sizes, fields). Without --write it compares the file with what it would write and
-// exits 1 naming the first differing line (ctest docs.reference: the docs drifted from the code);
-// with --write it rewrites the file.
+// code itself: every controller parameter (the parameter table, params.hpp), every metric of the
+// harness's registry (harness/src/metrics.hpp) and every message and service of the project's DSDL
+// (bus/dsdl/, parsed by the project's DSDL parser: identifiers, signatures, sizes, fields). Without --write
+// it compares the file with what it would write and exits 1 naming the first differing line (ctest
+// docs.reference: the docs drifted from the code); with --write it rewrites the file.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +13,7 @@
 
 #include "hil/control/params.hpp"
 #include "hil/dronecan/dsdl.hpp"
+#include "metrics.hpp"
 
 namespace {
 
@@ -41,6 +42,37 @@ std::string params_table() {
     s += "| `" + std::string(p.key) + "` | " + (choice ? std::string("choice") : cell(p.unit)) + " | " +
          cell(control::format_value(p, p.default_value)) + " | " + cell(control::format_value(p, p.min)) +
          " | " + cell(control::format_value(p, p.max)) + " | " + cell(meaning) + " |\n";
+  }
+  return s;
+}
+
+// Markdown table text with <, > shown as such (not taken as HTML: "ft<i>_fz_N").
+std::string text_cell(std::string_view s) {
+  std::string out;
+  for (char c : cell(s)) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string metrics_table() {
+  namespace h = hil::harness;
+  std::string s =
+      "| metric | unit | needs | window | reads | messages | meaning |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const h::MetricDef& m : h::metric_registry()) {
+    const std::string window = m.fault_relative ? "from fault `fault`"
+                               : m.windowed     ? "window_s"
+                                                : "whole run";
+    s += "| `" + std::string(m.name) + "` | " + cell(m.unit) + " | " + std::string(h::to_string(m.needs)) +
+         " | " + window + " | " + text_cell(m.signals) + " | " +
+         (m.messages.empty() ? std::string("-") : cell(m.messages)) + " | " + text_cell(m.description) +
+         " |\n";
   }
   return s;
 }
@@ -108,6 +140,13 @@ std::string document(const std::filesystem::path& src) {
          "parameter\n"
          "file ([controller.md](controller.md#parameters)) and `hil-controller --print-params` use it.\n\n" +
          params_table() +
+         "\n## Metrics\n\n"
+         "The built-in metrics an expectation may name (`metric:`), from the metric registry\n"
+         "(`harness/src/metrics.cpp`) that `hil check`, `hil run` and `hil judge` use. *needs*: what the\n"
+         "value is computed from (bus signals only: `hil judge` can judge it from a vehicle's candump log);\n"
+         "*reads*: the series ([signals.md](signals.md)); *messages*: the DroneCAN messages those come "
+         "from.\n\n" +
+         metrics_table() +
          "\n## Messages and services of the project's DSDL\n\n"
          "Every definition under `bus/dsdl/` ([dronecan.md](dronecan.md)): its default data type ID, data "
          "type\n"

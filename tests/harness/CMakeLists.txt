@@ -5,6 +5,10 @@ add_test(NAME harness.cli_unknown_verb_exits_2 COMMAND sh -c "$<TARGET_FILE:hil>
 set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness;cli")
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
+# The metric registry: registered once, computable, and nothing computed outside it (the test reads
+# the computations' sources).
+hil_add_gtest(test_metrics SOURCES test_metrics.cpp LIBS hil_harness_core LABELS harness)
+target_compile_definitions(test_metrics PRIVATE HIL_HARNESS_SRC_DIR="${CMAKE_SOURCE_DIR}/harness/src")
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
