@@ -23,6 +23,7 @@ add_library(hil_harness_core STATIC
   src/evaluate.cpp
   src/fault_metrics.cpp
   src/metrics.cpp
+  src/scenario_keys.cpp
   src/report.cpp
   src/text_file.cpp
   src/vehicle/preflight.cpp

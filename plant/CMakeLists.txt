@@ -19,6 +19,7 @@ hil_project_target(hil_plant_simbody)
 
 add_library(hil_plant_model STATIC
   src/world.cpp
+  src/world_keys.cpp
   src/noise.cpp
   src/model.cpp
   src/sensors.cpp

@@ -21,12 +21,37 @@
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/options.hpp"
 #include "metrics.hpp"
+#include "scenario_keys.hpp"
 
 namespace hil::harness {
 namespace {
 
-constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
-                                                       "controller", "expect",      "faults", "harness"};
+/// The scenario's own top-level keys (scenario_keys.hpp); the others are the plant's world keys.
+const std::vector<std::string_view>& harness_keys() {
+  static const std::vector<std::string_view> k = scenario_keys_under("");
+  return k;
+}
+
+/// The range and default of a numeric key from the key table (scenario_keys.hpp).
+const ScenarioKey& numeric_key(std::string_view path) {
+  const ScenarioKey* k = find_scenario_key(path);
+  if (k == nullptr || std::isnan(k->min))
+    throw std::logic_error("scenario key without a range: " + std::string(path));
+  return *k;
+}
+double number_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.optional_number(key, k.default_value, k.min, k.max);
+}
+int64_t int_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.optional_int(key, static_cast<int64_t>(k.default_value), static_cast<int64_t>(k.min),
+                        static_cast<int64_t>(k.max));
+}
+std::optional<double> maybe_number_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.maybe_number(key, k.min, k.max);
+}
 
 /// Metrics measured from a fault's start (they take the `fault` key).
 bool fault_relative(std::string_view m) {
@@ -73,8 +98,8 @@ void read_buses(MapReader& top, Scenario& sc) {
       b.fail(k, e.what());
     }
   }
-  sc.buses.bitrate = static_cast<uint32_t>(b.optional_int("bitrate", 0, 0, 16000000));
-  sc.buses.data_bitrate = static_cast<uint32_t>(b.optional_int("data_bitrate", 0, 0, 16000000));
+  sc.buses.bitrate = static_cast<uint32_t>(int_key(b, "bitrate"));
+  sc.buses.data_bitrate = static_cast<uint32_t>(int_key(b, "data_bitrate"));
   if (sc.buses.bitrate != 0 && sc.buses.bitrate < 10000)
     b.fail("bitrate", "must be 0 (no medium model) or >= 10000 bit/s");
   if (sc.buses.data_bitrate != 0 && sc.buses.data_bitrate < sc.buses.bitrate)
@@ -88,9 +113,9 @@ void read_buses(MapReader& top, Scenario& sc) {
 void read_harness(MapReader& top, Scenario& sc) {
   if (!top.has("harness")) return;
   MapReader h = top.map("harness");
-  sc.harness.stall_timeout_s = h.optional_number("stall_timeout_s", sc.harness.stall_timeout_s, 0.1, 600.0);
-  sc.harness.wall_timeout_s = h.optional_number("wall_timeout_s", 0.0, 0.0, 86400.0);
-  sc.harness.telemetry_period_us = h.optional_int("telemetry_period_us", 0, 0, 1000000);
+  sc.harness.stall_timeout_s = number_key(h, "stall_timeout_s");
+  sc.harness.wall_timeout_s = number_key(h, "wall_timeout_s");
+  sc.harness.telemetry_period_us = int_key(h, "telemetry_period_us");
   if (sc.harness.telemetry_period_us > 0 && sc.world.dt_us > 0 &&
       sc.harness.telemetry_period_us % sc.world.dt_us != 0)
     h.fail("telemetry_period_us",
@@ -246,8 +271,7 @@ std::pair<int64_t, int64_t> read_window(MapReader& e, int64_t duration_us) {
 Expectation read_expectation(const YAML::Node& n, const std::string& file, const std::string& path,
                              int64_t duration_us) {
   MapReader e(n, file, path);
-  e.only({"name", "metric", "counter", "stat", "window_s", "min", "max", "near", "tol", "relative", "equals",
-          "reason", "action", "fault"});
+  e.only(scenario_keys_under("expect[]"));
   Expectation x;
   x.where = where(file, n);
   if (e.has("metric") && e.has("counter"))
@@ -271,7 +295,8 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
     const YAML::Node q = e.node("equals");
     if (q.IsScalar() && q.Tag() != "!" && !q.Scalar().empty() &&
         (std::isdigit(static_cast<unsigned char>(q.Scalar()[0])) || q.Scalar()[0] == '-')) {
-      x.equals = read_number(q, file, e.path_of("equals"), -1e15, 1e15);
+      const ScenarioKey& eq = numeric_key("expect[].equals");
+      x.equals = read_number(q, file, e.path_of("equals"), eq.min, eq.max);
     } else if (q.IsScalar()) {
       x.equals_counter = q.Scalar();
       const std::string root = x.equals_counter.substr(0, x.equals_counter.find('.'));
@@ -304,7 +329,9 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   if (e.has("fault")) {
     if (!fault_relative(x.metric))
       e.fail("fault", "'fault' belongs to the metrics measured from a fault (failsafe_delay, ...)");
-    x.fault = static_cast<std::size_t>(e.required_int("fault", 0, 1000));
+    const ScenarioKey& f = numeric_key("expect[].fault");
+    x.fault = static_cast<std::size_t>(
+        e.required_int("fault", static_cast<int64_t>(f.min), static_cast<int64_t>(f.max)));
   }
   if (e.has("stat")) {
     const std::string s = e.required_enum("stat", {"mean", "max", "min", "final", "std", "rms", "max_abs"});
@@ -314,12 +341,13 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
       e.fail("stat", "'" + x.metric + "' is a built-in metric: it takes no stat (stat is for signals)");
   }
   std::tie(x.t0_us, x.t1_us) = read_window(e, duration_us);
-  x.min = e.maybe_number("min", -1e12, 1e12);
-  x.max = e.maybe_number("max", -1e12, 1e12);
-  x.near = e.maybe_number("near", -1e12, 1e12);
+  x.min = maybe_number_key(e, "min");
+  x.max = maybe_number_key(e, "max");
+  x.near = maybe_number_key(e, "near");
   if (x.near) {
     if (!e.has("tol")) e.fail("near", "'near' needs 'tol' (absolute, or a fraction with relative: true)");
-    x.tol = e.required_number("tol", 0.0, 1e12);
+    const ScenarioKey& tol = numeric_key("expect[].tol");
+    x.tol = e.required_number("tol", tol.min, tol.max);
     x.relative = e.optional_bool("relative", false);
     if (x.relative && *x.near == 0.0) e.fail("relative", "a relative tolerance needs near != 0");
     if (x.min || x.max) e.fail("near", "give either near/tol or min/max, not both");
@@ -393,12 +421,12 @@ void check_times_in_duration(const YAML::Node& root, const std::string& file, co
 }  // namespace
 
 std::span<const std::string_view> scenario_harness_keys() {
-  return kHarnessKeys;
+  return harness_keys();
 }
 
 std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs) {
   std::vector<std::string> a;
-  for (std::string_view k : kHarnessKeys) a.insert(a.end(), {"--world-skip-key", std::string(k)});
+  for (std::string_view k : harness_keys()) a.insert(a.end(), {"--world-skip-key", std::string(k)});
   a.insert(a.end(), {"--world-dir", sc.dir_abs});
   a.insert(a.end(), {"--seed", std::to_string(sc.world.seed)});
   char stall[32];
@@ -507,7 +535,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   // the very same text (world.yaml in the run folder is a copy of this file).
   sc.world_text = text;
   try {
-    sc.world = plant::parse_world(text, file, dir, kHarnessKeys);
+    sc.world = plant::parse_world(text, file, dir, harness_keys());
   } catch (const plant::WorldFileError& e) {
     throw InputError(e.what());
   }
@@ -527,7 +555,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   MapReader top(root, file, "");
   for (const auto& kv : root) {
     const std::string& k = kv.first.Scalar();
-    if (std::find(kHarnessKeys.begin(), kHarnessKeys.end(), k) == kHarnessKeys.end()) (void)top.node(k);
+    if (std::find(harness_keys().begin(), harness_keys().end(), k) == harness_keys().end()) (void)top.node(k);
   }
   sc.name = top.required_string("name");
   if (!valid_name(sc.name))

@@ -7,6 +7,7 @@
 #include "hil/input/input_file.hpp"
 #include "hil/input/numbers.hpp"
 #include "hil/input/yaml_document.hpp"
+#include "hil/plant/world_keys.hpp"
 
 namespace hil::harness {
 namespace {
@@ -279,15 +280,31 @@ std::array<double, 3> MapReader::optional_vec3(std::string_view key, std::array<
   return has(key) ? required_vec3(key, lo, hi) : def;
 }
 
+namespace {
+
+// "unknown key" with the closest allowed key, if one is close, and the keys allowed here.
+std::string unknown_key_message(std::string_view key, const std::vector<std::string_view>& allowed) {
+  std::string list;
+  for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  const std::string near = plant::closest_name(key, allowed);
+  std::string m = "unknown key";
+  if (!near.empty()) m += "; did you mean '" + near + "'?";
+  if (!list.empty()) m += " (known here: " + list + ")";
+  return m;
+}
+
+}  // namespace
+
 void MapReader::only(std::initializer_list<std::string_view> allowed) const {
+  only(std::vector<std::string_view>(allowed));
+}
+
+void MapReader::only(const std::vector<std::string_view>& allowed) const {
   for (auto a : allowed) known_.emplace(a);
   for (const auto& kv : node_) {
     const std::string& k = kv.first.Scalar();
-    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw_at(file_, kv.first, path_of(k), "unknown key (known here: " + list + ")");
-    }
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+      throw_at(file_, kv.first, path_of(k), unknown_key_message(k, allowed));
   }
 }
 
@@ -296,12 +313,9 @@ void MapReader::finish() const {
   for (const auto& kv : node_) {
     const std::string& k = kv.first.Scalar();
     if (!seen.insert(k).second) throw_at(file_, kv.first, path_of(k), "duplicate key");
-    if (read_.count(k) == 0) {
-      std::string allowed;
-      for (const auto& r : known_) allowed += (allowed.empty() ? "" : ", ") + r;
+    if (read_.count(k) == 0)
       throw_at(file_, kv.first, path_of(k),
-               "unknown key" + (allowed.empty() ? std::string() : " (known here: " + allowed + ")"));
-    }
+               unknown_key_message(k, std::vector<std::string_view>(known_.begin(), known_.end())));
   }
 }
 

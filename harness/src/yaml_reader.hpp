@@ -73,10 +73,12 @@ class MapReader {
   [[nodiscard]] std::array<double, 3> optional_vec3(std::string_view key, std::array<double, 3> def,
                                                     double lo, double hi);
 
-  /// Throws InputError naming the first key that was never read, and the keys allowed here.
+  /// Throws InputError naming the first key that was never read, the closest allowed key ("did you
+  /// mean"), and the keys allowed here.
   void finish() const;
   /// Rejects at once any key outside `allowed` (so a typo is reported before rules that depend on it).
   void only(std::initializer_list<std::string_view> allowed) const;
+  void only(const std::vector<std::string_view>& allowed) const;
 
   /// Throws InputError at `key` (or at the mapping itself when key is empty).
   [[noreturn]] void fail(std::string_view key, const std::string& message) const;

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
+#include "hil/plant/world_keys.hpp"
 #include "model.hpp"
 
 namespace hil::plant {
@@ -33,8 +35,16 @@ void in_range(double x, double lo, double hi, const std::string& field) {
           "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(x));
 }
 
-void positive(double x, double hi, const std::string& field) {
-  require(std::isfinite(x) && x > 0.0 && x <= hi, field, "must be in (0, " + fmt(hi) + "], got " + fmt(x));
+// The interval the key table gives the key at `field` ("walls[2].exponent": walls[].exponent;
+// world_keys.hpp), checked on x.
+void in_spec(double x, const std::string& field) {
+  const WorldKey* k = find_world_key(field);
+  if (k == nullptr || std::isnan(k->min)) throw std::logic_error("world key without an interval: " + field);
+  if (k->min_open)
+    require(std::isfinite(x) && x > k->min && x <= k->max, field,
+            "must be in (" + fmt(k->min) + ", " + fmt(k->max) + "], got " + fmt(x));
+  else
+    in_range(x, k->min, k->max, field);
 }
 
 void unit_direction(const Vec3& v, const std::string& field) {
@@ -44,11 +54,11 @@ void unit_direction(const Vec3& v, const std::string& field) {
 
 void validate_ft(const FtSensorParams& p, int64_t dt_us, const std::string& base) {
   period_us_for(p.rate_hz, dt_us, base + ".rate_hz");
-  in_range(p.bandwidth_hz, 0.0, 1e6, base + ".bandwidth_hz");
+  in_spec(p.bandwidth_hz, base + ".bandwidth_hz");
   for (int j = 0; j < 6; ++j) {
     require(std::isfinite(p.bias[j]), base + ".bias", "must be finite");
-    in_range(p.noise_std[j], 0.0, 1e4, base + ".noise_std");
-    positive(p.range[j], 1e6, base + ".range");
+    in_spec(p.noise_std[j], base + ".noise_std");
+    in_spec(p.range[j], base + ".range");
     in_range(p.resolution[j], 0.0, p.range[j], base + ".resolution");
   }
 }
@@ -86,14 +96,13 @@ std::optional<GsMode> gs_mode_from_string(const std::string& name) {
 }
 
 void validate_world(const World& w) {
-  require(w.dt_us >= 10 && w.dt_us <= 100000, "physics.dt_us",
-          "must be in [10, 100000], got " + std::to_string(w.dt_us));
+  in_spec(static_cast<double>(w.dt_us), "physics.dt_us");
   require(w.duration_us >= 0, "duration_us", "must be >= 0");
-  in_range(w.gravity_m_s2, 0.0, 100.0, "physics.gravity_m_s2");
+  in_spec(w.gravity_m_s2, "physics.gravity_m_s2");
 
   const VehicleParams& v = w.vehicle;
-  positive(v.mass_kg, 1e4, "vehicle.mass_kg");
-  for (int j = 0; j < 3; ++j) positive(v.inertia_diag_kg_m2[j], 1e4, "vehicle.inertia_diag_kg_m2");
+  in_spec(v.mass_kg, "vehicle.mass_kg");
+  for (int j = 0; j < 3; ++j) in_spec(v.inertia_diag_kg_m2[j], "vehicle.inertia_diag_kg_m2");
   const Vec3& J = v.inertia_diag_kg_m2;
   require(J.x() + J.y() >= J.z() && J.y() + J.z() >= J.x() && J.z() + J.x() >= J.y(),
           "vehicle.inertia_diag_kg_m2", "violates the triangle inequality of principal moments");
@@ -102,16 +111,16 @@ void validate_world(const World& w) {
     require(v.rotor_spin[i] == 1 || v.rotor_spin[i] == -1, "vehicle.rotor_spin",
             "each entry must be +1 or -1");
   }
-  positive(v.k_f_N_per_rad2_s2, 1.0, "vehicle.k_f_N_per_rad2_s2");
-  in_range(v.moment_constant_m, 0.0, 1.0, "vehicle.moment_constant_m");
-  positive(v.omega_max_rad_s, 1e5, "vehicle.omega_max_rad_s");
-  positive(v.tau_up_s, 10.0, "vehicle.tau_up_s");
-  positive(v.tau_down_s, 10.0, "vehicle.tau_down_s");
-  in_range(v.rotor_inertia_kg_m2, 0.0, 1.0, "vehicle.rotor_inertia_kg_m2");
+  in_spec(v.k_f_N_per_rad2_s2, "vehicle.k_f_N_per_rad2_s2");
+  in_spec(v.moment_constant_m, "vehicle.moment_constant_m");
+  in_spec(v.omega_max_rad_s, "vehicle.omega_max_rad_s");
+  in_spec(v.tau_up_s, "vehicle.tau_up_s");
+  in_spec(v.tau_down_s, "vehicle.tau_down_s");
+  in_spec(v.rotor_inertia_kg_m2, "vehicle.rotor_inertia_kg_m2");
   for (int j = 0; j < 3; ++j) {
-    in_range(v.drag_linear_N_s_m[j], 0.0, 1e3, "vehicle.drag_linear_N_s_m");
-    in_range(v.drag_quadratic_N_s2_m2[j], 0.0, 1e3, "vehicle.drag_quadratic_N_s2_m2");
-    in_range(v.drag_angular_N_m_s[j], 0.0, 1e3, "vehicle.drag_angular_N_m_s");
+    in_spec(v.drag_linear_N_s_m[j], "vehicle.drag_linear_N_s_m");
+    in_spec(v.drag_quadratic_N_s2_m2[j], "vehicle.drag_quadratic_N_s2_m2");
+    in_spec(v.drag_angular_N_m_s[j], "vehicle.drag_angular_N_m_s");
   }
   finite3(v.probe_B_m, "vehicle.probe_B_m");
   require(v.extra_contact_points_B_m.size() < static_cast<size_t>(kMaxContactPoints),
@@ -128,8 +137,8 @@ void validate_world(const World& w) {
   const double rate_max =
       std::min(kMaxInitialRate_rad_s, kMaxInitialTurnPerStep_rad / (static_cast<double>(w.dt_us) * 1e-6));
   for (int j = 0; j < 3; ++j) {
-    in_range(x.p_WB_W_m[j], -kMaxInitialPosition_m, kMaxInitialPosition_m, "initial.p_WB_W_m");
-    in_range(x.v_WB_W_m_s[j], -kMaxInitialSpeed_m_s, kMaxInitialSpeed_m_s, "initial.v_WB_W_m_s");
+    in_spec(x.p_WB_W_m[j], "initial.p_WB_W_m");
+    in_spec(x.v_WB_W_m_s[j], "initial.v_WB_W_m_s");
     in_range(x.w_WB_B_rad_s[j], -rate_max, rate_max, "initial.w_WB_B_rad_s");
   }
   // A unit quaternion to within kQuaternionNormTolerance: the plant normalises it, but a norm far
@@ -158,12 +167,12 @@ void validate_world(const World& w) {
     const std::string b = idx("walls", i);
     finite3(wall.point_W_m, b + ".point_W_m");
     unit_direction(wall.normal_W, b + ".normal_W");
-    positive(wall.stiffness_N_per_m, 1e9, b + ".stiffness_N_per_m");
-    in_range(wall.damping_N_s_per_m2, 0.0, 1e9, b + ".damping_N_s_per_m2");
-    in_range(wall.exponent, 1.0, 3.0, b + ".exponent");
-    in_range(wall.friction_mu, 0.0, 2.0, b + ".friction_mu");
-    positive(wall.friction_slip_m_s, 10.0, b + ".friction_slip_m_s");
-    in_range(wall.friction_viscous_N_s_m, 0.0, 1e4, b + ".friction_viscous_N_s_m");
+    in_spec(wall.stiffness_N_per_m, b + ".stiffness_N_per_m");
+    in_spec(wall.damping_N_s_per_m2, b + ".damping_N_s_per_m2");
+    in_spec(wall.exponent, b + ".exponent");
+    in_spec(wall.friction_mu, b + ".friction_mu");
+    in_spec(wall.friction_slip_m_s, b + ".friction_slip_m_s");
+    in_spec(wall.friction_viscous_N_s_m, b + ".friction_viscous_N_s_m");
     // Stability of the explicit step: ω h ≤ 1 for the linearised contact stiffness n k δ^(n−1)
     // (at δ = 1 cm when n > 1) on the smallest effective mass of any contact point.
     const double k_lin = wall.exponent == 1.0
@@ -185,7 +194,7 @@ void validate_world(const World& w) {
     const std::string b = idx("pushes", i);
     require(p.start_us >= 0, b + ".start_s", "must be >= 0");
     require(p.duration_us >= 0, b + ".duration_s", "must be >= 0");
-    in_range(p.magnitude_N, -1e4, 1e4, b + ".magnitude_N");
+    in_spec(p.magnitude_N, b + ".magnitude_N");
     unit_direction(p.direction, b + ".direction");
     finite3(p.point_B_m, b + ".point_B_m");
     switch (p.profile) {
@@ -213,35 +222,35 @@ void validate_world(const World& w) {
 
   const ImuParams& imu = w.imu;
   period_us_for(imu.rate_hz, w.dt_us, "imu.rate_hz");
-  in_range(imu.gyro_noise_density, 0.0, 10.0, "imu.gyro_noise_density");
-  in_range(imu.accel_noise_density, 0.0, 100.0, "imu.accel_noise_density");
+  in_spec(imu.gyro_noise_density, "imu.gyro_noise_density");
+  in_spec(imu.accel_noise_density, "imu.accel_noise_density");
   finite3(imu.gyro_bias_rad_s, "imu.gyro_bias_rad_s");
   finite3(imu.accel_bias_m_s2, "imu.accel_bias_m_s2");
-  positive(imu.gyro_range_rad_s, 1e4, "imu.gyro_range_rad_s");
-  positive(imu.accel_range_m_s2, 1e5, "imu.accel_range_m_s2");
+  in_spec(imu.gyro_range_rad_s, "imu.gyro_range_rad_s");
+  in_spec(imu.accel_range_m_s2, "imu.accel_range_m_s2");
 
   period_us_for(w.mocap.rate_hz, w.dt_us, "mocap.rate_hz");
   require(w.mocap.latency_us >= 0 && w.mocap.latency_us <= 1000000, "mocap.latency_us",
           "must be in [0, 1 s]");
-  in_range(w.mocap.position_noise_m, 0.0, 1.0, "mocap.position_noise_m");
-  in_range(w.mocap.attitude_noise_rad, 0.0, 1.0, "mocap.attitude_noise_rad");
+  in_spec(w.mocap.position_noise_m, "mocap.position_noise_m");
+  in_spec(w.mocap.attitude_noise_rad, "mocap.attitude_noise_rad");
 
   const EscParams& e = w.esc;
   require(e.timeout_us >= 0 && e.timeout_us <= 10000000, "esc.timeout_us",
           "must be in [0, 10 s] (0 disables)");
   period_us_for(e.status_rate_hz, w.dt_us, "esc.status_rate_hz");
-  positive(e.efficiency, 1.0, "esc.efficiency");
-  in_range(e.idle_power_W, 0.0, 1e3, "esc.idle_power_W");
-  in_range(e.thermal_resistance_K_per_W, 0.0, 100.0, "esc.thermal_resistance_K_per_W");
-  positive(e.thermal_time_constant_s, 1e5, "esc.thermal_time_constant_s");
-  positive(e.ambient_K, 400.0, "esc.ambient_K");
+  in_spec(e.efficiency, "esc.efficiency");
+  in_spec(e.idle_power_W, "esc.idle_power_W");
+  in_spec(e.thermal_resistance_K_per_W, "esc.thermal_resistance_K_per_W");
+  in_spec(e.thermal_time_constant_s, "esc.thermal_time_constant_s");
+  in_spec(e.ambient_K, "esc.ambient_K");
   const BatteryParams& bat = e.battery;
-  positive(bat.voltage_empty_V, 1e3, "esc.battery.voltage_empty_V");
+  in_spec(bat.voltage_empty_V, "esc.battery.voltage_empty_V");
   require(std::isfinite(bat.voltage_full_V) && bat.voltage_full_V > bat.voltage_empty_V,
           "esc.battery.voltage_full_V", "must exceed voltage_empty_V");
-  positive(bat.capacity_Ah, 1e3, "esc.battery.capacity_Ah");
-  in_range(bat.internal_resistance_ohm, 0.0, 10.0, "esc.battery.internal_resistance_ohm");
-  in_range(bat.initial_soc, 0.0, 1.0, "esc.battery.initial_soc");
+  in_spec(bat.capacity_Ah, "esc.battery.capacity_Ah");
+  in_spec(bat.internal_resistance_ohm, "esc.battery.internal_resistance_ohm");
+  in_spec(bat.initial_soc, "esc.battery.initial_soc");
 
   for (size_t i = 0; i < w.ground_station.size(); ++i) {
     const GroundStationCommand& c = w.ground_station[i];
@@ -250,8 +259,8 @@ void validate_world(const World& w) {
     require(i == 0 || c.t_us >= w.ground_station[i - 1].t_us, b + ".t_s", "times must be non-decreasing");
     if (c.f_v_W_N) finite3(*c.f_v_W_N, b + ".f_v_W_N");
     if (c.p_ref_W_m) finite3(*c.p_ref_W_m, b + ".p_ref_W_m");
-    if (c.yaw_ref_rad) in_range(*c.yaw_ref_rad, -10.0, 10.0, b + ".yaw_rad");
-    if (c.force_limit_N) positive(*c.force_limit_N, 1e4, b + ".force_limit_N");
+    if (c.yaw_ref_rad) in_spec(*c.yaw_ref_rad, b + ".yaw_rad");
+    if (c.force_limit_N) in_spec(*c.force_limit_N, b + ".force_limit_N");
   }
 }
 

@@ -13,11 +13,10 @@
 #include "hil/input/input_file.hpp"
 #include "hil/input/numbers.hpp"
 #include "hil/input/yaml_document.hpp"
+#include "hil/plant/world_keys.hpp"
 
 namespace hil::plant {
 namespace {
-
-using Keys = std::initializer_list<const char*>;
 
 class Loader {
  public:
@@ -29,12 +28,13 @@ class Loader {
   World load(const std::string& text);
 
  private:
-  // One YAML mapping: its entries by key, checked against the allowed keys on construction.
+  // One YAML mapping: its entries by key, checked on construction against the keys the key table
+  // (world_keys.hpp) allows under its path.
   class Map {
    public:
-    Map(Loader& l, const YAML::Node& node, std::string path, Keys allowed,
-        std::span<const std::string_view> skipped = {})
+    Map(Loader& l, const YAML::Node& node, std::string path, std::span<const std::string_view> skipped = {})
         : l_(l), path_(std::move(path)) {
+      const std::vector<std::string_view> allowed = world_keys_under(path_);
       if (!node.IsMap())
         l.fail(l.at(node, path_), path_.empty() ? "(top level)" : path_, "expected a mapping");
       for (const auto& kv : node) {
@@ -42,9 +42,13 @@ class Loader {
           l.fail(kv.first.Mark(), path_.empty() ? "(top level)" : path_, "keys must be plain names");
         const std::string key = kv.first.Scalar();
         if (std::find(skipped.begin(), skipped.end(), key) != skipped.end()) continue;
-        bool ok = false;
-        for (const char* a : allowed) ok = ok || key == a;
-        if (!ok) l.fail(kv.first.Mark(), join(key), "unknown key");
+        if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+          std::vector<std::string_view> names = allowed;  // a skipped (foreign) key may be meant too
+          names.insert(names.end(), skipped.begin(), skipped.end());
+          const std::string near = closest_name(key, names);
+          l.fail(kv.first.Mark(), join(key),
+                 near.empty() ? "unknown key" : "unknown key (did you mean '" + near + "'?)");
+        }
         if (entries_.count(key)) l.fail(kv.first.Mark(), join(key), "duplicate key");
         entries_.emplace(key, std::make_pair(kv.first, kv.second));
       }
@@ -346,9 +350,7 @@ void Loader::wall(Map m, WallParams* wall, int64_t) {
   m.num("friction_slip_m_s", &wall->friction_slip_m_s);
   m.num("friction_viscous_N_s_m", &wall->friction_viscous_N_s_m);
   if (const YAML::Node* n = m.get("ft_sensor")) {
-    static constexpr Keys kWallFt = {"rate_hz",    "bandwidth_hz", "bias",       "noise_std",
-                                     "resolution", "range",        "origin_W_m", "x_hint_W"};
-    Map s(*this, *n, m.join("ft_sensor"), kWallFt);
+    Map s(*this, *n, m.join("ft_sensor"));
     FtSensorParams p;
     ft(s, &p);
     wall->ft_sensor = p;
@@ -492,8 +494,7 @@ void Loader::esc(Map m, EscParams* p) {
   m.num("thermal_time_constant_s", &p->thermal_time_constant_s);
   m.num("ambient_K", &p->ambient_K);
   if (const YAML::Node* n = m.get("battery")) {
-    Map b(*this, *n, m.join("battery"),
-          {"voltage_full_V", "voltage_empty_V", "capacity_Ah", "internal_resistance_ohm", "initial_soc"});
+    Map b(*this, *n, m.join("battery"));
     b.num("voltage_full_V", &p->battery.voltage_full_V);
     b.num("voltage_empty_V", &p->battery.voltage_empty_V);
     b.num("capacity_Ah", &p->battery.capacity_Ah);
@@ -555,27 +556,16 @@ World Loader::load(const std::string& text) {
     validate_world(w);
     return w;
   }
-  Map top(*this, root, "",
-          {"seed", "duration_s", "duration_us", "physics", "vehicle", "initial", "walls", "pushes",
-           "hand_ft_sensor", "imu", "mocap", "esc", "ground_station"},
-          foreign_);
+  Map top(*this, root, "", foreign_);
   if (const YAML::Node* n = top.get("seed")) w.seed = as_uint(*n, "seed");
   top.time("duration", &w.duration_us);
   // Sections in dependency order (the initial state may refer to the vehicle: "hover").
-  if (const YAML::Node* n = top.get("physics"))
-    physics(Map(*this, *n, "physics", {"dt_us", "gravity_m_s2"}), &w);
+  if (const YAML::Node* n = top.get("physics")) physics(Map(*this, *n, "physics"), &w);
   if (const YAML::Node* n = top.get("vehicle")) {
-    vehicle(Map(*this, *n, "vehicle",
-                {"preset", "mass_kg", "inertia_diag_kg_m2", "arm_length_m", "rotor_positions_B_m",
-                 "rotor_spin", "k_f_N_per_rad2_s2", "moment_constant_m", "omega_max_rad_s", "tau_up_s",
-                 "tau_down_s", "rotor_inertia_kg_m2", "drag_linear_N_s_m", "drag_quadratic_N_s2_m2",
-                 "drag_angular_N_m_s", "probe_B_m", "extra_contact_points_B_m"}),
-            &w.vehicle);
+    vehicle(Map(*this, *n, "vehicle"), &w.vehicle);
   }
   if (const YAML::Node* n = top.get("initial")) {
-    initial(Map(*this, *n, "initial",
-                {"p_WB_W_m", "q_WB_wxyz", "rpy_deg", "v_WB_W_m_s", "w_WB_B_rad_s", "rotor_speed_rad_s"}),
-            &w);
+    initial(Map(*this, *n, "initial"), &w);
   }
   if (const YAML::Node* n = top.get("walls")) {
     for (size_t i = 0; i < seq(*n, "walls").size(); ++i) {
@@ -583,10 +573,7 @@ World Loader::load(const std::string& text) {
       const YAML::Node e = element(*n, "walls", i);
       marks_[path] = at(e, path);
       WallParams wall;
-      this->wall(Map(*this, e, path,
-                     {"name", "point_W_m", "normal_W", "stiffness_N_per_m", "damping_N_s_per_m2", "exponent",
-                      "friction_mu", "friction_slip_m_s", "friction_viscous_N_s_m", "ft_sensor"}),
-                 &wall, w.dt_us);
+      this->wall(Map(*this, e, path), &wall, w.dt_us);
       w.walls.push_back(wall);
     }
   }
@@ -596,17 +583,12 @@ World Loader::load(const std::string& text) {
       const YAML::Node e = element(*n, "pushes", i);
       marks_[path] = at(e, path);
       PushParams p;
-      push(Map(*this, e, path,
-               {"profile", "start_s", "start_us", "duration_s", "duration_us", "ramp_s", "ramp_us",
-                "magnitude_N", "direction", "frame", "point_B_m", "csv", "measured_by_hand_sensor"}),
-           &p);
+      push(Map(*this, e, path), &p);
       w.pushes.push_back(p);
     }
   }
   if (const YAML::Node* n = top.get("hand_ft_sensor")) {
-    static constexpr Keys kHandFt = {"rate_hz", "bandwidth_hz", "bias", "noise_std",
-                                     "range",   "resolution",   "frame"};
-    Map m(*this, *n, "hand_ft_sensor", kHandFt);
+    Map m(*this, *n, "hand_ft_sensor");
     HandFtParams h;
     ft(m, &h.sensor);
     if (const YAML::Node* f = m.get("frame")) {
@@ -619,21 +601,13 @@ World Loader::load(const std::string& text) {
     w.hand_ft = h;
   }
   if (const YAML::Node* n = top.get("imu")) {
-    imu(Map(*this, *n, "imu",
-            {"rate_hz", "gyro_noise_density", "gyro_bias_rad_s", "gyro_range_rad_s", "accel_noise_density",
-             "accel_bias_m_s2", "accel_range_m_s2"}),
-        &w.imu);
+    imu(Map(*this, *n, "imu"), &w.imu);
   }
   if (const YAML::Node* n = top.get("mocap")) {
-    mocap(Map(*this, *n, "mocap",
-              {"rate_hz", "latency_us", "latency_s", "position_noise_m", "attitude_noise_rad"}),
-          &w.mocap);
+    mocap(Map(*this, *n, "mocap"), &w.mocap);
   }
   if (const YAML::Node* n = top.get("esc")) {
-    esc(Map(*this, *n, "esc",
-            {"timeout_us", "timeout_s", "status_rate_hz", "efficiency", "idle_power_W",
-             "thermal_resistance_K_per_W", "thermal_time_constant_s", "ambient_K", "battery"}),
-        &w.esc);
+    esc(Map(*this, *n, "esc"), &w.esc);
   }
   if (const YAML::Node* n = top.get("ground_station")) {
     for (size_t i = 0; i < seq(*n, "ground_station").size(); ++i) {
@@ -641,9 +615,7 @@ World Loader::load(const std::string& text) {
       const YAML::Node e = element(*n, "ground_station", i);
       marks_[path] = at(e, path);
       GroundStationCommand c;
-      gs_command(Map(*this, e, path,
-                     {"t_s", "t_us", "arm", "mode", "f_v_W_N", "p_ref_W_m", "yaw_rad", "force_limit_N"}),
-                 &c);
+      gs_command(Map(*this, e, path), &c);
       w.ground_station.push_back(c);
     }
   }

@@ -13,7 +13,9 @@
 
 #include "hil/control/params.hpp"
 #include "hil/dronecan/dsdl.hpp"
+#include "hil/plant/world_keys.hpp"
 #include "metrics.hpp"
+#include "scenario_keys.hpp"
 
 namespace {
 
@@ -58,6 +60,34 @@ std::string text_cell(std::string_view s) {
       out += c;
   }
   return out;
+}
+
+// One row of a key table: key, type, unit, range, default, meaning.
+std::string key_row(std::string_view key, std::string_view type, std::string_view unit,
+                    const std::string& range, const std::string& def, std::string_view meaning) {
+  return "| `" + std::string(key) + "` | " + std::string(type) + " | " +
+         (unit.empty() ? "-" : text_cell(unit)) + " | " + text_cell(range) + " | " + text_cell(def) + " | " +
+         text_cell(meaning) + " |\n";
+}
+
+constexpr const char* kKeyHeader =
+    "| key | type | unit | range | default | meaning |\n"
+    "|---|---|---|---|---|---|\n";
+
+std::string scenario_keys_table() {
+  namespace h = hil::harness;
+  std::string s = kKeyHeader;
+  for (const h::ScenarioKey& k : h::scenario_keys())
+    s += key_row(k.key, k.type, k.unit, h::scenario_key_range(k), h::scenario_key_default(k), k.description);
+  return s;
+}
+
+std::string world_keys_table() {
+  namespace p = hil::plant;
+  std::string s = kKeyHeader;
+  for (const p::WorldKey& k : p::world_keys())
+    s += key_row(k.key, k.type, k.unit, p::world_key_range(k), p::world_key_default(k), k.description);
+  return s;
 }
 
 std::string metrics_table() {
@@ -140,6 +170,19 @@ std::string document(const std::filesystem::path& src) {
          "parameter\n"
          "file ([controller.md](controller.md#parameters)) and `hil-controller --print-params` use it.\n\n" +
          params_table() +
+         "\n## Scenario keys\n\n"
+         "The harness's own keys of a scenario file (`harness/src/scenario_keys.cpp`, the table the "
+         "scenario\n"
+         "loader takes its ranges, defaults and allowed keys from; [scenarios.md](scenarios.md)). An element "
+         "of\n"
+         "a list is written `expect[].metric`. `hil check --explain KEY` prints one entry.\n\n" +
+         scenario_keys_table() +
+         "\n## World keys\n\n"
+         "The world keys, in a scenario or a plant world file (`plant/src/world_keys.cpp`, the table the\n"
+         "world loader takes its allowed keys from and whose intervals `validate_world` enforces; the\n"
+         "defaults are read from a default-constructed world). A time `X_s` may be given as `X_us`\n"
+         "(integer microseconds) instead, never both.\n\n" +
+         world_keys_table() +
          "\n## Metrics\n\n"
          "The built-in metrics an expectation may name (`metric:`), from the metric registry\n"
          "(`harness/src/metrics.cpp`) that `hil check`, `hil run` and `hil judge` use. *needs*: what the\n"

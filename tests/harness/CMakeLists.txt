@@ -115,6 +115,11 @@ add_test(NAME harness.cli_exit_codes
                  $<TARGET_FILE:hil-controller>)
 set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
 
+# hil check --explain KEY: the entry of docs/reference.md for one key or metric.
+add_test(NAME harness.check_explain
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_explain.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/docs/reference.md)
+set_tests_properties(harness.check_explain PROPERTIES LABELS "harness;cli;docs" TIMEOUT 60)
+
 # No simbus segment outlives its processes: SIGKILL of each process of a run, named buses, hil gcs.
 add_test(NAME harness.simbus_leftovers
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/simbus_leftovers.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml

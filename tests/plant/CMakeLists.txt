@@ -10,7 +10,7 @@ hil_add_gtest(test_plant_no_alloc SOURCES test_no_alloc.cpp LIBS hil_plant_model
 target_include_directories(test_plant_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
 
 hil_add_gtest(test_plant_world
-  SOURCES test_world_file.cpp
+  SOURCES test_world_file.cpp test_world_keys.cpp
   LIBS hil_plant_world
   LABELS plant)
 target_compile_definitions(test_plant_world PRIVATE HIL_PLANT_WORLDS_DIR="${PROJECT_SOURCE_DIR}/plant/worlds")

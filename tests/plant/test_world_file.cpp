@@ -68,8 +68,8 @@ TEST(PlantWorldFile, EmptyFileGivesTheDefaults) {
 
 TEST(PlantWorldFile, UnknownKeysNameFileLineColumnAndPath) {
   EXPECT_EQ(error_of("walls:\n  - stiffnes_N_per_m: 5\n"),
-            "w.yaml:2:5: walls[0].stiffnes_N_per_m: unknown key");
-  EXPECT_EQ(error_of("seed: 1\nimus: {}\n"), "w.yaml:2:1: imus: unknown key");
+            "w.yaml:2:5: walls[0].stiffnes_N_per_m: unknown key (did you mean 'stiffness_N_per_m'?)");
+  EXPECT_EQ(error_of("seed: 1\nimus: {}\n"), "w.yaml:2:1: imus: unknown key (did you mean 'imu'?)");
   EXPECT_EQ(error_of("esc:\n  battery:\n    volts: 3\n"), "w.yaml:3:5: esc.battery.volts: unknown key");
   EXPECT_EQ(error_of("seed: 1\nseed: 2\n"), "w.yaml:2:1: seed: duplicate key");
 }
