@@ -477,6 +477,24 @@ void add_derived_series(const Scenario& sc, SeriesTable& decoded) {
   decoded["ctl_fext_normal_N"] = std::move(out);
 }
 
+std::vector<std::string> bus_signal_names(const Scenario& sc) {
+  std::vector<std::string> n{"ctl_mode", "ctl_armed", "ctl_failsafe_action", "ctl_failsafe_reason"};
+  for (const char* a : {"x", "y", "z"}) n.push_back(std::string("ctl_vm_") + a + "_m");
+  for (const char* a : {"x", "y", "z"}) n.push_back(std::string("ctl_vm_v") + a + "_m_s");
+  for (const char* a : {"x", "y", "z"}) n.push_back(std::string("ctl_fext_") + a + "_N");
+  auto wrench = [&](const std::string& prefix) {
+    for (const char* a : {"x", "y", "z"}) n.push_back(prefix + "f" + a + "_N");
+    for (const char* a : {"x", "y", "z"}) n.push_back(prefix + "t" + a + "_N_m");
+  };
+  int sensors = 0;
+  for (const auto& w : sc.world.walls)
+    if (w.ft_sensor) wrench("ft" + std::to_string(sensors++) + "_");
+  if (sc.world.hand_ft) wrench("hand_");
+  for (int i = 0; i < 4; ++i) n.push_back("esc_cmd" + std::to_string(i) + "_bus");
+  if (sensed_wall(sc)) n.emplace_back("ctl_fext_normal_N");
+  return n;
+}
+
 bool is_bus_signal(std::string_view name) {
   auto digits_then = [&](std::size_t from, std::string_view rest) {
     std::size_t i = from;

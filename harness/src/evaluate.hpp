@@ -88,6 +88,11 @@ void add_derived_series(const Scenario& sc, SeriesTable& decoded);
 /// hand_*, esc_cmd<i>_bus.
 [[nodiscard]] bool is_bus_signal(std::string_view name);
 
+/// The names decode_bus_series and add_derived_series give a run of this scenario: the controller's
+/// State (ctl_*), the F/T sensors of the walls that have one (ft<i>_*) and of the hand tool (hand_*),
+/// the ESC commands (esc_cmd<i>_bus), and ctl_fext_normal_N with a sensed wall.
+[[nodiscard]] std::vector<std::string> bus_signal_names(const Scenario& sc);
+
 /// What an expectation needs beyond a bus log (nullopt: the bus signals, the scenario and the bus
 /// summary are enough): "the plant's ground truth", "a counter of the processes' reports", "the
 /// run's fault record". hil judge lists those as not judgeable.

@@ -18,8 +18,10 @@
 #include "hil/controller_node/node.hpp"
 #include "hil/input/yaml_document.hpp"
 #include "hil/plant/world_file.hpp"
+#include "hil/plant/world_keys.hpp"
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/options.hpp"
+#include "hil/plant_app/telemetry.hpp"
 #include "metrics.hpp"
 #include "scenario_keys.hpp"
 
@@ -268,8 +270,23 @@ std::pair<int64_t, int64_t> read_window(MapReader& e, int64_t duration_us) {
   return {to_us(t0), to_us(t1)};
 }
 
+/// An expectation's metric must be a built-in metric or a signal the run records: refused at its
+/// line, with the closest name.
+void check_metric_exists(MapReader& e, const std::string& metric, const std::vector<std::string>& signals) {
+  if (is_builtin_metric(metric) || std::find(signals.begin(), signals.end(), metric) != signals.end()) return;
+  std::vector<std::string_view> names;
+  for (const MetricDef& m : metric_registry()) names.push_back(m.name);
+  names.insert(names.end(), signals.begin(), signals.end());
+  const std::string near = plant::closest_name(metric, names);
+  e.fail("metric",
+         "no built-in metric or signal '" + metric + "' in this run" +
+             (near.empty() ? std::string() : "; did you mean '" + near + "'?") +
+             " (metrics: docs/reference.md; signals: the telemetry.csv columns and bus signals of this "
+             "scenario, docs/signals.md)");
+}
+
 Expectation read_expectation(const YAML::Node& n, const std::string& file, const std::string& path,
-                             int64_t duration_us) {
+                             int64_t duration_us, const std::vector<std::string>& signals) {
   MapReader e(n, file, path);
   e.only(scenario_keys_under("expect[]"));
   Expectation x;
@@ -290,6 +307,7 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   } else {
     x.metric = e.required_string("metric");
     if (x.metric.empty()) e.fail("metric", "must not be empty");
+    check_metric_exists(e, x.metric, signals);
   }
   if (e.has("equals")) {
     const YAML::Node q = e.node("equals");
@@ -422,6 +440,21 @@ void check_times_in_duration(const YAML::Node& root, const std::string& file, co
 
 std::span<const std::string_view> scenario_harness_keys() {
   return harness_keys();
+}
+
+std::vector<std::string> run_signal_names(const Scenario& sc) {
+  // The plant's truth columns (its telemetry header for this world), then the bus signals.
+  std::vector<std::string> out;
+  const std::string header = plant_app::TelemetryWriter::make_header(sc.world);
+  for (std::size_t a = 0; a <= header.size();) {
+    std::size_t b = header.find(',', a);
+    if (b == std::string::npos) b = header.size();
+    if (const std::string c = header.substr(a, b - a); c != "t_s") out.push_back(c);
+    a = b + 1;
+  }
+  const std::vector<std::string> bus = bus_signal_names(sc);
+  out.insert(out.end(), bus.begin(), bus.end());
+  return out;
 }
 
 std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs) {
@@ -591,8 +624,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   }
   if (top.has("expect")) {
     const YAML::Mark expect_at = top.key_mark("expect");
+    const std::vector<std::string> signals = run_signal_names(sc);
     for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect", &expect_at)) {
-      sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us));
+      sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us, signals));
       const Expectation& x = sc.expect.back();
       if (fault_relative(x.metric) && x.fault >= sc.faults.entries.size())
         throw InputError(x.where + ": " + path + ": metric " + x.metric + " is measured from fault " +

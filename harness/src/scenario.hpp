@@ -166,6 +166,10 @@ std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs)
 /// InputError. parse_scenario calls it with no extra arguments.
 void check_plant_setup(const Scenario& sc, const std::vector<std::string>& extra_args);
 
+/// Every signal a run of the scenario records: the plant's truth columns (telemetry.csv) and the
+/// bus signals (bus_signal_names, evaluate.hpp). An expectation may name one of them or a metric.
+[[nodiscard]] std::vector<std::string> run_signal_names(const Scenario& sc);
+
 /// The controller parameter file text for a scenario: every parameter, nested as the loader expects.
 [[nodiscard]] std::string params_yaml(const control::ParamValues& values);
 

@@ -287,9 +287,12 @@ std::string unknown_key_message(std::string_view key, const std::vector<std::str
   std::string list;
   for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
   const std::string near = plant::closest_name(key, allowed);
+  // "unknown key (did you mean 'x'?; known here: ...)", as the world loader says it.
+  std::string inside;
+  if (!near.empty()) inside = "did you mean '" + near + "'?";
+  if (!list.empty()) inside += (inside.empty() ? "" : "; ") + std::string("known here: ") + list;
   std::string m = "unknown key";
-  if (!near.empty()) m += "; did you mean '" + near + "'?";
-  if (!list.empty()) m += " (known here: " + list + ")";
+  if (!inside.empty()) m += " (" + inside + ")";
   return m;
 }
 

@@ -2,12 +2,16 @@
 // need, every registered metric is computable, and no computation names a metric the registry lacks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 #include <set>
 #include <sstream>
 
 #include "evaluate.hpp"
+#include "hil/dronecan/hil_types.hpp"
+#include "hil/dronecan/node.hpp"
+#include "hil/dronecan/standard_types.hpp"
 #include "metrics.hpp"
 #include "scenario.hpp"
 
@@ -156,4 +160,55 @@ TEST(MetricRegistry, WhatAnExpectationNeedsFollowsTheRegistry) {
       EXPECT_EQ(needs.value_or(""), to_string(m.needs)) << m.name;
     }
   }
+}
+
+TEST(RunSignals, TheBusSignalsListedAreTheOnesTheDecoderGives) {
+  // Two walls with a sensor (nodes 50 and 52), the hand tool (51), the controller's State and its
+  // ESC commands: decoding them gives exactly the names bus_signal_names lists (with
+  // ctl_fext_normal_N added by add_derived_series).
+  const Scenario sc = parse_scenario(R"(name: signals
+duration_s: 5
+walls:
+  - {point_W_m: [1, 0, 0], normal_W: [-1, 0, 0], ft_sensor: {rate_hz: 500}}
+  - {point_W_m: [0, 0, 0], normal_W: [0, 0, -1]}
+  - {point_W_m: [0, 1, 0], normal_W: [0, -1, 0], ft_sensor: {rate_hz: 500}}
+hand_ft_sensor: {rate_hz: 500}
+)",
+                                     "s.yaml", ".");
+  namespace dc = hil::dronecan;
+  std::vector<MergedFrame> frames;
+  std::array<hil::bus::CanFrame, 8> out{};
+  auto add = [&](auto& pub, const auto& msg) {
+    const auto e = pub.publish(msg, out);
+    ASSERT_TRUE(e.ok());
+    for (std::size_t i = 0; i < e.frames; ++i) frames.push_back(MergedFrame{out[i], 0});
+  };
+  dc::Publisher<dc::Wrench> w50(50, dc::Wrench::kDefaultDtid, 8, dc::Transport::kClassic);
+  dc::Publisher<dc::Wrench> w51(51, dc::Wrench::kDefaultDtid, 8, dc::Transport::kClassic);
+  dc::Publisher<dc::Wrench> w52(52, dc::Wrench::kDefaultDtid, 8, dc::Transport::kClassic);
+  dc::Publisher<dc::InteractionState> state(10, dc::InteractionState::kDefaultDtid, 8,
+                                            dc::Transport::kClassic);
+  dc::Publisher<dc::RawCommand> raw(10, dc::RawCommand::kDefaultDtid, 8, dc::Transport::kClassic);
+  add(w50, dc::Wrench{});
+  add(w51, dc::Wrench{});
+  add(w52, dc::Wrench{});
+  add(state, dc::InteractionState{});
+  dc::RawCommand c;
+  c.count = 4;
+  add(raw, c);
+  BusLogSummary summary;
+  SeriesTable decoded = decode_bus_series(frames, {"vehicle"}, summary);
+  add_derived_series(sc, decoded);
+  std::set<std::string> got, listed;
+  for (const auto& [name, series] : decoded) got.insert(name);
+  for (const std::string& n : bus_signal_names(sc)) {
+    listed.insert(n);
+    EXPECT_TRUE(is_bus_signal(n)) << n;
+  }
+  EXPECT_EQ(got, listed);
+  // run_signal_names adds the truth columns: wall 1 has no F/T truth, there is no wall 3.
+  const std::vector<std::string> all = run_signal_names(sc);
+  auto has = [&](std::string_view n) { return std::find(all.begin(), all.end(), n) != all.end(); };
+  EXPECT_TRUE(has("p_z_m") && has("wall2_ft_fz_N") && has("ft1_tz_N_m") && has("hand_fx_N"));
+  EXPECT_FALSE(has("wall1_ft_fz_N") || has("wall3_fn_N") || has("ft2_fz_N") || has("t_s"));
 }
