@@ -8,10 +8,10 @@
 // type names): at each level the longest key that matches the rest of the path wins. A list is indexed by
 // number (plant.esc_timeouts.2). A value is a number (true/false count as 1/0).
 //
-// Fault-relative metrics (scenario.cpp lists them) measure from the start of fault `fault`: its
-// at_s; for a process fault, the simulated time at which the harness saw the controller die (lockstep
-// cannot pass an unanswered sample, so that is within a sample of its last reply), else the time at
-// which it sent the signal.
+// Fault-relative metrics (the metric registry, metrics.cpp, lists them) measure from the start of
+// fault `fault`: its at_s; for a process fault, the simulated time at which the harness saw the
+// controller die (lockstep cannot pass an unanswered sample, so that is within a sample of its last
+// reply), else the time at which it sent the signal.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
