@@ -18,58 +18,47 @@
 #include "hil/controller_node/node.hpp"
 #include "hil/input/yaml_document.hpp"
 #include "hil/plant/world_file.hpp"
+#include "hil/plant/world_keys.hpp"
 #include "hil/plant_app/nodes.hpp"
 #include "hil/plant_app/options.hpp"
+#include "hil/plant_app/telemetry.hpp"
+#include "metrics.hpp"
+#include "scenario_keys.hpp"
 
 namespace hil::harness {
 namespace {
 
-constexpr std::array<std::string_view, 8> kHarnessKeys{"name",       "description", "mode",   "buses",
-                                                       "controller", "expect",      "faults", "harness"};
+/// The scenario's own top-level keys (scenario_keys.hpp); the others are the plant's world keys.
+const std::vector<std::string_view>& harness_keys() {
+  static const std::vector<std::string_view> k = scenario_keys_under("");
+  return k;
+}
 
-constexpr std::array<MetricInfo, 20> kMetrics{{
-    {"contact_force_error", "-",
-     "relative error of the mean wall F/T normal force against the closed form (K_p^r/K_p^v)|f_v|, capped by "
-     "the force bound the controller applies"},
-    {"contact_force", "N", "mean wall F/T normal force (the force the vehicle applies to the wall)"},
-    {"peak_contact_force", "N", "largest wall F/T normal force"},
-    {"max_penetration", "m",
-     "largest penetration into the wall with the F/T sensor (any wall without one; plant truth)"},
-    {"contact_losses", "-", "times the contact opened after first being made (plant truth)"},
-    {"settling_time", "s", "from first contact until the wall force stays within 5% of its final mean"},
-    {"contact_time", "s", "time of the first contact with the pressed wall within the window (plant truth)"},
-    {"force_estimate_error", "N", "RMS of the controller's estimated contact force minus the wall F/T"},
-    {"force_estimate_rel_error", "-",
-     "RMS of the controller's estimated contact force minus the F/T truth (the sensor's noiseless input), "
-     "over "
-     "the truth's mean"},
-    {"rest_displacement", "m", "displacement of the vehicle along the push, from before it to the end"},
-    {"rest_displacement_error", "-", "relative error of rest_displacement against the closed form"},
-    {"position_error", "m", "RMS distance of the vehicle from the commanded reference"},
-    // Fault metrics: times are measured from the start of fault `fault` (its at_s; for a process
-    // fault, when the harness sent the signal).
-    {"failsafe_delay", "s",
-     "from the fault to the first controller State with failsafe `reason` (and `action`, if given)"},
-    {"disarm_delay", "s", "from the fault to the first controller State that says disarmed"},
-    {"motors_off_delay", "s",
-     "from the fault to the first instant every ESC's latched command is 0 (plant truth)"},
-    {"touchdown_delay", "s",
-     "from the fault to the first contact with a floor (a wall whose normal points up)"},
-    {"touchdown_speed", "m/s",
-     "speed of the vehicle at that first floor contact (a landing is slow, a fall is not)"},
-    {"loss_of_control_delay", "s",
-     "from the fault to the first instant the vehicle is tilted more than 60 deg or hits a floor faster than "
-     "2 m/s"},
-    {"fault_applied_at", "s",
-     "simulated time at which the fault first acted (the plant's injector, or the harness's signal)"},
-    {"controller_died_at", "s",
-     "simulated time at which the harness saw hil-controller exit (none if it did not)"},
-}};
+/// The range and default of a numeric key from the key table (scenario_keys.hpp).
+const ScenarioKey& numeric_key(std::string_view path) {
+  const ScenarioKey* k = find_scenario_key(path);
+  if (k == nullptr || std::isnan(k->min))
+    throw std::logic_error("scenario key without a range: " + std::string(path));
+  return *k;
+}
+double number_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.optional_number(key, k.default_value, k.min, k.max);
+}
+int64_t int_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.optional_int(key, static_cast<int64_t>(k.default_value), static_cast<int64_t>(k.min),
+                        static_cast<int64_t>(k.max));
+}
+std::optional<double> maybe_number_key(MapReader& m, std::string_view key) {
+  const ScenarioKey& k = numeric_key(m.path_of(key));
+  return m.maybe_number(key, k.min, k.max);
+}
 
 /// Metrics measured from a fault's start (they take the `fault` key).
 bool fault_relative(std::string_view m) {
-  return m == "failsafe_delay" || m == "disarm_delay" || m == "motors_off_delay" || m == "touchdown_delay" ||
-         m == "touchdown_speed" || m == "loss_of_control_delay" || m == "fault_applied_at";
+  const MetricDef* d = find_metric(m);
+  return d != nullptr && d->fault_relative;
 }
 
 std::string dir_of(const std::string& path) {
@@ -111,8 +100,8 @@ void read_buses(MapReader& top, Scenario& sc) {
       b.fail(k, e.what());
     }
   }
-  sc.buses.bitrate = static_cast<uint32_t>(b.optional_int("bitrate", 0, 0, 16000000));
-  sc.buses.data_bitrate = static_cast<uint32_t>(b.optional_int("data_bitrate", 0, 0, 16000000));
+  sc.buses.bitrate = static_cast<uint32_t>(int_key(b, "bitrate"));
+  sc.buses.data_bitrate = static_cast<uint32_t>(int_key(b, "data_bitrate"));
   if (sc.buses.bitrate != 0 && sc.buses.bitrate < 10000)
     b.fail("bitrate", "must be 0 (no medium model) or >= 10000 bit/s");
   if (sc.buses.data_bitrate != 0 && sc.buses.data_bitrate < sc.buses.bitrate)
@@ -126,9 +115,9 @@ void read_buses(MapReader& top, Scenario& sc) {
 void read_harness(MapReader& top, Scenario& sc) {
   if (!top.has("harness")) return;
   MapReader h = top.map("harness");
-  sc.harness.stall_timeout_s = h.optional_number("stall_timeout_s", sc.harness.stall_timeout_s, 0.1, 600.0);
-  sc.harness.wall_timeout_s = h.optional_number("wall_timeout_s", 0.0, 0.0, 86400.0);
-  sc.harness.telemetry_period_us = h.optional_int("telemetry_period_us", 0, 0, 1000000);
+  sc.harness.stall_timeout_s = number_key(h, "stall_timeout_s");
+  sc.harness.wall_timeout_s = number_key(h, "wall_timeout_s");
+  sc.harness.telemetry_period_us = int_key(h, "telemetry_period_us");
   if (sc.harness.telemetry_period_us > 0 && sc.world.dt_us > 0 &&
       sc.harness.telemetry_period_us % sc.world.dt_us != 0)
     h.fail("telemetry_period_us",
@@ -281,11 +270,25 @@ std::pair<int64_t, int64_t> read_window(MapReader& e, int64_t duration_us) {
   return {to_us(t0), to_us(t1)};
 }
 
+/// An expectation's metric must be a built-in metric or a signal the run records: refused at its
+/// line, with the closest name.
+void check_metric_exists(MapReader& e, const std::string& metric, const std::vector<std::string>& signals) {
+  if (is_builtin_metric(metric) || std::find(signals.begin(), signals.end(), metric) != signals.end()) return;
+  std::vector<std::string_view> names;
+  for (const MetricDef& m : metric_registry()) names.push_back(m.name);
+  names.insert(names.end(), signals.begin(), signals.end());
+  const std::string near = plant::closest_name(metric, names);
+  e.fail("metric",
+         "no built-in metric or signal '" + metric + "' in this run" +
+             (near.empty() ? std::string() : "; did you mean '" + near + "'?") +
+             " (metrics: docs/reference.md; signals: the telemetry.csv columns and bus signals of this "
+             "scenario, docs/signals.md)");
+}
+
 Expectation read_expectation(const YAML::Node& n, const std::string& file, const std::string& path,
-                             int64_t duration_us) {
+                             int64_t duration_us, const std::vector<std::string>& signals) {
   MapReader e(n, file, path);
-  e.only({"name", "metric", "counter", "stat", "window_s", "min", "max", "near", "tol", "relative", "equals",
-          "reason", "action", "fault"});
+  e.only(scenario_keys_under("expect[]"));
   Expectation x;
   x.where = where(file, n);
   if (e.has("metric") && e.has("counter"))
@@ -304,12 +307,14 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   } else {
     x.metric = e.required_string("metric");
     if (x.metric.empty()) e.fail("metric", "must not be empty");
+    check_metric_exists(e, x.metric, signals);
   }
   if (e.has("equals")) {
     const YAML::Node q = e.node("equals");
     if (q.IsScalar() && q.Tag() != "!" && !q.Scalar().empty() &&
         (std::isdigit(static_cast<unsigned char>(q.Scalar()[0])) || q.Scalar()[0] == '-')) {
-      x.equals = read_number(q, file, e.path_of("equals"), -1e15, 1e15);
+      const ScenarioKey& eq = numeric_key("expect[].equals");
+      x.equals = read_number(q, file, e.path_of("equals"), eq.min, eq.max);
     } else if (q.IsScalar()) {
       x.equals_counter = q.Scalar();
       const std::string root = x.equals_counter.substr(0, x.equals_counter.find('.'));
@@ -342,7 +347,9 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   if (e.has("fault")) {
     if (!fault_relative(x.metric))
       e.fail("fault", "'fault' belongs to the metrics measured from a fault (failsafe_delay, ...)");
-    x.fault = static_cast<std::size_t>(e.required_int("fault", 0, 1000));
+    const ScenarioKey& f = numeric_key("expect[].fault");
+    x.fault = static_cast<std::size_t>(
+        e.required_int("fault", static_cast<int64_t>(f.min), static_cast<int64_t>(f.max)));
   }
   if (e.has("stat")) {
     const std::string s = e.required_enum("stat", {"mean", "max", "min", "final", "std", "rms", "max_abs"});
@@ -352,12 +359,13 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
       e.fail("stat", "'" + x.metric + "' is a built-in metric: it takes no stat (stat is for signals)");
   }
   std::tie(x.t0_us, x.t1_us) = read_window(e, duration_us);
-  x.min = e.maybe_number("min", -1e12, 1e12);
-  x.max = e.maybe_number("max", -1e12, 1e12);
-  x.near = e.maybe_number("near", -1e12, 1e12);
+  x.min = maybe_number_key(e, "min");
+  x.max = maybe_number_key(e, "max");
+  x.near = maybe_number_key(e, "near");
   if (x.near) {
     if (!e.has("tol")) e.fail("near", "'near' needs 'tol' (absolute, or a fraction with relative: true)");
-    x.tol = e.required_number("tol", 0.0, 1e12);
+    const ScenarioKey& tol = numeric_key("expect[].tol");
+    x.tol = e.required_number("tol", tol.min, tol.max);
     x.relative = e.optional_bool("relative", false);
     if (x.relative && *x.near == 0.0) e.fail("relative", "a relative tolerance needs near != 0");
     if (x.min || x.max) e.fail("near", "give either near/tol or min/max, not both");
@@ -430,21 +438,28 @@ void check_times_in_duration(const YAML::Node& root, const std::string& file, co
 
 }  // namespace
 
-std::span<const MetricInfo> builtin_metrics() {
-  return kMetrics;
-}
-
-bool is_builtin_metric(std::string_view name) {
-  return std::any_of(kMetrics.begin(), kMetrics.end(), [&](const MetricInfo& m) { return m.name == name; });
-}
-
 std::span<const std::string_view> scenario_harness_keys() {
-  return kHarnessKeys;
+  return harness_keys();
+}
+
+std::vector<std::string> run_signal_names(const Scenario& sc) {
+  // The plant's truth columns (its telemetry header for this world), then the bus signals.
+  std::vector<std::string> out;
+  const std::string header = plant_app::TelemetryWriter::make_header(sc.world);
+  for (std::size_t a = 0; a <= header.size();) {
+    std::size_t b = header.find(',', a);
+    if (b == std::string::npos) b = header.size();
+    if (const std::string c = header.substr(a, b - a); c != "t_s") out.push_back(c);
+    a = b + 1;
+  }
+  const std::vector<std::string> bus = bus_signal_names(sc);
+  out.insert(out.end(), bus.begin(), bus.end());
+  return out;
 }
 
 std::vector<std::string> plant_setup_args(const Scenario& sc, bool external_gcs) {
   std::vector<std::string> a;
-  for (std::string_view k : kHarnessKeys) a.insert(a.end(), {"--world-skip-key", std::string(k)});
+  for (std::string_view k : harness_keys()) a.insert(a.end(), {"--world-skip-key", std::string(k)});
   a.insert(a.end(), {"--world-dir", sc.dir_abs});
   a.insert(a.end(), {"--seed", std::to_string(sc.world.seed)});
   char stall[32];
@@ -553,7 +568,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   // the very same text (world.yaml in the run folder is a copy of this file).
   sc.world_text = text;
   try {
-    sc.world = plant::parse_world(text, file, dir, kHarnessKeys);
+    sc.world = plant::parse_world(text, file, dir, harness_keys());
   } catch (const plant::WorldFileError& e) {
     throw InputError(e.what());
   }
@@ -573,7 +588,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   MapReader top(root, file, "");
   for (const auto& kv : root) {
     const std::string& k = kv.first.Scalar();
-    if (std::find(kHarnessKeys.begin(), kHarnessKeys.end(), k) == kHarnessKeys.end()) (void)top.node(k);
+    if (std::find(harness_keys().begin(), harness_keys().end(), k) == harness_keys().end()) (void)top.node(k);
   }
   sc.name = top.required_string("name");
   if (!valid_name(sc.name))
@@ -609,8 +624,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   }
   if (top.has("expect")) {
     const YAML::Mark expect_at = top.key_mark("expect");
+    const std::vector<std::string> signals = run_signal_names(sc);
     for (const auto& [n, path] : read_sequence(top.node("expect"), file, "expect", &expect_at)) {
-      sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us));
+      sc.expect.push_back(read_expectation(n, file, path, sc.world.duration_us, signals));
       const Expectation& x = sc.expect.back();
       if (fault_relative(x.metric) && x.fault >= sc.faults.entries.size())
         throw InputError(x.where + ": " + path + ": metric " + x.metric + " is measured from fault " +

@@ -1,8 +1,10 @@
 // docs_reference SOURCE_DIR [--write]: the generated reference tables of docs/reference.md, from the
 // code itself: every controller parameter (the parameter table, params.hpp), the failsafe reasons and
-// actions (failsafe_codes.hpp) and every message and service of the project's DSDL (bus/dsdl/, parsed
-// by the project's DSDL parser: identifiers, signatures, sizes, fields). Without --write it compares
-// the file with what it would write and exits 1 naming the first differing line (ctest
+// actions (failsafe_codes.hpp), the scenario and world keys (scenario_keys.cpp, world_keys.cpp), every
+// metric of the harness's registry (harness/src/metrics.hpp) and every message and service of the
+// project's DSDL (bus/dsdl/, parsed by the project's DSDL parser: identifiers, signatures, sizes,
+// fields). Without --write it compares the file with what it would write and exits 1 naming the first
+// differing line (ctest
 // docs.reference: the docs drifted from the code); with --write it rewrites the file.
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,9 @@
 #include "hil/control/params.hpp"
 #include "hil/dronecan/dsdl.hpp"
 #include "hil/dronecan/failsafe_codes.hpp"
+#include "hil/plant/world_keys.hpp"
+#include "metrics.hpp"
+#include "scenario_keys.hpp"
 
 namespace {
 
@@ -63,6 +68,65 @@ std::string failsafe_table() {
   return s;
 }
 
+// Markdown table text with <, > shown as such (not taken as HTML: "ft<i>_fz_N").
+std::string text_cell(std::string_view s) {
+  std::string out;
+  for (char c : cell(s)) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+// One row of a key table: key, type, unit, range, default, meaning.
+std::string key_row(std::string_view key, std::string_view type, std::string_view unit,
+                    const std::string& range, const std::string& def, std::string_view meaning) {
+  return "| `" + std::string(key) + "` | " + std::string(type) + " | " +
+         (unit.empty() ? "-" : text_cell(unit)) + " | " + text_cell(range) + " | " + text_cell(def) + " | " +
+         text_cell(meaning) + " |\n";
+}
+
+constexpr const char* kKeyHeader =
+    "| key | type | unit | range | default | meaning |\n"
+    "|---|---|---|---|---|---|\n";
+
+std::string scenario_keys_table() {
+  namespace h = hil::harness;
+  std::string s = kKeyHeader;
+  for (const h::ScenarioKey& k : h::scenario_keys())
+    s += key_row(k.key, k.type, k.unit, h::scenario_key_range(k), h::scenario_key_default(k), k.description);
+  return s;
+}
+
+std::string world_keys_table() {
+  namespace p = hil::plant;
+  std::string s = kKeyHeader;
+  for (const p::WorldKey& k : p::world_keys())
+    s += key_row(k.key, k.type, k.unit, p::world_key_range(k), p::world_key_default(k), k.description);
+  return s;
+}
+
+std::string metrics_table() {
+  namespace h = hil::harness;
+  std::string s =
+      "| metric | unit | needs | window | reads | messages | meaning |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const h::MetricDef& m : h::metric_registry()) {
+    const std::string window = m.fault_relative ? "from fault `fault`"
+                               : m.windowed     ? "window_s"
+                                                : "whole run";
+    s += "| `" + std::string(m.name) + "` | " + cell(m.unit) + " | " + std::string(h::to_string(m.needs)) +
+         " | " + window + " | " + text_cell(m.signals) + " | " +
+         (m.messages.empty() ? std::string("-") : cell(m.messages)) + " | " + text_cell(m.description) +
+         " |\n";
+  }
+  return s;
+}
+
 std::string field_text(const dsdl::Field& f) {
   std::string t;
   switch (f.category) {
@@ -75,7 +139,9 @@ std::string field_text(const dsdl::Field& f) {
   }
   if (f.truncated) t.insert(0, "truncated ");
   if (f.array != dsdl::ArrayMode::kNone)
-    t.append(f.array == dsdl::ArrayMode::kStatic ? "[" : "[<=").append(std::to_string(f.array_max)).append("]");
+    t.append(f.array == dsdl::ArrayMode::kStatic ? "[" : "[<=")
+        .append(std::to_string(f.array_max))
+        .append("]");
   if (!f.name.empty()) t.append(" ").append(f.name);
   return t;
 }
@@ -135,6 +201,26 @@ std::string document(const std::filesystem::path& src) {
          "11 to 63 free;\n"
          "a scenario's `reason:` and `action:` and result.json's events use these names.\n\n" +
          failsafe_table() +
+         "\n## Scenario keys\n\n"
+         "The harness's own keys of a scenario file (`harness/src/scenario_keys.cpp`, the table the "
+         "scenario\n"
+         "loader takes its ranges, defaults and allowed keys from; [scenarios.md](scenarios.md)). An element "
+         "of\n"
+         "a list is written `expect[].metric`. `hil check --explain KEY` prints one entry.\n\n" +
+         scenario_keys_table() +
+         "\n## World keys\n\n"
+         "The world keys, in a scenario or a plant world file (`plant/src/world_keys.cpp`, the table the\n"
+         "world loader takes its allowed keys from and whose intervals `validate_world` enforces; the\n"
+         "defaults are read from a default-constructed world). A time `X_s` may be given as `X_us`\n"
+         "(integer microseconds) instead, never both.\n\n" +
+         world_keys_table() +
+         "\n## Metrics\n\n"
+         "The built-in metrics an expectation may name (`metric:`), from the metric registry\n"
+         "(`harness/src/metrics.cpp`) that `hil check`, `hil run` and `hil judge` use. *needs*: what the\n"
+         "value is computed from (bus signals only: `hil judge` can judge it from a vehicle's candump log);\n"
+         "*reads*: the series ([signals.md](signals.md)); *messages*: the DroneCAN messages those come "
+         "from.\n\n" +
+         metrics_table() +
          "\n## Messages and services of the project's DSDL\n\n"
          "Every definition under `bus/dsdl/` ([dronecan.md](dronecan.md)): its default data type ID, data "
          "type\n"

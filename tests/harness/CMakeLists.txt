@@ -5,6 +5,10 @@ add_test(NAME harness.cli_unknown_verb_exits_2 COMMAND sh -c "$<TARGET_FILE:hil>
 set_tests_properties(harness.cli_unknown_verb_exits_2 PROPERTIES LABELS "harness;cli")
 
 hil_add_gtest(test_harness_core SOURCES test_harness_core.cpp LIBS hil_harness_core LABELS harness)
+# The metric registry: registered once, computable, and nothing computed outside it (the test reads
+# the computations' sources).
+hil_add_gtest(test_metrics SOURCES test_metrics.cpp LIBS hil_harness_core LABELS harness)
+target_compile_definitions(test_metrics PRIVATE HIL_HARNESS_SRC_DIR="${CMAKE_SOURCE_DIR}/harness/src")
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
@@ -112,6 +116,11 @@ add_test(NAME harness.cli_exit_codes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
                  $<TARGET_FILE:hil-controller> ${CMAKE_CURRENT_BINARY_DIR}/cli-exit-codes)
 set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
+
+# hil check --explain KEY: the entry of docs/reference.md for one key or metric.
+add_test(NAME harness.check_explain
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_explain.sh $<TARGET_FILE:hil> ${CMAKE_SOURCE_DIR}/docs/reference.md)
+set_tests_properties(harness.check_explain PROPERTIES LABELS "harness;cli;docs" TIMEOUT 60)
 
 # No simbus segment outlives its processes: SIGKILL of each process of a run, named buses, hil gcs.
 add_test(NAME harness.simbus_leftovers
