@@ -30,7 +30,7 @@ add_library(hil_plant_model STATIC
 target_include_directories(hil_plant_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_plant_model PUBLIC Eigen3::Eigen hil_preset PRIVATE ${Simbody_LIBRARIES})
+target_link_libraries(hil_plant_model PUBLIC Eigen3::Eigen hil_preset PRIVATE ${Simbody_LIBRARIES} hil_input)
 hil_project_target(hil_plant_model)
 
 add_library(hil_plant_world STATIC src/world_file.cpp)

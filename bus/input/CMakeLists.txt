@@ -1,10 +1,12 @@
 # hil_input: how every binary reads its input files. Bounded reads of regular files (a FIFO, a device,
 # a file over its size limit is refused with a message, never read), strict numbers (decimal only,
-# in range) and YAML loaded as one document with file:line:column errors. Used by the scenario,
+# in range), YAML loaded as one document with file:line:column errors, and the nearest known name
+# for "did you mean". Used by the scenario,
 # world, parameter, fault, sweep and push-CSV loaders of all three binaries; depends on nothing of
 # the project (docs/bad-input.md lists every limit).
 add_library(hil_input STATIC
   src/input_file.cpp
+  src/nearest_name.cpp
   src/numbers.cpp
   src/yaml_document.cpp
 )

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hil/input/nearest_name.hpp"
+
 namespace hil::plant {
 namespace {
 
@@ -350,32 +352,7 @@ std::vector<std::string_view> world_keys_under(std::string_view parent_path) {
 }
 
 std::string closest_name(std::string_view name, std::span<const std::string_view> candidates) {
-  // Levenshtein distance, one row at a time.
-  auto distance = [](std::string_view a, std::string_view b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      std::size_t diag = row[0];
-      row[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j) {
-        const std::size_t up = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-        diag = up;
-      }
-    }
-    return row[b.size()];
-  };
-  const std::size_t limit = std::max<std::size_t>(1, name.size() / 3);
-  std::string_view best;
-  std::size_t best_d = limit + 1;
-  for (std::string_view c : candidates) {
-    const std::size_t d = distance(name, c);
-    if (d < best_d) {
-      best = c;
-      best_d = d;
-    }
-  }
-  return std::string(best);
+  return input::nearest_name(name, candidates, std::max<std::size_t>(1, name.size() / 3));
 }
 
 World world_key_example() {

@@ -47,5 +47,6 @@ hil_project_target(bench_simbus)
 # simbus's lifecycle: the last user removes a bus, a SIGKILLed one's segment is reclaimed.
 hil_add_gtest(test_bus_simbus_lifecycle SOURCES test_simbus_lifecycle.cpp LIBS hil_bus LABELS "bus;simbus")
 
-# hil_input: regular files within their size limit, decimal numbers, YAML as one document.
-hil_add_gtest(test_input SOURCES input/test_input.cpp LIBS hil_input LABELS "bus;input")
+# hil_input: regular files within their size limit, decimal numbers, YAML as one document, the nearest
+# known name of "did you mean".
+hil_add_gtest(test_input SOURCES input/test_input.cpp input/test_nearest_name.cpp LIBS hil_input LABELS "bus;input")

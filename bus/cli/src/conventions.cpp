@@ -6,25 +6,10 @@
 #include <cctype>
 
 #include "hil/cli/log.hpp"
+#include "hil/input/nearest_name.hpp"
 
 namespace hil::cli {
 namespace {
-
-// Levenshtein distance (insertions, deletions, substitutions).
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // Every spelling of the App's options: "--seed", "-q".
 std::vector<std::string> option_names(const CLI::App& app) {
@@ -39,18 +24,8 @@ std::vector<std::string> option_names(const CLI::App& app) {
 }  // namespace
 
 std::string nearest(std::string_view word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const std::string& c : candidates) {
-    std::size_t d = edit_distance(word, c);
-    if (word.size() >= 3 && c.rfind(word, 0) == 0)
-      d = std::min<std::size_t>(d, 1);  // a prefix: as near as one edit
-    if (d < best_d) {
-      best = c;
-      best_d = d;
-    }
-  }
-  return best;
+  const std::vector<std::string_view> views(candidates.begin(), candidates.end());
+  return input::nearest_name(word, views, 2, /*prefix_is_one_edit=*/true);
 }
 
 void add_conventions(CLI::App& app, std::string_view program) {
