@@ -408,4 +408,17 @@ std::optional<int> failsafe_reason_code(const std::string& name) {
   return std::nullopt;
 }
 
+std::optional<int> failsafe_action_code(const std::string& name) {
+  for (const dronecan::FailsafeActionInfo& a : dronecan::kFailsafeActions)
+    if (a.action != dronecan::FailsafeAction::kNone && a.name == name) return static_cast<int>(a.action);
+  return std::nullopt;
+}
+
+std::string failsafe_action_names() {
+  std::string list;
+  for (const dronecan::FailsafeActionInfo& a : dronecan::kFailsafeActions)
+    if (a.action != dronecan::FailsafeAction::kNone) list += (list.empty() ? "" : ", ") + std::string(a.name);
+  return list;
+}
+
 }  // namespace hil::harness

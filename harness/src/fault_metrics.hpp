@@ -54,6 +54,11 @@ MetricValue fault_metric(const Scenario& sc, const SeriesTable& s, const Expecta
 std::string failsafe_reason_name(int code);
 /// The code of a reason of that table, by its name; nullopt for another name.
 std::optional<int> failsafe_reason_code(const std::string& name);
+/// The code of a failsafe action of that table ("hold", "land", "disarm"; "none" excluded: no
+/// failsafe waits for it), by its name; nullopt for another name.
+std::optional<int> failsafe_action_code(const std::string& name);
+/// The names failsafe_action_code() knows, comma-separated, in code order (for error messages).
+std::string failsafe_action_names();
 
 /// Something that happened in the run, in simulated time.
 struct RunEvent {

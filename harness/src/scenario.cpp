@@ -340,10 +340,14 @@ Expectation read_expectation(const YAML::Node& n, const std::string& file, const
   }
   if (e.has("action")) {
     if (!failsafe_metric) e.fail("action", "'action' belongs to metric failsafe_delay");
-    x.action = e.required_enum("action", {"hold", "land", "disarm"});
+    // The actions of the wire's table (hil/dronecan/failsafe_codes.hpp).
+    x.action = e.required_string("action");
+    if (!failsafe_action_code(x.action))
+      e.fail("action", "must be one of " + failsafe_action_names() + " (got '" + x.action + "')");
   }
   if (failsafe_metric && x.reason.empty() && x.action.empty())
-    e.fail("metric", "failsafe_delay needs a reason (imu_silence, ...) or an action (hold, land, disarm)");
+    e.fail("metric",
+           "failsafe_delay needs a reason (imu_silence, ...) or an action (" + failsafe_action_names() + ")");
   if (e.has("fault")) {
     if (!fault_relative(x.metric))
       e.fail("fault", "'fault' belongs to the metrics measured from a fault (failsafe_delay, ...)");

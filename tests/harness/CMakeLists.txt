@@ -41,7 +41,9 @@ foreach(f ${HIL_SCENARIOS})
   endif()
   get_filename_component(n ${f} NAME_WE)
   add_test(NAME harness.scenario.${n} COMMAND hil run ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/scenario-runs/${n})
-  set_tests_properties(harness.scenario.${n} PROPERTIES LABELS "harness;scenario" TIMEOUT 600)
+  set_tests_properties(harness.scenario.${n} PROPERTIES LABELS "harness;scenario" TIMEOUT 600
+                       FIXTURES_SETUP scenario_runs)
+  list(APPEND HIL_SCENARIO_NAMES ${n})
   file(STRINGS ${f} is_realtime REGEX "^mode: realtime")
   if(is_realtime)
     # Real time is judged against the wall clock: keep the other tests off the cores meanwhile. The
@@ -49,6 +51,13 @@ foreach(f ${HIL_SCENARIOS})
     set_tests_properties(harness.scenario.${n} PROPERTIES RUN_SERIAL TRUE COST 1000)
   endif()
 endforeach()
+
+# Every scenario's outputs as the digests in golden/outputs.txt say: a change that moves an output
+# fails here, and its message tells how to regenerate the file when the move is meant.
+add_test(NAME harness.golden_outputs
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden_outputs.py ${CMAKE_CURRENT_SOURCE_DIR}/golden/outputs.txt
+                 ${CMAKE_CURRENT_BINARY_DIR}/scenario-runs ${HIL_SCENARIO_NAMES})
+set_tests_properties(harness.golden_outputs PROPERTIES LABELS "harness;scenario" FIXTURES_REQUIRED scenario_runs)
 
 # Same scenario and seed => byte-identical bus log; another seed => another log, same verdicts.
 add_test(NAME harness.determinism_fig8

@@ -4,7 +4,7 @@
 // - the failsafe reasons and actions: the DSDL's constants (hil.interaction.State) are the one table
 //   of hil/dronecan/failsafe_codes.hpp, both ways; the controller (hil/control/failsafe.hpp), the
 //   wire's text (hil_types.hpp) and the harness's names (fault_metrics.hpp, scenario `reason:`)
-//   are that table's.
+//   are that table's, and so are the actions a scenario may await (and the reference table's list).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -20,6 +20,7 @@
 #include "hil/dronecan/failsafe_codes.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/plant/world.hpp"
+#include "scenario_keys.hpp"
 
 namespace {
 
@@ -98,10 +99,25 @@ TEST(SharedFacts, EveryoneNamesTheFailsafeReasonsByTheTable) {
     EXPECT_EQ(hil::harness::failsafe_reason_name(code), row.name);
     EXPECT_EQ(hil::harness::failsafe_reason_code(std::string(row.name)), code);
   }
+  std::string awaitable;
   for (const auto& a : hil::dronecan::kFailsafeActions) {
     EXPECT_EQ(hil::control::action_name(a.action), a.name);
     EXPECT_EQ(std::string(hil::dronecan::to_string(a.action)), a.name);
+    // A scenario's `action:` (failsafe_delay) is any of them but none, by the table's name.
+    const auto code = hil::harness::failsafe_action_code(std::string(a.name));
+    if (a.action == FailsafeAction::kNone) {
+      EXPECT_FALSE(code);
+    } else {
+      EXPECT_EQ(code, static_cast<int>(a.action));
+      awaitable += (awaitable.empty() ? "" : ", ") + std::string(a.name);
+    }
   }
+  EXPECT_EQ(hil::harness::failsafe_action_names(), awaitable);
+  EXPECT_FALSE(hil::harness::failsafe_action_code("loiter"));
+  // The generated reference table states the same choices.
+  const hil::harness::ScenarioKey* key = hil::harness::find_scenario_key("expect[].action");
+  ASSERT_NE(key, nullptr);
+  EXPECT_EQ(key->rule, awaitable);
   EXPECT_EQ(hil::control::action_of(FailsafeReason::kNone), FailsafeAction::kNone);
   EXPECT_EQ(hil::harness::failsafe_reason_name(0), "none");
   // The retired codes 6 and 7 and the free ones are no reason of anyone's.

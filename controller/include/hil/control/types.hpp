@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "hil/preset/vehicle.hpp"
 
 namespace hil::control {
 
@@ -21,8 +20,8 @@ using Quat = Eigen::Quaterniond;
 using Vec4 = Eigen::Vector4d;
 using Mat4 = Eigen::Matrix4d;
 
-/// Standard gravity [m/s²] (the vehicle preset's); gravity acts along +z_W (down) in NED.
-inline constexpr double kStandardGravity = preset::kGravity_m_s2;
+// Gravity acts along +z_W (down) in NED; its value is the parameter vehicle.gravity (the vehicle
+// preset's, hil/preset/vehicle.hpp).
 
 /// Unit vector ẑ of the world frame (down).
 inline Vec3 z_hat() {
