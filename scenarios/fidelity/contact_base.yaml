@@ -17,8 +17,8 @@
 #
 # Bounds (docs/controller.md "Fidelity" has the measured values): the mean F/T force over [15, 45] s
 # within 1% of the closed form; the controller's force estimate (eq. 19) within 3% RMS of the F/T
-# truth where the force is 0.7 N or more (below, the estimate's noise floor, 0.021 N RMS, is more
-# than 3%: the run's bound is 9%); the contact never opens; penetration below 1.5 mm (2 N on the
+# truth where the force is 0.7 N or more (below, the truth's own fluctuation, 0.021 N RMS, which
+# no causal estimate follows, is more than 3%: the run's bound is 9%; docs/controller.md); the contact never opens; penetration below 1.5 mm (2 N on the
 # softest wall, 2e3 N/m, sits 1 mm deep).
 name: contact_base
 description: a virtual force presses the probe on a wall; 30 s of steady contact judged against the closed form
