@@ -36,6 +36,9 @@ VOLATILE = {
     "wall_time_s", "real_time_factor", "phases_s", "timing", "cpu_s", "cpu_user_s", "cpu_sys_s",
     "peak_rss_kB", "harness_peak_rss_kB", "rx_sleeps", "rx_spins", "rx_spin_hits", "rx_waits",
     "tx_wakeups", "getset_round_trip_us",
+    # how often a process waited on the machine: signals in a wait, a full queue, the recorder's hold
+    "rx_interrupted", "lock_recovered", "tx_held", "tx_hold_timeouts", "tx_queue_waits",
+    "tx_queue_wait_us", "tx_queue_full",
     # the host's CPUs: placement, the busy-wait chosen by their number
     "placement", "cpus", "spin_us", "spin_policy",
     # the scenario file as the command line gave it (the run folder's own paths: see strip)
@@ -43,15 +46,26 @@ VOLATILE = {
 }
 OUTPUTS = ("bus.log", "truth.csv", "telemetry.csv")
 
+# Scenarios whose bus.log is known to follow the wall clock in part, even where a few runs happen to
+# agree: the controller answers a mocap pose with frames of its IMU watchdog (State, RawCommand)
+# that the plant does not wait for, so they are stamped with whatever bus time the plant has
+# reached when they arrive (bus_off: after the restart; imu_loss: throughout the loss).
+UNTIMED_BUS = {"bus_off", "imu_loss"}
+
+
+# The checkout this script is in: scenario paths in messages (an expectation's `where`) start with it.
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
 
 def strip(value, folder):
-    """value without the VOLATILE keys, the run folder's path in strings replaced by <run>."""
+    """value without the VOLATILE keys; in strings the run folder's path replaced by <run> and then
+    the checkout's by <root> (the digests do not depend on where the checkout is)."""
     if isinstance(value, dict):
         return {k: strip(v, folder) for k, v in value.items() if k not in VOLATILE}
     if isinstance(value, list):
         return [strip(v, folder) for v in value]
     if isinstance(value, str):
-        return value.replace(folder, "<run>")
+        return value.replace(folder, "<run>").replace(ROOT, "<root>")
     return value
 
 
@@ -102,6 +116,8 @@ def write(golden, run_dirs, names):
             print(f"{n}: no result.json in every run folder", file=sys.stderr)
             return 1
         agreed = {w: d for w, d in per_run[0].items() if all(e.get(w) == d for e in per_run[1:])}
+        if n in UNTIMED_BUS:
+            agreed.pop("bus.log", None)
         if "bus.log" not in agreed:
             # What is decoded from a bus.log that follows the wall clock follows it too, even where
             # these runs happened to agree: only the plant's truth and the verdicts are kept.
