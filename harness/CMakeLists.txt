@@ -18,6 +18,7 @@ add_library(hil_harness_core STATIC
   src/process.cpp
   src/recorder.cpp
   src/run.cpp
+  src/run_stages.cpp
   src/bus_accounting.cpp
   src/json_writer.cpp
   src/evaluate.cpp
