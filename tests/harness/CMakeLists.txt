@@ -12,6 +12,8 @@ target_compile_definitions(test_metrics PRIVATE HIL_HARNESS_SRC_DIR="${CMAKE_SOU
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
+# hil run's stages that start no process, each alone (validate, prepare, merge, judge, report).
+hil_add_gtest(test_run_stages SOURCES test_run_stages.cpp LIBS hil_harness_core LABELS harness)
 # Facts shared across the bus (the vehicle preset, the failsafe codes), checked everywhere they are used.
 hil_add_gtest(test_shared_facts SOURCES test_shared_facts.cpp LIBS hil_harness_core LABELS harness)
 target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
