@@ -71,130 +71,64 @@ void check_out_dir(const std::string& out, const Expansion& ex, const std::vecto
   }
 }
 
-}  // namespace
-
-int verb_sweep(int argc, char** argv) {
-  CLI::App app{"Expand a sweep file into runs and run them in parallel (shardable); summary at the end",
-               "hil sweep"};
+// What the command line asked for (verb_sweep's option table).
+struct SweepArgs {
   std::string file, out, shard_text;
   int jobs = 0;
   bool dry = false, no_plots = false;
-  app.add_option("FILE", file, "sweep file (YAML with a top-level sweep: key)")->required();
-  app.add_option("--out", out,
-                 "output folder (default runs/<sweep>-<time>/): OUT/<run id>/ per run, OUT/summary/");
-  app.add_option("-j,--jobs", jobs, "runs at a time on this machine (default: the number of cores)")
-      ->check(CLI::Range(1, 4096));
-  app.add_option(
-      "--shard", shard_text,
-      "only shard K of N: K/N, 0-based, run i belongs to shard i mod N; or auto (from HIL_SHARD_INDEX/"
-      "HIL_SHARD_COUNT, SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or CI_NODE_INDEX)");
   std::string controller;
-  app.add_option("--controller", controller,
-                 "spawn (default), or external[=NODE_ID]: every run uses the controller already running on "
-                 "the vehicle bus (one run at a time; hil run --controller)");
-  app.add_flag("--dry-run", dry, "list the expanded runs (of the shard) and exit; writes nothing");
-  app.add_flag("--no-plots", no_plots, "no overlay plots in the summary");
   std::string submit;
   SubmitOptions so_submit;
-  app.add_option("--submit", submit,
-                 "slurm: run the sweep as a Slurm job array (one task per shard) and a report job after it; "
-                 "writes the job scripts into --out, submits them with sbatch, prints the job ids")
-      ->check(CLI::IsMember({"slurm"}));
-  app.add_option("--shards", so_submit.shards,
-                 "with --submit: shards (array tasks); default one per run, at most " +
-                     std::to_string(kDefaultMaxShards))
-      ->check(CLI::Range(1, 1000000));
-  app.add_option(
-      "--slurm-arg", so_submit.sbatch_args,
-      "with --submit slurm: one more sbatch option for both job scripts, written as an #SBATCH line "
-      "(repeatable; --slurm-arg=--partition=debug, --slurm-arg=--cpus-per-task=8)");
-  app.add_flag("--wait", so_submit.wait,
-               "with --submit: follow the jobs (squeue, else sacct) until the report job ends; print the "
-               "report; exit as it does");
-  app.add_flag("--scripts-only", so_submit.scripts_only,
-               "with --submit: write the job scripts and the sweep's files into --out, submit nothing");
-  hil::input::require_decimal_numbers(app);
-  cli::add_conventions(app, "hil sweep");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli::parse_error_exit(app, e);
+  [[nodiscard]] bool submits() const {
+    return !submit.empty() || so_submit.shards > 0 || !so_submit.sbatch_args.empty() || so_submit.wait ||
+           so_submit.scripts_only;
   }
+};
 
-  SweepSpec spec;
-  Expansion ex;
-  Shard shard;
-  try {
-    spec = load_sweep_file(file);
-    ex = expand_sweep(spec);
-    if (shard_text == "auto")
-      shard = shard_from_environment([](const char* n) { return std::getenv(n); });
-    else if (!shard_text.empty())
-      shard = parse_shard(shard_text);
-  } catch (const InputError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    spdlog::error("{}", e.what());
+// --submit: the sweep as a Slurm job array (sweep/submit.hpp). Returns the exit code.
+int submit_sweep(const SweepArgs& a, const SweepSpec& spec, const Expansion& ex) {
+  const char* clash = a.submit.empty() ? "--shards, --slurm-arg, --wait and --scripts-only need --submit"
+                      : !a.shard_text.empty() ? "--submit runs every shard: --shard is for one"
+                      : a.dry                 ? "--submit and --dry-run exclude each other"
+                      : a.jobs > 0
+                          ? "--submit: runs at a time per shard = its CPUs (--slurm-arg=--cpus-per-task=N), "
+                            "not --jobs"
+                          : nullptr;
+  if (clash != nullptr) {
+    spdlog::error("{}", clash);
     return 2;
   }
-  if (!submit.empty() || so_submit.shards > 0 || !so_submit.sbatch_args.empty() || so_submit.wait ||
-      so_submit.scripts_only) {
-    const char* clash =
-        submit.empty()        ? "--shards, --slurm-arg, --wait and --scripts-only need --submit"
-        : !shard_text.empty() ? "--submit runs every shard: --shard is for one"
-        : dry                 ? "--submit and --dry-run exclude each other"
-        : jobs > 0 ? "--submit: runs at a time per shard = its CPUs (--slurm-arg=--cpus-per-task=N), "
-                     "not --jobs"
-                   : nullptr;
-    if (clash != nullptr) {
-      spdlog::error("{}", clash);
+  for (const auto& r : ex.runs)
+    if (!r.shared_bus.empty()) {
+      spdlog::error(
+          "--submit: run {} uses the bus {}, a kernel interface of one machine: run it here with --jobs 1",
+          r.id.c_str(), r.shared_bus.c_str());
       return 2;
     }
-    for (const auto& r : ex.runs)
-      if (!r.shared_bus.empty()) {
-        spdlog::error(
-            "--submit: run {} uses the bus {}, a kernel interface of one machine: run it here with --jobs 1",
-            r.id.c_str(), r.shared_bus.c_str());
-        return 2;
-      }
-    so_submit.out = out.empty() ? default_out_dir(spec.name) : out;
-    so_submit.plots = !no_plots;
-    const char* hil_env = std::getenv("HIL");
-    so_submit.hil_exe = hil_env != nullptr && *hil_env != '\0' ? std::string(hil_env) : self_exe();
-    // A relative path with a folder in it would depend on the jobs' working folder.
-    if (so_submit.hil_exe.find('/') != std::string::npos && fs::path(so_submit.hil_exe).is_relative())
-      so_submit.hil_exe = fs::absolute(so_submit.hil_exe).lexically_normal().string();
-    return submit_to_slurm(spec, ex, so_submit);
-  }
+  SubmitOptions so_submit = a.so_submit;
+  so_submit.out = a.out.empty() ? default_out_dir(spec.name) : a.out;
+  so_submit.plots = !a.no_plots;
+  const char* hil_env = std::getenv("HIL");
+  so_submit.hil_exe = hil_env != nullptr && *hil_env != '\0' ? std::string(hil_env) : self_exe();
+  // A relative path with a folder in it would depend on the jobs' working folder.
+  if (so_submit.hil_exe.find('/') != std::string::npos && fs::path(so_submit.hil_exe).is_relative())
+    so_submit.hil_exe = fs::absolute(so_submit.hil_exe).lexically_normal().string();
+  return submit_to_slurm(spec, ex, so_submit);
+}
 
-  std::vector<std::size_t> selected;
-  for (const auto& r : ex.runs)
-    if (shard.contains(r.index)) selected.push_back(r.index);
-  const std::string shard_note = shard.whole() ? std::string()
-                                               : " (shard " + std::to_string(shard.index) + "/" +
-                                                     std::to_string(shard.count) + " from " + shard.source +
-                                                     ": " + std::to_string(selected.size()) + " of " +
-                                                     std::to_string(ex.runs.size()) + " runs)";
-
-  if (dry) {
-    std::printf("%s: %zu runs%s, fingerprint %s\n", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
-                ex.fingerprint.c_str());
-    for (const std::size_t i : selected)
-      std::printf("%s  %s\n", ex.runs[i].id.c_str(), run_values(ex.runs[i]).c_str());
-    return 0;
-  }
-
+// How many runs at a time (--jobs; one for an external controller or a shared SocketCAN bus).
+// Returns 0, or 2 after saying why the request cannot be met.
+int choose_jobs(const SweepArgs& a, const Expansion& ex, const std::vector<std::size_t>& selected,
+                int& jobs) {
   HarnessOptions controller_choice;
-  if (!controller.empty() && !parse_controller_choice(controller, controller_choice)) {
-    spdlog::error("--controller: '{}' is not spawn, external or external=NODE_ID", controller.c_str());
+  if (!a.controller.empty() && !parse_controller_choice(a.controller, controller_choice)) {
+    spdlog::error("--controller: '{}' is not spawn, external or external=NODE_ID", a.controller.c_str());
     return 2;
   }
-  if (out.empty()) out = default_out_dir(spec.name);
   if (controller_choice.external_controller) {
     if (jobs > 1) {
       spdlog::error("--controller {}: one controller serves the runs one at a time: use --jobs 1",
-                    controller.c_str());
+                    a.controller.c_str());
       return 2;
     }
     jobs = 1;
@@ -211,72 +145,65 @@ int verb_sweep(int argc, char** argv) {
       jobs = 1;
     }
   if (jobs <= 0) jobs = available_cores();
-  const std::string exe = self_exe();
-  if (exe.empty()) {
-    spdlog::error("cannot find its own executable (/proc/self/exe)");
-    return 2;
-  }
+  return 0;
+}
+
+// The sweep's folder (sweep.json, each run's scenario.yaml and sweep_run.json) and the hil run of
+// each selected run. Throws InputError for a folder that is not this sweep's, else std::exception.
+std::vector<Job> prepare_jobs(const SweepArgs& a, const std::string& out, const SweepSpec& spec,
+                              const Expansion& ex, const std::vector<std::size_t>& selected, int jobs) {
   const std::string base_dir =
       fs::absolute(fs::path(spec.base_path).parent_path()).lexically_normal().string();
   // Parallel runs: the lockstep busy-wait pays only while each process has a CPU of its own (two
   // per run); past that, spinners would take the CPU their peers need, so runs sleep instead.
   const std::string spin = 2 * jobs <= available_cores() ? "-1" : "0";
   std::vector<Job> joblist;
-  try {
-    check_out_dir(out, ex, selected);
-    fs::create_directories(out);
-    write_file_atomically(out + "/sweep.json", sweep_json(spec, ex));
-    for (const std::size_t i : selected) {
-      const SweepRun& r = ex.runs[i];
-      const std::string dir = out + "/" + r.id;
-      fs::remove_all(dir);
-      fs::create_directories(dir);
-      write_file_atomically(dir + "/scenario.yaml", r.scenario_text);
-      write_file_atomically(dir + "/sweep_run.json", run_json(spec, ex, r, std::nullopt));
-      joblist.push_back({r.id,
-                         {"run", dir + "/scenario.yaml", "--out", dir, "-q", "--scenario-dir", base_dir,
-                          "--child-nice", std::to_string(kChildNice), "--spin-us", spin},
-                         dir + "/hil-run.log"});
-      if (!controller.empty())
-        joblist.back().args.insert(joblist.back().args.end(), {"--controller", controller});
-    }
-  } catch (const InputError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("cannot prepare {}: {}", out.c_str(), e.what());
-    return 2;
+  check_out_dir(out, ex, selected);
+  fs::create_directories(out);
+  write_file_atomically(out + "/sweep.json", sweep_json(spec, ex));
+  for (const std::size_t i : selected) {
+    const SweepRun& r = ex.runs[i];
+    const std::string dir = out + "/" + r.id;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    write_file_atomically(dir + "/scenario.yaml", r.scenario_text);
+    write_file_atomically(dir + "/sweep_run.json", run_json(spec, ex, r, std::nullopt));
+    joblist.push_back({r.id,
+                       {"run", dir + "/scenario.yaml", "--out", dir, "-q", "--scenario-dir", base_dir,
+                        "--child-nice", std::to_string(kChildNice), "--spin-us", spin},
+                       dir + "/hil-run.log"});
+    if (!a.controller.empty())
+      joblist.back().args.insert(joblist.back().args.end(), {"--controller", a.controller});
   }
+  return joblist;
+}
 
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  spdlog::info("{}: {} runs{}, {} at a time, into {}/", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
-               jobs, out.c_str());
-  RunnerOptions ro;
-  ro.exe = exe;
-  ro.jobs = jobs;
-  ro.tty = tty;
-  ro.title = spec.name;
-  ro.describe = [&](std::size_t j, const JobResult& jr) {
-    char t[32];
-    std::snprintf(t, sizeof t, " (%.1f s)", jr.wall_s);
-    if (!jr.error.empty()) return "FAIL " + joblist[j].id + ": " + jr.error;
-    if (jr.exit == 0) return "PASS " + joblist[j].id + t;
-    std::string why = jr.exit < 0 ? "hil run killed by signal " + std::to_string(-jr.exit)
-                                  : "hil run exit " + std::to_string(jr.exit);
-    try {
-      const RunRecord rec = read_run_folder(out + "/" + joblist[j].id, joblist[j].id);
-      const auto f = rec.failures();
-      if (!f.empty()) {
-        why += ": ";
-        for (std::size_t k = 0; k < f.size() && k < 3; ++k) why += (k ? "; " : "") + f[k];
-      }
-    } catch (const std::exception&) {
+// The line the runner prints when job j ends: PASS, or FAIL with the run's first failures.
+std::string describe_job(const std::string& out, const std::vector<Job>& joblist, std::size_t j,
+                         const JobResult& jr) {
+  char t[32];
+  std::snprintf(t, sizeof t, " (%.1f s)", jr.wall_s);
+  if (!jr.error.empty()) return "FAIL " + joblist[j].id + ": " + jr.error;
+  if (jr.exit == 0) return "PASS " + joblist[j].id + t;
+  std::string why = jr.exit < 0 ? "hil run killed by signal " + std::to_string(-jr.exit)
+                                : "hil run exit " + std::to_string(jr.exit);
+  try {
+    const RunRecord rec = read_run_folder(out + "/" + joblist[j].id, joblist[j].id);
+    const auto f = rec.failures();
+    if (!f.empty()) {
+      why += ": ";
+      for (std::size_t k = 0; k < f.size() && k < 3; ++k) why += (k ? "; " : "") + f[k];
     }
-    return "FAIL " + joblist[j].id + t + ": " + why + " (see " + joblist[j].log_path + ")";
-  };
-  const std::vector<JobResult> results = run_jobs(joblist, ro, stderr);
+  } catch (const std::exception&) {
+  }
+  return "FAIL " + joblist[j].id + t + ": " + why + " (see " + joblist[j].log_path + ")";
+}
 
-  // Record each run's exit, then the summary of this invocation's runs.
+// Records each run's exit, then writes and prints the summary of this invocation's runs. Returns
+// the exit code.
+int write_sweep_summary(const SweepArgs& a, const std::string& out, const SweepSpec& spec,
+                        const Expansion& ex, const Shard& shard, const std::vector<std::size_t>& selected,
+                        const std::vector<JobResult>& results) {
   std::vector<RunRecord> records;
   try {
     for (std::size_t k = 0; k < selected.size(); ++k) {
@@ -291,7 +218,7 @@ int verb_sweep(int argc, char** argv) {
     SummaryOptions so;
     so.out_dir = out + "/summary";
     so.partial = !shard.whole() || interrupted();
-    so.plots = !no_plots;
+    so.plots = !a.no_plots;
     const Summary s = write_summary(c, so);
     std::printf("%s", summary_text(s, c).c_str());
     std::printf("  summary: %s/ (runs.csv, junit.xml, checks.csv, plots)\n", so.out_dir.c_str());
@@ -301,6 +228,119 @@ int verb_sweep(int argc, char** argv) {
     spdlog::error("cannot write the summary: {}", e.what());
     return interrupted() ? 130 : 2;
   }
+}
+
+// The selected runs of the shard here, in parallel, and their summary. Returns the exit code.
+int run_sweep_here(SweepArgs a, const SweepSpec& spec, const Expansion& ex, const Shard& shard) {
+  std::vector<std::size_t> selected;
+  for (const auto& r : ex.runs)
+    if (shard.contains(r.index)) selected.push_back(r.index);
+  const std::string shard_note = shard.whole() ? std::string()
+                                               : " (shard " + std::to_string(shard.index) + "/" +
+                                                     std::to_string(shard.count) + " from " + shard.source +
+                                                     ": " + std::to_string(selected.size()) + " of " +
+                                                     std::to_string(ex.runs.size()) + " runs)";
+  if (a.dry) {
+    std::printf("%s: %zu runs%s, fingerprint %s\n", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
+                ex.fingerprint.c_str());
+    for (const std::size_t i : selected)
+      std::printf("%s  %s\n", ex.runs[i].id.c_str(), run_values(ex.runs[i]).c_str());
+    return 0;
+  }
+  const std::string out = a.out.empty() ? default_out_dir(spec.name) : a.out;
+  if (const int refused = choose_jobs(a, ex, selected, a.jobs); refused != 0) return refused;
+  const std::string exe = self_exe();
+  if (exe.empty()) {
+    spdlog::error("cannot find its own executable (/proc/self/exe)");
+    return 2;
+  }
+  std::vector<Job> joblist;
+  try {
+    joblist = prepare_jobs(a, out, spec, ex, selected, a.jobs);
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("cannot prepare {}: {}", out.c_str(), e.what());
+    return 2;
+  }
+  spdlog::info("{}: {} runs{}, {} at a time, into {}/", spec.name.c_str(), ex.runs.size(), shard_note.c_str(),
+               a.jobs, out.c_str());
+  RunnerOptions ro;
+  ro.exe = exe;
+  ro.jobs = a.jobs;
+  ro.tty = isatty(STDERR_FILENO) != 0;
+  ro.title = spec.name;
+  ro.describe = [&](std::size_t j, const JobResult& jr) { return describe_job(out, joblist, j, jr); };
+  const std::vector<JobResult> results = run_jobs(joblist, ro, stderr);
+  return write_sweep_summary(a, out, spec, ex, shard, selected, results);
+}
+
+}  // namespace
+
+// The option table reads best in one piece; the work after parsing is submit_sweep or run_sweep_here.
+int verb_sweep(int argc, char** argv) {
+  CLI::App app{"Expand a sweep file into runs and run them in parallel (shardable); summary at the end",
+               "hil sweep"};
+  SweepArgs a;
+  app.add_option("FILE", a.file, "sweep file (YAML with a top-level sweep: key)")->required();
+  app.add_option("--out", a.out,
+                 "output folder (default runs/<sweep>-<time>/): OUT/<run id>/ per run, OUT/summary/");
+  app.add_option("-j,--jobs", a.jobs, "runs at a time on this machine (default: the number of cores)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option(
+      "--shard", a.shard_text,
+      "only shard K of N: K/N, 0-based, run i belongs to shard i mod N; or auto (from HIL_SHARD_INDEX/"
+      "HIL_SHARD_COUNT, SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX or CI_NODE_INDEX)");
+  app.add_option("--controller", a.controller,
+                 "spawn (default), or external[=NODE_ID]: every run uses the controller already running on "
+                 "the vehicle bus (one run at a time; hil run --controller)");
+  app.add_flag("--dry-run", a.dry, "list the expanded runs (of the shard) and exit; writes nothing");
+  app.add_flag("--no-plots", a.no_plots, "no overlay plots in the summary");
+  app.add_option("--submit", a.submit,
+                 "slurm: run the sweep as a Slurm job array (one task per shard) and a report job after it; "
+                 "writes the job scripts into --out, submits them with sbatch, prints the job ids")
+      ->check(CLI::IsMember({"slurm"}));
+  app.add_option("--shards", a.so_submit.shards,
+                 "with --submit: shards (array tasks); default one per run, at most " +
+                     std::to_string(kDefaultMaxShards))
+      ->check(CLI::Range(1, 1000000));
+  app.add_option(
+      "--slurm-arg", a.so_submit.sbatch_args,
+      "with --submit slurm: one more sbatch option for both job scripts, written as an #SBATCH line "
+      "(repeatable; --slurm-arg=--partition=debug, --slurm-arg=--cpus-per-task=8)");
+  app.add_flag("--wait", a.so_submit.wait,
+               "with --submit: follow the jobs (squeue, else sacct) until the report job ends; print the "
+               "report; exit as it does");
+  app.add_flag("--scripts-only", a.so_submit.scripts_only,
+               "with --submit: write the job scripts and the sweep's files into --out, submit nothing");
+  hil::input::require_decimal_numbers(app);
+  cli::add_conventions(app, "hil sweep");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli::parse_error_exit(app, e);
+  }
+
+  SweepSpec spec;
+  Expansion ex;
+  Shard shard;
+  try {
+    spec = load_sweep_file(a.file);
+    ex = expand_sweep(spec);
+    if (a.shard_text == "auto")
+      shard = shard_from_environment([](const char* n) { return std::getenv(n); });
+    else if (!a.shard_text.empty())
+      shard = parse_shard(a.shard_text);
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  if (a.submits()) return submit_sweep(a, spec, ex);
+  return run_sweep_here(a, spec, ex, shard);
 }
 
 }  // namespace hil::harness
