@@ -79,6 +79,144 @@ std::string values_of(const SweepRun& r) {
   return s.empty() ? "seed " + std::to_string(r.seed) : s + ", seed " + std::to_string(r.seed);
 }
 
+// The base scenario's tree, as every run starts from it.
+struct Base {
+  std::string path;
+  std::string dir;
+  YAML::Node tree;
+  std::size_t expect_count = 0;  ///< expectations of the base (the sweep's come after them)
+};
+
+// "base.yaml:41:1: walls": the deepest key of `key` that the base scenario has, with its location.
+std::string base_key_location(const Base& base, const KeyPath& key) {
+  const auto [node, steps] = deepest_existing(base.tree, key);
+  if (steps == 0 || node.Mark().line < 0) return base.path + " has no " + key.prefix(1);
+  return where(base.path, node) + ": " + key.prefix(steps);
+}
+
+// The sweep's set: entries and the run's parameter values, applied to `tree`; what was applied.
+std::vector<Applied> apply_values(const SweepSpec& spec, const Base& base, const SweepRun& run,
+                                  YAML::Node& tree) {
+  std::vector<Applied> applied;
+  for (const auto& e : spec.set) {
+    try {
+      set_node(tree, e.key, e.value);
+    } catch (const std::invalid_argument& why) {
+      throw InputError(e.where + ": " + e.path + ": " + why.what() + " (" + base_key_location(base, e.key) +
+                       ")");
+    }
+    applied.push_back({&e.key, e.where, e.path, value_text(e.value)});
+  }
+  for (const auto& v : run.values) {
+    const ParamSpec& p = *v.param;
+    try {
+      set_node(tree, p.key, v.value());
+    } catch (const std::invalid_argument& why) {
+      throw InputError(p.where + ": " + p.path + ".key: " + why.what() + " (" +
+                       base_key_location(base, p.key) + ")");
+    }
+    applied.push_back(
+        {&p.key, p.value_where[v.value_index], p.value_path[v.value_index], value_text(v.value())});
+  }
+  return applied;
+}
+
+// The sweep's expectations, after the base's.
+void append_expectations(const SweepSpec& spec, YAML::Node& tree) {
+  if (!spec.expect.IsSequence()) return;
+  YAML::Node list = tree["expect"];
+  if (!list.IsDefined() || list.IsNull()) {
+    tree["expect"] = YAML::Node(YAML::NodeType::Sequence);
+    list.reset(tree["expect"]);
+  }
+  if (!list.IsSequence())
+    throw InputError(spec.expect_where + ": sweep.expect: the base scenario's expect is not a list");
+  for (const auto& e : spec.expect) list.push_back(YAML::Clone(e));
+}
+
+// The bus a run would share with parallel runs ("" = none). simbus buses, named or not, live in the
+// run's own scope (HIL_SIMBUS_SCOPE); any other URI (vcan0, socketcan:can0) is a kernel interface
+// that parallel runs would share.
+std::string shared_bus_of(const Scenario& sc) {
+  auto shared = [](const std::string& b) {
+    return b != "simbus" && b != "vehicle" && b.rfind("simbus:", 0) != 0;
+  };
+  // One controller process serves the runs one after the other.
+  if (sc.harness.external_controller)
+    return sc.buses.vehicle + " (an external controller, node " + std::to_string(sc.harness.controller_node) +
+           ")";
+  if (shared(sc.buses.vehicle)) return sc.buses.vehicle;
+  if (shared(sc.buses.instrument)) return sc.buses.instrument;
+  return "";
+}
+
+// A run's scenario refused: the error again, naming the sweep entry to blame (the one whose key
+// path agrees longest with the key in the message) and the base scenario's key.
+[[noreturn]] void blame_invalid_run(const SweepSpec& spec, const Base& base, const SweepRun& run,
+                                    const std::vector<Applied>& applied, const InputError& e) {
+  const std::string rest = strip_location(e.what(), spec.base_path);
+  const auto key = message_key(rest);
+  const Applied* blame = nullptr;
+  std::size_t best = 0;
+  if (key)
+    for (const auto& a : applied) {
+      const std::size_t c = common_steps(*a.key, *key);
+      if (c == a.key->steps.size() || c == key->steps.size())  // one contains the other
+        if (c >= best) {
+          best = c;
+          blame = &a;
+        }
+    }
+  std::string sweep_loc;
+  if (blame != nullptr) {
+    sweep_loc = blame->where + ": " + blame->path + ": " + blame->key->text + " = " + blame->value +
+                " makes run " + run.id + " invalid";
+  } else if (key && common_steps(*key, parse_key_path("expect")) == 1 && key->steps.size() > 1 &&
+             key->steps[1].kind == PathStep::Kind::kIndex && key->steps[1].index >= base.expect_count) {
+    const std::size_t k = key->steps[1].index - base.expect_count;
+    sweep_loc = spec.expect_item_where.at(k) + ": sweep.expect[" + std::to_string(k) + "]: run " + run.id +
+                " is invalid";
+    throw InputError(sweep_loc + ": in the expectations the sweep adds: " + rest);
+  } else if (!applied.empty()) {
+    sweep_loc = applied.back().where + ": " + applied.back().path + ": run " + run.id + " (" +
+                values_of(run) + ") is invalid";
+  } else {
+    sweep_loc = spec.file + ": run " + run.id + " is invalid";
+  }
+  // The base scenario's key, where the base has it (else the nearest key above it that it has).
+  std::string base_loc = spec.base_path;
+  if (key) {
+    const auto [node, steps] = deepest_existing(base.tree, *key);
+    if (steps > 0 && node.Mark().line >= 0) {
+      base_loc = where(spec.base_path, node);
+      if (steps < key->steps.size())
+        base_loc += " (" + key->prefix(steps) + "; the base has no " + key->text + ")";
+    } else {
+      base_loc += " (the base has no " + key->text + ")";
+    }
+  }
+  throw InputError(sweep_loc + ": " + base_loc + ": " + rest);
+}
+
+// One run's scenario text (the base with the run's values, its seed and the sweep's expectations),
+// validated as a scenario; its shared bus.
+void build_run(const SweepSpec& spec, const Base& base, SweepRun& run) {
+  YAML::Node tree = YAML::Clone(base.tree);
+  const std::vector<Applied> applied = apply_values(spec, base, run, tree);
+  tree["seed"] = std::to_string(run.seed);
+  append_expectations(spec, tree);
+  std::string header = "# Run " + run.id + " of sweep " + spec.name + " (base scenario " + spec.base +
+                       "): " + values_of(run) +
+                       ".\n# Written by hil sweep; relative paths resolve against the base " +
+                       "scenario's folder (hil run --scenario-dir).\n";
+  run.scenario_text = header + emit_yaml(tree);
+  try {
+    run.shared_bus = shared_bus_of(parse_scenario(run.scenario_text, spec.base_path, base.dir));
+  } catch (const InputError& e) {
+    blame_invalid_run(spec, base, run, applied, e);
+  }
+}
+
 }  // namespace
 
 std::string id_text(const YAML::Node& v) {
@@ -185,126 +323,23 @@ std::vector<SweepRun> expand_runs(const SweepSpec& spec, uint64_t base_seed) {
 Expansion expand_sweep(const SweepSpec& spec) {
   Expansion ex;
   // The base alone first: an error in it is the base's, not the sweep's.
-  Scenario base;
+  Scenario base_scenario;
   try {
-    base = load_scenario(spec.base_path);
+    base_scenario = load_scenario(spec.base_path);
   } catch (const InputError& e) {
     throw InputError(spec.base_where + ": sweep.base: the base scenario is invalid: " + e.what());
   }
-  ex.base_seed = base.world.seed;
-  const YAML::Node base_tree = load_yaml_file(spec.base_path);
-  const YAML::Node base_expect = base_tree["expect"];
-  const std::size_t base_expect_count =
-      base_expect.IsDefined() && base_expect.IsSequence() ? base_expect.size() : 0;
+  ex.base_seed = base_scenario.world.seed;
+  Base base;
+  base.path = spec.base_path;
+  base.tree = load_yaml_file(spec.base_path);
+  const YAML::Node base_expect = base.tree["expect"];
+  base.expect_count = base_expect.IsDefined() && base_expect.IsSequence() ? base_expect.size() : 0;
   ex.runs = expand_runs(spec, ex.base_seed);
-  const std::string base_dir = dir_of(spec.base_path);
-  // "base.yaml:41:1: walls": the deepest key of `key` that the base scenario has, with its location.
-  auto base_key_location = [&](const KeyPath& key) {
-    const auto [node, steps] = deepest_existing(base_tree, key);
-    if (steps == 0 || node.Mark().line < 0) return spec.base_path + " has no " + key.prefix(1);
-    return where(spec.base_path, node) + ": " + key.prefix(steps);
-  };
-  const KeyPath expect_key = parse_key_path("expect");
-
+  base.dir = dir_of(spec.base_path);
   std::string fp_input;
   for (SweepRun& run : ex.runs) {
-    YAML::Node tree = YAML::Clone(base_tree);
-    std::vector<Applied> applied;
-    for (const auto& e : spec.set) {
-      try {
-        set_node(tree, e.key, e.value);
-      } catch (const std::invalid_argument& why) {
-        throw InputError(e.where + ": " + e.path + ": " + why.what() + " (" + base_key_location(e.key) + ")");
-      }
-      applied.push_back({&e.key, e.where, e.path, value_text(e.value)});
-    }
-    for (const auto& v : run.values) {
-      const ParamSpec& p = *v.param;
-      try {
-        set_node(tree, p.key, v.value());
-      } catch (const std::invalid_argument& why) {
-        throw InputError(p.where + ": " + p.path + ".key: " + why.what() + " (" + base_key_location(p.key) +
-                         ")");
-      }
-      applied.push_back(
-          {&p.key, p.value_where[v.value_index], p.value_path[v.value_index], value_text(v.value())});
-    }
-    tree["seed"] = std::to_string(run.seed);
-    if (spec.expect.IsSequence()) {
-      YAML::Node list = tree["expect"];
-      if (!list.IsDefined() || list.IsNull()) {
-        tree["expect"] = YAML::Node(YAML::NodeType::Sequence);
-        list.reset(tree["expect"]);
-      }
-      if (!list.IsSequence())
-        throw InputError(spec.expect_where + ": sweep.expect: the base scenario's expect is not a list");
-      for (const auto& e : spec.expect) list.push_back(YAML::Clone(e));
-    }
-    std::string header = "# Run " + run.id + " of sweep " + spec.name + " (base scenario " + spec.base +
-                         "): " + values_of(run) +
-                         ".\n# Written by hil sweep; relative paths resolve against the base " +
-                         "scenario's folder (hil run --scenario-dir).\n";
-    run.scenario_text = header + emit_yaml(tree);
-    try {
-      const Scenario sc = parse_scenario(run.scenario_text, spec.base_path, base_dir);
-      // simbus buses, named or not, live in the run's own scope (HIL_SIMBUS_SCOPE); any other URI
-      // (vcan0, socketcan:can0) is a kernel interface that parallel runs would share.
-      auto shared = [](const std::string& b) {
-        return b != "simbus" && b != "vehicle" && b.rfind("simbus:", 0) != 0;
-      };
-      if (shared(sc.buses.vehicle))
-        run.shared_bus = sc.buses.vehicle;
-      else if (shared(sc.buses.instrument))
-        run.shared_bus = sc.buses.instrument;
-      // One controller process serves the runs one after the other.
-      if (sc.harness.external_controller)
-        run.shared_bus = sc.buses.vehicle + " (an external controller, node " +
-                         std::to_string(sc.harness.controller_node) + ")";
-    } catch (const InputError& e) {
-      const std::string rest = strip_location(e.what(), spec.base_path);
-      const auto key = message_key(rest);
-      // The sweep entry to blame: the one whose key path agrees longest with the key in the message.
-      const Applied* blame = nullptr;
-      std::size_t best = 0;
-      if (key)
-        for (const auto& a : applied) {
-          const std::size_t c = common_steps(*a.key, *key);
-          if (c == a.key->steps.size() || c == key->steps.size())  // one contains the other
-            if (c >= best) {
-              best = c;
-              blame = &a;
-            }
-        }
-      std::string sweep_loc;
-      if (blame != nullptr) {
-        sweep_loc = blame->where + ": " + blame->path + ": " + blame->key->text + " = " + blame->value +
-                    " makes run " + run.id + " invalid";
-      } else if (key && common_steps(*key, expect_key) == 1 && key->steps.size() > 1 &&
-                 key->steps[1].kind == PathStep::Kind::kIndex && key->steps[1].index >= base_expect_count) {
-        const std::size_t k = key->steps[1].index - base_expect_count;
-        sweep_loc = spec.expect_item_where.at(k) + ": sweep.expect[" + std::to_string(k) + "]: run " +
-                    run.id + " is invalid";
-        throw InputError(sweep_loc + ": in the expectations the sweep adds: " + rest);
-      } else if (!applied.empty()) {
-        sweep_loc = applied.back().where + ": " + applied.back().path + ": run " + run.id + " (" +
-                    values_of(run) + ") is invalid";
-      } else {
-        sweep_loc = spec.file + ": run " + run.id + " is invalid";
-      }
-      // The base scenario's key, where the base has it (else the nearest key above it that it has).
-      std::string base_loc = spec.base_path;
-      if (key) {
-        const auto [node, steps] = deepest_existing(base_tree, *key);
-        if (steps > 0 && node.Mark().line >= 0) {
-          base_loc = where(spec.base_path, node);
-          if (steps < key->steps.size())
-            base_loc += " (" + key->prefix(steps) + "; the base has no " + key->text + ")";
-        } else {
-          base_loc += " (the base has no " + key->text + ")";
-        }
-      }
-      throw InputError(sweep_loc + ": " + base_loc + ": " + rest);
-    }
+    build_run(spec, base, run);
     fp_input += run.id + "\n" + run.scenario_text + '\0';
   }
   fp_input += checks_json(spec.checks, 0) + "\nplot " + spec.plot.axis + " " + spec.plot.force + "\n";

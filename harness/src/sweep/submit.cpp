@@ -144,36 +144,127 @@ int wait_for(const std::string& name, const std::string& aid, const std::string&
   return 1;
 }
 
+// The checks before anything is written: the output folder (absolute, `clean`; new or empty:
+// `existed` says whether it was there), the sbatch options, the Slurm tools. Returns "" or why not.
+std::string check_submission(const SubmitOptions& opt, std::string& clean, bool& existed) {
+  std::error_code ec;
+  const std::string out = fs::absolute(opt.out, ec).lexically_normal().string();
+  if (ec) return "--out " + opt.out + ": " + ec.message();
+  clean = out.size() > 1 && out.back() == '/' ? out.substr(0, out.size() - 1) : out;
+  if (const std::string why = unsafe_in_script(clean); !why.empty())
+    return "--out " + clean + ": the job scripts cannot name a folder with " + why + " in its path";
+  for (const auto& a : opt.sbatch_args)
+    if (const std::string why = bad_sbatch_arg(a); !why.empty()) return "--slurm-arg '" + a + "': " + why;
+  if (!opt.scripts_only) {
+    if (find_on_path("sbatch").empty())
+      return "sbatch not found on PATH (Slurm's client; on Debian the package slurm-client): run this on a "
+             "machine that submits to the cluster, or write the scripts with --scripts-only and submit them "
+             "there";
+    if (opt.wait && find_on_path("squeue").empty()) return "--wait: squeue not found on PATH";
+  }
+  // The output folder: new or empty (to run a shard again: sbatch --array=K OUT/slurm/array.sbatch).
+  existed = fs::exists(clean, ec);
+  if (existed && (!fs::is_directory(clean, ec) || !fs::is_empty(clean, ec)))
+    return "--out " + clean +
+           ": exists and is not an empty folder (to run a shard of a submitted sweep again: sbatch "
+           "--array=K " +
+           clean + "/slurm/array.sbatch): choose another --out";
+  return "";
+}
+
+// The sweep's files (a copy that expands to this very sweep), shards/sweep.json and the two job
+// scripts. Returns "" or why they could not be written.
+std::string write_submission(const SweepSpec& spec, const Expansion& ex, const Bundle& bundle,
+                             const SlurmSpec& s, const std::string& array, const std::string& report) {
+  const std::string& clean = s.out;
+  try {
+    fs::create_directories(clean + "/slurm");
+    fs::create_directories(clean + "/shards");
+    write_bundle(bundle, clean + "/input");
+    // The copy must be this very sweep: expanded again, the same runs and scenarios.
+    const SweepSpec again = load_sweep_file(clean + "/input/" + bundle.sweep_rel);
+    const Expansion ex2 = expand_sweep(again);
+    if (ex2.fingerprint != ex.fingerprint || again.name != spec.name)
+      return "the copy of the sweep's files in " + clean + "/input/ expands to another sweep (" + again.name +
+             ", fingerprint " + ex2.fingerprint + " instead of " + spec.name + ", " + ex.fingerprint +
+             "): does a path in it go through a symbolic link?";
+    write_file_atomically(clean + "/shards/sweep.json", sweep_json(spec, ex));
+    write_file_atomically(array, array_script(s));
+    write_file_atomically(report, report_script(s));
+    fs::permissions(array, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add);
+    fs::permissions(report, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add);
+  } catch (const InputError& e) {
+    return std::string("the copy of the sweep's files does not load: ") + e.what();
+  } catch (const std::exception& e) {
+    return "cannot write " + clean + ": " + e.what();
+  }
+  return "";
+}
+
+void print_scripts_only(const std::string& header, const std::string& clean, const std::string& array,
+                        const std::string& report) {
+  std::printf("%s: job scripts in %s/slurm/, the sweep's files in %s/input/\n", header.c_str(), clean.c_str(),
+              clean.c_str());
+  std::printf("  submit: jid=$(sbatch --parsable %s)\n", array.c_str());
+  std::printf("          sbatch --dependency=afterany:$jid %s\n", report.c_str());
+  std::printf("  jobs run $HIL, else hil on PATH\n");
+  std::printf("  report: %s/report/\n", clean.c_str());
+}
+
+// Submits the job array and the report job after it (the array is cancelled when the report job is
+// refused). Returns "" with both job ids, or why not.
+std::string submit_jobs(const SubmitOptions& opt, const std::string& array, const std::string& report,
+                        std::string& aid_out, std::string& rid_out) {
+  // HIL goes to the jobs through sbatch's own environment (--export=ALL: whatever SBATCH_EXPORT says).
+  // Not --export=ALL,HIL=...: naming variables there makes slurmd load the user's login environment
+  // first (seconds per job).
+  const std::vector<std::pair<std::string, std::string>> env{{"HIL", opt.hil_exe}};
+  const CommandResult a = run_command({"sbatch", "--parsable", "--export=ALL", array}, kCommandTimeoutS, env);
+  const auto aid = a.ok() ? parse_job_id(a.out) : std::nullopt;
+  if (!aid)
+    return "sbatch refused the job array (" + a.describe() + "): " + first_line(a.err + a.out) +
+           "; nothing was submitted";
+  const CommandResult r =
+      run_command({"sbatch", "--parsable", "--export=ALL", "--dependency=afterany:" + *aid, report},
+                  kCommandTimeoutS, env);
+  const auto rid = r.ok() ? parse_job_id(r.out) : std::nullopt;
+  if (!rid) {
+    const CommandResult c = run_command({"scancel", *aid}, kCommandTimeoutS);
+    return "sbatch refused the report job (" + r.describe() + "): " + first_line(r.err + r.out) +
+           (c.ok() ? "; the job array " + *aid + " was cancelled"
+                   : "; cancel the job array yourself: scancel " + *aid + " (" + c.describe() + ")");
+  }
+  aid_out = *aid;
+  rid_out = *rid;
+  return "";
+}
+
+void print_submitted(const std::string& header, const SubmitOptions& opt, const SlurmSpec& s,
+                     const std::string& aid, const std::string& rid, const std::string& array,
+                     const std::string& report) {
+  const std::string& clean = s.out;
+  std::printf("%s, submitted to Slurm\n", header.c_str());
+  std::printf("  array job:  %s (%zu tasks: %s)\n", aid.c_str(), s.shards, array.c_str());
+  std::printf("  report job: %s (--dependency=afterany:%s: %s)\n", rid.c_str(), aid.c_str(), report.c_str());
+  std::printf("  jobs run:   %s (HIL)\n", opt.hil_exe.c_str());
+  std::printf("  shards:     %s/shards/K/, logs %s/slurm/shard-K.log\n", clean.c_str(), clean.c_str());
+  std::printf(
+      "  report:     %s/report/ (runs.csv, junit.xml, checks.csv, timing.csv), log %s/slurm/report.log\n",
+      clean.c_str(), clean.c_str());
+  std::printf("  follow:     squeue -j %s,%s\n", aid.c_str(), rid.c_str());
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int submit_to_slurm(const SweepSpec& spec, const Expansion& ex, const SubmitOptions& opt) {
-  std::error_code ec;
-  const std::string out = fs::absolute(opt.out, ec).lexically_normal().string();
-  if (ec) return fail("--out " + opt.out + ": " + ec.message());
-  const std::string clean = out.size() > 1 && out.back() == '/' ? out.substr(0, out.size() - 1) : out;
-  if (const std::string why = unsafe_in_script(clean); !why.empty())
-    return fail("--out " + clean + ": the job scripts cannot name a folder with " + why + " in its path");
-  for (const auto& a : opt.sbatch_args)
-    if (const std::string why = bad_sbatch_arg(a); !why.empty())
-      return fail("--slurm-arg '" + a + "': " + why);
+  std::string clean;
+  bool existed = false;
+  if (const std::string why = check_submission(opt, clean, existed); !why.empty()) return fail(why);
   const std::size_t shards =
       opt.shards > 0 ? opt.shards : std::max<std::size_t>(1, std::min(ex.runs.size(), kDefaultMaxShards));
-  if (!opt.scripts_only) {
-    if (find_on_path("sbatch").empty())
-      return fail(
-          "sbatch not found on PATH (Slurm's client; on Debian the package slurm-client): run this on a "
-          "machine that submits to the cluster, or write the scripts with --scripts-only and submit them "
-          "there");
-    if (opt.wait && find_on_path("squeue").empty()) return fail("--wait: squeue not found on PATH");
-  }
-  // The output folder: new or empty (to run a shard again: sbatch --array=K OUT/slurm/array.sbatch).
-  const bool existed = fs::exists(clean, ec);
-  if (existed && (!fs::is_directory(clean, ec) || !fs::is_empty(clean, ec)))
-    return fail("--out " + clean +
-                ": exists and is not an empty folder (to run a shard of a submitted sweep again: sbatch "
-                "--array=K " +
-                clean + "/slurm/array.sbatch): choose another --out");
-
   Bundle bundle;
   try {
     bundle = plan_bundle(spec, ex);
@@ -192,76 +283,21 @@ int submit_to_slurm(const SweepSpec& spec, const Expansion& ex, const SubmitOpti
 
   Written written(clean, !existed);
   const std::string array = clean + "/slurm/array.sbatch", report = clean + "/slurm/report.sbatch";
-  try {
-    fs::create_directories(clean + "/slurm");
-    fs::create_directories(clean + "/shards");
-    write_bundle(bundle, clean + "/input");
-    // The copy must be this very sweep: expanded again, the same runs and scenarios.
-    const SweepSpec again = load_sweep_file(clean + "/input/" + bundle.sweep_rel);
-    const Expansion ex2 = expand_sweep(again);
-    if (ex2.fingerprint != ex.fingerprint || again.name != spec.name)
-      return fail("the copy of the sweep's files in " + clean + "/input/ expands to another sweep (" +
-                  again.name + ", fingerprint " + ex2.fingerprint + " instead of " + spec.name + ", " +
-                  ex.fingerprint + "): does a path in it go through a symbolic link?");
-    write_file_atomically(clean + "/shards/sweep.json", sweep_json(spec, ex));
-    write_file_atomically(array, array_script(s));
-    write_file_atomically(report, report_script(s));
-    fs::permissions(array, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                    fs::perm_options::add);
-    fs::permissions(report, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                    fs::perm_options::add);
-  } catch (const InputError& e) {
-    return fail(std::string("the copy of the sweep's files does not load: ") + e.what());
-  } catch (const std::exception& e) {
-    return fail("cannot write " + clean + ": " + e.what());
-  }
-
+  if (const std::string why = write_submission(spec, ex, bundle, s, array, report); !why.empty())
+    return fail(why);
   const std::string header = "hil sweep: " + spec.name + ": " + std::to_string(ex.runs.size()) + " runs in " +
                              std::to_string(shards) + " shards";
   if (opt.scripts_only) {
     written.keep();
-    std::printf("%s: job scripts in %s/slurm/, the sweep's files in %s/input/\n", header.c_str(),
-                clean.c_str(), clean.c_str());
-    std::printf("  submit: jid=$(sbatch --parsable %s)\n", array.c_str());
-    std::printf("          sbatch --dependency=afterany:$jid %s\n", report.c_str());
-    std::printf("  jobs run $HIL, else hil on PATH\n");
-    std::printf("  report: %s/report/\n", clean.c_str());
+    print_scripts_only(header, clean, array, report);
     return 0;
   }
-
-  // HIL goes to the jobs through sbatch's own environment (--export=ALL: whatever SBATCH_EXPORT says).
-  // Not --export=ALL,HIL=...: naming variables there makes slurmd load the user's login environment
-  // first (seconds per job).
-  const std::vector<std::pair<std::string, std::string>> env{{"HIL", opt.hil_exe}};
-  const CommandResult a = run_command({"sbatch", "--parsable", "--export=ALL", array}, kCommandTimeoutS, env);
-  const auto aid = a.ok() ? parse_job_id(a.out) : std::nullopt;
-  if (!aid)
-    return fail("sbatch refused the job array (" + a.describe() + "): " + first_line(a.err + a.out) +
-                "; nothing was submitted");
-  const CommandResult r =
-      run_command({"sbatch", "--parsable", "--export=ALL", "--dependency=afterany:" + *aid, report},
-                  kCommandTimeoutS, env);
-  const auto rid = r.ok() ? parse_job_id(r.out) : std::nullopt;
-  if (!rid) {
-    const CommandResult c = run_command({"scancel", *aid}, kCommandTimeoutS);
-    return fail("sbatch refused the report job (" + r.describe() + "): " + first_line(r.err + r.out) +
-                (c.ok() ? "; the job array " + *aid + " was cancelled"
-                        : "; cancel the job array yourself: scancel " + *aid + " (" + c.describe() + ")"));
-  }
+  std::string aid, rid;
+  if (const std::string why = submit_jobs(opt, array, report, aid, rid); !why.empty()) return fail(why);
   written.keep();
-  std::printf("%s, submitted to Slurm\n", header.c_str());
-  std::printf("  array job:  %s (%zu tasks: %s)\n", aid->c_str(), shards, array.c_str());
-  std::printf("  report job: %s (--dependency=afterany:%s: %s)\n", rid->c_str(), aid->c_str(),
-              report.c_str());
-  std::printf("  jobs run:   %s (HIL)\n", opt.hil_exe.c_str());
-  std::printf("  shards:     %s/shards/K/, logs %s/slurm/shard-K.log\n", clean.c_str(), clean.c_str());
-  std::printf(
-      "  report:     %s/report/ (runs.csv, junit.xml, checks.csv, timing.csv), log %s/slurm/report.log\n",
-      clean.c_str(), clean.c_str());
-  std::printf("  follow:     squeue -j %s,%s\n", aid->c_str(), rid->c_str());
-  std::fflush(stdout);
+  print_submitted(header, opt, s, aid, rid, array, report);
   if (!opt.wait) return 0;
-  return wait_for(spec.name, *aid, *rid, shards, clean, opt.poll_s);
+  return wait_for(spec.name, aid, rid, shards, clean, opt.poll_s);
 }
 
 }  // namespace hil::harness::sweep
