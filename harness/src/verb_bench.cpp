@@ -279,8 +279,67 @@ void json_run(JsonWriter& w, const RunFigures& r) {
   w.end_object();
 }
 
+// The defaults of the scenarios and variants; false after saying why the options cannot be run.
+bool complete_options(bench::StackBenchOptions& o) {
+  if (o.variants.empty()) o.variants.emplace_back();
+  std::set<std::string> names;
+  for (const auto& v : o.variants)
+    if (!names.insert(v.name).second) {
+      spdlog::error("variant name '{}' used twice", v.name.c_str());
+      return false;
+    }
+  if (o.scenarios.empty())
+    o.scenarios = {"scenarios/fig8_wall_contact.yaml", "scenarios/fig9_human_push.yaml"};
+  for (const auto& s : o.scenarios)
+    if (access(s.c_str(), R_OK) != 0) {
+      spdlog::error("cannot read scenario {}", s.c_str());
+      return false;
+    }
+  return true;
+}
+
+// One summary per scenario and variant that has runs, in the options' order.
+std::vector<Summary> summaries_of(const bench::StackBenchOptions& o, const bench::StackBenchResult& res) {
+  std::vector<Summary> sums;
+  for (const auto& sc : o.scenarios)
+    for (const auto& v : o.variants) {
+      std::vector<const RunFigures*> rs;
+      for (const auto& r : res.runs)
+        if (r.variant == v.name && r.scenario == std::filesystem::path(sc).stem().string()) rs.push_back(&r);
+      if (!rs.empty()) sums.push_back(summarise(rs));
+    }
+  return sums;
+}
+
+// The real-time run's figures; false when it failed.
+bool print_realtime(const bench::StackBenchOptions& o, const bench::RealtimeFigures& rt) {
+  std::printf("\nreal time, %.0f s of %s at default rates\n", o.realtime_s,
+              std::filesystem::path(o.scenarios.front()).stem().string().c_str());
+  if (!rt.ok) {
+    std::printf("  failed: %s\n", rt.problem.c_str());
+    return false;
+  }
+  std::printf(
+      "  sample-to-command latency: median %.0f us, p99 %.0f us, max %.0f us (mean %.1f, %llu "
+      "commands)\n",
+      rt.lat_median_us, rt.lat_p99_us, rt.lat_max_us, rt.lat_mean_us,
+      static_cast<unsigned long long>(rt.commands));
+  std::printf("  deadline misses %llu of %llu steps; samples unanswered before the next %llu\n",
+              static_cast<unsigned long long>(rt.deadline_misses), static_cast<unsigned long long>(rt.steps),
+              static_cast<unsigned long long>(rt.unanswered));
+  for (const auto* rtt : {&rt.round_trip_before, &rt.round_trip_after})
+    std::printf("  bare bus round trip (%s): p50 %.1f us, p99 %.1f us, max %.0f us over %llu%s\n",
+                rtt == &rt.round_trip_before ? "before" : "after", rtt->p50_us, rtt->p99_us, rtt->max_us,
+                static_cast<unsigned long long>(rtt->count),
+                rtt->error.empty() ? "" : (" (" + rtt->error + ")").c_str());
+  return true;
+}
+
 }  // namespace
 
+// The option table and bench.json's writer (its keys in order) read best in one piece; the checks,
+// the summaries and the printed real-time figures are complete_options, summaries_of and
+// print_realtime.
 int verb_bench(int argc, char** argv) {
   CLI::App app{
       "The whole stack's speed: lockstep real-time factor with its split, physics-only figure of the\n"
@@ -312,20 +371,7 @@ int verb_bench(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli::parse_error_exit(app, e);
   }
-  if (o.variants.empty()) o.variants.emplace_back();
-  std::set<std::string> names;
-  for (const auto& v : o.variants)
-    if (!names.insert(v.name).second) {
-      spdlog::error("variant name '{}' used twice", v.name.c_str());
-      return 2;
-    }
-  if (o.scenarios.empty())
-    o.scenarios = {"scenarios/fig8_wall_contact.yaml", "scenarios/fig9_human_push.yaml"};
-  for (const auto& s : o.scenarios)
-    if (access(s.c_str(), R_OK) != 0) {
-      spdlog::error("cannot read scenario {}", s.c_str());
-      return 2;
-    }
+  if (!complete_options(o)) return 2;
   o.progress = !quiet;
 
   utsname u{};
@@ -341,41 +387,12 @@ int verb_bench(int argc, char** argv) {
       cpu1.second > cpu0.second ? (cpu1.first - cpu0.first) / (cpu1.second - cpu0.second) : 0.0;
   const std::string load1 = loadavg();
 
-  std::vector<Summary> sums;
-  for (const auto& sc : o.scenarios)
-    for (const auto& v : o.variants) {
-      std::vector<const RunFigures*> rs;
-      for (const auto& r : res.runs)
-        if (r.variant == v.name && r.scenario == std::filesystem::path(sc).stem().string()) rs.push_back(&r);
-      if (!rs.empty()) sums.push_back(summarise(rs));
-    }
+  const std::vector<Summary> sums = summaries_of(o, res);
   print_tables(sums);
   bool all_ok = true;
   for (const auto& r : res.runs) all_ok = all_ok && r.ok && r.same_bus_log && r.replay.matches;
 
-  if (res.realtime) {
-    const auto& rt = *res.realtime;
-    std::printf("\nreal time, %.0f s of %s at default rates\n", o.realtime_s,
-                std::filesystem::path(o.scenarios.front()).stem().string().c_str());
-    if (!rt.ok) {
-      std::printf("  failed: %s\n", rt.problem.c_str());
-      all_ok = false;
-    } else {
-      std::printf(
-          "  sample-to-command latency: median %.0f us, p99 %.0f us, max %.0f us (mean %.1f, %llu "
-          "commands)\n",
-          rt.lat_median_us, rt.lat_p99_us, rt.lat_max_us, rt.lat_mean_us,
-          static_cast<unsigned long long>(rt.commands));
-      std::printf("  deadline misses %llu of %llu steps; samples unanswered before the next %llu\n",
-                  static_cast<unsigned long long>(rt.deadline_misses),
-                  static_cast<unsigned long long>(rt.steps), static_cast<unsigned long long>(rt.unanswered));
-      for (const auto* rtt : {&rt.round_trip_before, &rt.round_trip_after})
-        std::printf("  bare bus round trip (%s): p50 %.1f us, p99 %.1f us, max %.0f us over %llu%s\n",
-                    rtt == &rt.round_trip_before ? "before" : "after", rtt->p50_us, rtt->p99_us, rtt->max_us,
-                    static_cast<unsigned long long>(rtt->count),
-                    rtt->error.empty() ? "" : (" (" + rtt->error + ")").c_str());
-    }
-  }
+  if (res.realtime && !print_realtime(o, *res.realtime)) all_ok = false;
 
   using namespace hil::dronecan;
   const LoadReport classic = compute_load(default_vehicle_schedule(Transport::kClassic), Transport::kClassic,

@@ -86,8 +86,91 @@ plot::Figure figure_of(const std::string& name, const std::string& title, const 
   return f;
 }
 
+// The choices of the command line that are not parameters.
+struct BenchChoices {
+  std::string coupling, scheme, dv_scaling;
+  bool dv2_given = false, no_plot = false;
+  std::vector<double> kv_ratios, mv_ratios;
+};
+
+// The runs of both figures, their parameters checked (b1::validate). Throws std::invalid_argument
+// (std::runtime_error without gnuplot) before anything is written.
+std::vector<Run> plan_runs(b1::Params& p, const BenchChoices& c) {
+  std::vector<Run> runs;
+  p.coupling = c.coupling == "generic" ? b1::Coupling::kGeneric : b1::Coupling::kQuadrotor;
+  p.scheme = c.scheme == "zoh" ? b1::Scheme::kZoh : b1::Scheme::kRk4;
+  if (p.coupling == b1::Coupling::kQuadrotor) {
+    if (c.dv2_given) throw std::invalid_argument("--d-v2 is not used with --coupling quadrotor (eq. 20)");
+    p.d_v2 = 0.0;
+  }
+  if (c.kv_ratios.empty() || c.mv_ratios.empty())
+    throw std::invalid_argument("--kv-ratios/--mv-ratios need values");
+  b1::validate(p);
+  for (double r : c.kv_ratios) {
+    if (!(std::isfinite(r) && r > 0)) throw std::invalid_argument("--kv-ratios values must be > 0");
+    Run run{"fig3", r, p, "fig3_kv_ratio_" + ratio_tag(r) + ".csv", {}, {}};
+    run.params.k_v = r * p.k_r;
+    if (c.dv_scaling == "sqrt") run.params.d_v = p.d_v * std::sqrt(r);
+    b1::validate(run.params);
+    runs.push_back(run);
+  }
+  for (double r : c.mv_ratios) {
+    if (!(std::isfinite(r) && r > 0)) throw std::invalid_argument("--mv-ratios values must be > 0");
+    Run run{"fig4", r, p, "fig4_mv_ratio_" + ratio_tag(r) + ".csv", {}, {}};
+    run.params.m_v = r * p.m_r;
+    b1::validate(run.params);
+    runs.push_back(run);
+  }
+  if (!c.no_plot && !plot::gnuplot_available())
+    throw std::runtime_error("gnuplot not found (Debian package gnuplot-nox); or pass --no-plot");
+  return runs;
+}
+
+// Simulates every run: its CSV, its line of summary.csv and of the printed table. Throws on I/O.
+void simulate_and_write(std::vector<Run>& runs, const fs::path& out) {
+  std::string summary_csv =
+      "figure,ratio,impact_time_s,settling_time_s,settled,peak_force_N,ss_force_N,expected_ss_force_N,ss_x_"
+      "r_m,ss_x_v_m\n";
+  std::printf("%-5s %6s %10s %11s %10s %10s %12s %10s %10s\n", "fig", "ratio", "impact[s]", "settling[s]",
+              "peak[N]", "ss f[N]", "k_r/k_v f_v", "ss x_r[m]", "ss x_v[m]");
+  for (Run& r : runs) {
+    r.trace = b1::simulate(r.params, &r.summary);
+    write_file_atomically((out / r.csv).string(), trace_csv(r.trace));
+    const b1::Summary& s = r.summary;
+    const double expected = r.params.k_r / r.params.k_v * std::abs(r.params.f_v);
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%g,%.6f,%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.figure.c_str(),
+                  r.ratio, s.impact_time_s, s.settling_time_s, s.settled ? 1 : 0, s.peak_force_N,
+                  s.ss_force_N, expected, s.ss_x_r_m, s.ss_x_v_m);
+    summary_csv += line;
+    std::printf("%-5s %6g %10.4f %10.3f%s %10.5f %10.5f %12.5f %10.5f %10.5f\n", r.figure.c_str(), r.ratio,
+                s.impact_time_s, s.settling_time_s, s.settled ? " " : "*", s.peak_force_N, s.ss_force_N,
+                expected, s.ss_x_r_m, s.ss_x_v_m);
+  }
+  write_file_atomically((out / "summary.csv").string(), summary_csv);
+  if (std::any_of(runs.begin(), runs.end(), [](const Run& r) { return !r.summary.settled; }))
+    std::printf("* not settled within 90%% of --duration: the steady-state columns are not final\n");
+}
+
+// fig3.png and fig4.png. Throws std::runtime_error when gnuplot fails.
+void draw_figures(const std::vector<Run>& runs, b1::Coupling coupling, const fs::path& out) {
+  std::vector<const Run*> f3, f4;
+  for (const Run& r : runs) (r.figure == "fig3" ? f3 : f4).push_back(&r);
+  const char* form = coupling == b1::Coupling::kGeneric ? "generic coupling" : "quadrotor coupling (eq. 20)";
+  for (const auto& [name, title, ratio_name, list] :
+       {std::tuple{std::string("fig3"), std::string("Fig. 3: k_v/k_r sweep, ") + form, std::string("k_v/k_r"),
+                   f3},
+        std::tuple{std::string("fig4"), std::string("Fig. 4: m_v/m_r sweep, ") + form, std::string("m_v/m_r"),
+                   f4}}) {
+    const plot::Result res = plot::render(figure_of(name, title, ratio_name, list, out));
+    if (!res.ok) throw std::runtime_error("gnuplot failed for " + name + ".png: " + res.error);
+  }
+}
+
 }  // namespace
 
+// The option table reads best in one piece; the work after parsing is plan_runs,
+// simulate_and_write and draw_figures.
 int verb_bench1d(int argc, char** argv) {
   CLI::App app{
       "The paper's Section III benchmark: a real and a virtual mass against a Hunt-Crossley wall.\n"
@@ -141,79 +224,19 @@ int verb_bench1d(int argc, char** argv) {
     return cli::parse_error_exit(app, e);
   }
 
+  BenchChoices c{coupling, scheme, dv_scaling, dv2->count() > 0, no_plot, kv_ratios, mv_ratios};
   std::vector<Run> runs;
   try {
-    p.coupling = coupling == "generic" ? b1::Coupling::kGeneric : b1::Coupling::kQuadrotor;
-    p.scheme = scheme == "zoh" ? b1::Scheme::kZoh : b1::Scheme::kRk4;
-    if (p.coupling == b1::Coupling::kQuadrotor) {
-      if (dv2->count() > 0)
-        throw std::invalid_argument("--d-v2 is not used with --coupling quadrotor (eq. 20)");
-      p.d_v2 = 0.0;
-    }
-    if (kv_ratios.empty() || mv_ratios.empty())
-      throw std::invalid_argument("--kv-ratios/--mv-ratios need values");
-    b1::validate(p);
-    for (double r : kv_ratios) {
-      if (!(std::isfinite(r) && r > 0)) throw std::invalid_argument("--kv-ratios values must be > 0");
-      Run run{"fig3", r, p, "fig3_kv_ratio_" + ratio_tag(r) + ".csv", {}, {}};
-      run.params.k_v = r * p.k_r;
-      if (dv_scaling == "sqrt") run.params.d_v = p.d_v * std::sqrt(r);
-      b1::validate(run.params);
-      runs.push_back(run);
-    }
-    for (double r : mv_ratios) {
-      if (!(std::isfinite(r) && r > 0)) throw std::invalid_argument("--mv-ratios values must be > 0");
-      Run run{"fig4", r, p, "fig4_mv_ratio_" + ratio_tag(r) + ".csv", {}, {}};
-      run.params.m_v = r * p.m_r;
-      b1::validate(run.params);
-      runs.push_back(run);
-    }
-    if (!no_plot && !plot::gnuplot_available())
-      throw std::runtime_error("gnuplot not found (Debian package gnuplot-nox); or pass --no-plot");
+    runs = plan_runs(p, c);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
-
   try {
     const fs::path out(out_dir);
     fs::create_directories(out);
-    std::string summary_csv =
-        "figure,ratio,impact_time_s,settling_time_s,settled,peak_force_N,ss_force_N,expected_ss_force_N,ss_x_"
-        "r_m,ss_x_v_m\n";
-    std::printf("%-5s %6s %10s %11s %10s %10s %12s %10s %10s\n", "fig", "ratio", "impact[s]", "settling[s]",
-                "peak[N]", "ss f[N]", "k_r/k_v f_v", "ss x_r[m]", "ss x_v[m]");
-    for (Run& r : runs) {
-      r.trace = b1::simulate(r.params, &r.summary);
-      write_file_atomically((out / r.csv).string(), trace_csv(r.trace));
-      const b1::Summary& s = r.summary;
-      const double expected = r.params.k_r / r.params.k_v * std::abs(r.params.f_v);
-      char line[512];
-      std::snprintf(line, sizeof line, "%s,%g,%.6f,%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.figure.c_str(),
-                    r.ratio, s.impact_time_s, s.settling_time_s, s.settled ? 1 : 0, s.peak_force_N,
-                    s.ss_force_N, expected, s.ss_x_r_m, s.ss_x_v_m);
-      summary_csv += line;
-      std::printf("%-5s %6g %10.4f %10.3f%s %10.5f %10.5f %12.5f %10.5f %10.5f\n", r.figure.c_str(), r.ratio,
-                  s.impact_time_s, s.settling_time_s, s.settled ? " " : "*", s.peak_force_N, s.ss_force_N,
-                  expected, s.ss_x_r_m, s.ss_x_v_m);
-    }
-    write_file_atomically((out / "summary.csv").string(), summary_csv);
-    if (std::any_of(runs.begin(), runs.end(), [](const Run& r) { return !r.summary.settled; }))
-      std::printf("* not settled within 90%% of --duration: the steady-state columns are not final\n");
-    if (!no_plot) {
-      std::vector<const Run*> f3, f4;
-      for (const Run& r : runs) (r.figure == "fig3" ? f3 : f4).push_back(&r);
-      const char* form =
-          p.coupling == b1::Coupling::kGeneric ? "generic coupling" : "quadrotor coupling (eq. 20)";
-      for (const auto& [name, title, ratio_name, list] :
-           {std::tuple{std::string("fig3"), std::string("Fig. 3: k_v/k_r sweep, ") + form,
-                       std::string("k_v/k_r"), f3},
-            std::tuple{std::string("fig4"), std::string("Fig. 4: m_v/m_r sweep, ") + form,
-                       std::string("m_v/m_r"), f4}}) {
-        const plot::Result res = plot::render(figure_of(name, title, ratio_name, list, out));
-        if (!res.ok) throw std::runtime_error("gnuplot failed for " + name + ".png: " + res.error);
-      }
-    }
+    simulate_and_write(runs, out);
+    if (!no_plot) draw_figures(runs, p.coupling, out);
     std::printf("wrote %zu CSV files, summary.csv%s to %s\n", runs.size(),
                 no_plot ? "" : ", fig3.png, fig4.png", out_dir.c_str());
   } catch (const std::exception& e) {

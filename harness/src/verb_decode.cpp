@@ -12,6 +12,8 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hil/bus/candump.hpp"
 #include "hil/cli/conventions.hpp"
@@ -158,6 +160,86 @@ class Printer {
   bool json_;
 };
 
+// The receivers of a log's interfaces (each has its own transfer reassembly) and what they saw.
+class LogDecoder {
+ public:
+  LogDecoder(std::string path, bool fd) : path_(std::move(path)), fd_(fd) {}
+
+  /// Decodes the frame of one record (a frame, not a bad line); false when its interface is one more
+  /// than a log may name (said on stderr).
+  bool on_frame(const bus::CandumpRecord& rec, uint64_t line_no, Printer& out) {
+    ++frames_;
+    const bus::CanFrame& f = rec.frame;
+    if (f.fd() && !fd_) ++fd_frames_refused_;
+    if (f.error()) {
+      out.rejected(rec, "error_frame", "CAN error frame");
+      return true;
+    }
+    if (!f.extended()) {
+      out.rejected(rec, "raw", f.rtr() ? "11-bit RTR frame, not DroneCAN" : "11-bit frame, not DroneCAN");
+      return true;
+    }
+    auto it = receivers_.find(rec.iface());
+    if (it == receivers_.end()) {
+      if (receivers_.size() >= kMaxInterfaces) {
+        std::fflush(stdout);
+        spdlog::error(
+            "{}:{}: interface '{}' is one more than the {} interfaces a log may name (each has its own "
+            "transfer reassembly; docs/bad-input.md)",
+            path_.c_str(), static_cast<unsigned long long>(line_no),
+            std::string_view(rec.iface().data(), rec.iface().size()), kMaxInterfaces);
+        return false;
+      }
+      const Transport transport = fd_ ? Transport::kFd : Transport::kClassic;
+      it = receivers_
+               .emplace(std::string(rec.iface()),
+                        std::make_unique<Receiver>(Receiver::Config{0, transport, ids_, 256}))
+               .first;
+      iface_order_.emplace_back(rec.iface());
+    }
+    Receiver& rx = *it->second;
+    const Receiver::Event& ev = rx.on_frame(f, f.timestamp_us);
+    uint64_t& seen = abandoned_seen_[it->first];
+    if (rx.rx_counters().abandoned != seen) {
+      out.abandoned(rec, rx.rx_counters().abandoned - seen);
+      seen = rx.rx_counters().abandoned;
+    }
+    if (ev.rx == RxStatus::kComplete)
+      out.transfer(rec, ev, ids_);
+    else if (is_rejection(ev.rx))
+      out.rejected(rec, "rejected", to_string(ev.rx), &ids_);
+    return true;
+  }
+
+  /// The transfers still incomplete at the end of the log, interface by interface in log order.
+  void print_pending(Printer& out) const {
+    for (const auto& iface : iface_order_)
+      for (const RxPending& p : receivers_.find(iface)->second->reassembler().pending())
+        out.pending(iface, p, ids_);
+  }
+
+  /// Exit 2 when the log holds CAN FD frames and --fd was not given (said on stderr), else 0.
+  [[nodiscard]] int fd_verdict() const {
+    if (fd_frames_refused_ == 0) return 0;
+    // Every CAN FD frame was refused as classic CAN: the log is of an FD bus.
+    spdlog::error(
+        "{}: {} of {} frames are CAN FD frames, which a classic CAN decode rejects: this is a log of a CAN "
+        "FD bus; decode it with --fd",
+        path_.c_str(), static_cast<unsigned long long>(fd_frames_refused_),
+        static_cast<unsigned long long>(frames_));
+    return 2;
+  }
+
+ private:
+  std::string path_;
+  bool fd_;
+  const DataTypeIds ids_;
+  std::map<std::string, std::unique_ptr<Receiver>, std::less<>> receivers_;  // per interface
+  std::map<std::string, uint64_t, std::less<>> abandoned_seen_;
+  std::vector<std::string> iface_order_;
+  uint64_t frames_ = 0, fd_frames_refused_ = 0;
+};
+
 }  // namespace
 
 int verb_decode(int argc, char** argv) {
@@ -184,13 +266,8 @@ int verb_decode(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  const DataTypeIds ids;
-  const Transport transport = fd ? Transport::kFd : Transport::kClassic;
-  std::map<std::string, std::unique_ptr<Receiver>, std::less<>> receivers;  // per interface
-  std::map<std::string, uint64_t, std::less<>> abandoned_seen;
-  std::vector<std::string> iface_order;
+  LogDecoder decoder(path, fd);
   Printer out(json);
-  uint64_t frames = 0, fd_frames_refused = 0;
   bus::CandumpRecord rec;
   bus::CandumpError e = bus::CandumpError::kNone;
   for (;;) {
@@ -201,64 +278,14 @@ int verb_decode(int argc, char** argv) {
       return 2;
     }
     const uint64_t line_no = in->line();
-    if (e != bus::CandumpError::kNone) {
+    if (e != bus::CandumpError::kNone)
       out.bad_line(path, line_no, e);
-      continue;
-    }
-    ++frames;
-    const bus::CanFrame& f = rec.frame;
-    if (f.fd() && !fd) ++fd_frames_refused;
-    if (f.error()) {
-      out.rejected(rec, "error_frame", "CAN error frame");
-      continue;
-    }
-    if (!f.extended()) {
-      out.rejected(rec, "raw", f.rtr() ? "11-bit RTR frame, not DroneCAN" : "11-bit frame, not DroneCAN");
-      continue;
-    }
-    auto it = receivers.find(rec.iface());
-    if (it == receivers.end()) {
-      if (receivers.size() >= kMaxInterfaces) {
-        std::fflush(stdout);
-        spdlog::error(
-            "{}:{}: interface '{}' is one more than the {} interfaces a log may name (each has its own "
-            "transfer reassembly; docs/bad-input.md)",
-            path.c_str(), static_cast<unsigned long long>(line_no),
-            std::string_view(rec.iface().data(), rec.iface().size()), kMaxInterfaces);
-        return 2;
-      }
-      it = receivers
-               .emplace(std::string(rec.iface()),
-                        std::make_unique<Receiver>(Receiver::Config{0, transport, ids, 256}))
-               .first;
-      iface_order.emplace_back(rec.iface());
-    }
-    Receiver& rx = *it->second;
-    const Receiver::Event& ev = rx.on_frame(f, f.timestamp_us);
-    uint64_t& seen = abandoned_seen[it->first];
-    if (rx.rx_counters().abandoned != seen) {
-      out.abandoned(rec, rx.rx_counters().abandoned - seen);
-      seen = rx.rx_counters().abandoned;
-    }
-    if (ev.rx == RxStatus::kComplete)
-      out.transfer(rec, ev, ids);
-    else if (is_rejection(ev.rx))
-      out.rejected(rec, "rejected", to_string(ev.rx), &ids);
+    else if (!decoder.on_frame(rec, line_no, out))
+      return 2;
   }
-  for (const auto& iface : iface_order)
-    for (const RxPending& p : receivers.find(iface)->second->reassembler().pending())
-      out.pending(iface, p, ids);
+  decoder.print_pending(out);
   std::fflush(stdout);
-  if (fd_frames_refused > 0) {
-    // Every CAN FD frame was refused as classic CAN: the log is of an FD bus.
-    spdlog::error(
-        "{}: {} of {} frames are CAN FD frames, which a classic CAN decode rejects: this is a log of a CAN "
-        "FD bus; decode it with --fd",
-        path.c_str(), static_cast<unsigned long long>(fd_frames_refused),
-        static_cast<unsigned long long>(frames));
-    return 2;
-  }
-  return 0;
+  return decoder.fd_verdict();
 }
 
 }  // namespace hil::harness

@@ -92,6 +92,116 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// The link to the controller and how to say it did not answer.
+struct ParamsSession {
+  LinkOptions lo;
+  std::unique_ptr<ControllerLink> link;
+  std::string who;  ///< "node N on BUS"
+  double timeout_s = 0.5;
+  int silent(const char* what) const {
+    spdlog::error("no answer from {} to {} within {:.2f} s (3 tries)", who.c_str(), what, timeout_s);
+    return 1;
+  }
+};
+
+int params_list(ParamsSession& p) {
+  std::printf("%-28s %14s %14s %14s %14s  %s\n", "name", "value", "default", "min", "max", "kind");
+  const int64_t t0 = monotonic_us();
+  uint16_t i = 0;
+  for (;; ++i) {
+    const auto r = p.link->get_index(i);
+    if (!r) return p.silent("GetSet (list)");
+    if (r->name_len == 0) break;  // past the end: the standard's empty answer
+    const auto id = control::find_param(r->name_view());
+    const bool in_flight = id && control::spec(*id).safe_in_flight;
+    std::printf("%-28.*s %14s %14s %14s %14s  %s%s\n", static_cast<int>(r->name_len), r->name.data(),
+                value_text(r->value).c_str(), value_text(r->default_value).c_str(),
+                numeric_text(r->min_value).c_str(), numeric_text(r->max_value).c_str(), kind_text(r->value),
+                in_flight ? ", safe in flight" : "");
+  }
+  std::printf("%u parameters of %s in %.1f ms; GetSet round trip median %.0f us\n", i, p.who.c_str(),
+              static_cast<double>(monotonic_us() - t0) / 1000.0, median(p.link->round_trips_us()));
+  return 0;
+}
+
+// get NAME, set NAME VALUE.
+int params_get_set(ParamsSession& p, const std::vector<std::string>& words) {
+  const std::string& cmd = words[0];
+  const std::string& name = words[1];
+  const auto r = p.link->get(name);
+  if (!r) return p.silent("GetSet");
+  if (r->name_len == 0) {
+    spdlog::error("{} has no parameter '{}'", p.who.c_str(), name.c_str());
+    return 1;
+  }
+  if (cmd == "get") {
+    std::printf("%s = %s (default %s, min %s, max %s, %s)\n", name.c_str(), value_text(r->value).c_str(),
+                value_text(r->default_value).c_str(), numeric_text(r->min_value).c_str(),
+                numeric_text(r->max_value).c_str(), kind_text(r->value));
+    return 0;
+  }
+  const auto v = parse_value(words[2], r->value);
+  if (!v) {
+    spdlog::error("'{}' is not a {} value for {}", words[2].c_str(), kind_text(r->value), name.c_str());
+    return 2;
+  }
+  const auto s = p.link->set(name, *v);
+  if (!s) return p.silent("GetSet (set)");
+  if (!(s->value == *v)) {
+    std::printf("refused: %s stays %s (asked %s; see the controller's log for why)\n", name.c_str(),
+                value_text(s->value).c_str(), value_text(*v).c_str());
+    return 1;
+  }
+  std::printf("%s = %s (was %s; in force now, not saved until 'save')\n", name.c_str(),
+              value_text(s->value).c_str(), value_text(r->value).c_str());
+  return 0;
+}
+
+// save, erase.
+int params_opcode(ParamsSession& p, const std::string& cmd) {
+  const auto r = p.link->execute(cmd == "save" ? dc::ExecuteOpcodeRequest::kOpcodeSave
+                                               : dc::ExecuteOpcodeRequest::kOpcodeErase);
+  if (!r) return p.silent("ExecuteOpcode");
+  std::printf("%s %s%s\n", cmd.c_str(), r->ok ? "done" : "FAILED",
+              r->ok ? (cmd == "save" ? ": the parameters in force are in the controller's file"
+                                     : ": every parameter at its default, in force and in the file")
+                    : " (see the controller's log)");
+  return r->ok ? 0 : 1;
+}
+
+// restart: one try (a second request would restart the new process), then its NodeStatus.
+int params_restart(ParamsSession& p) {
+  if (!p.link->wait_for_server(3'000'000)) {
+    spdlog::error("no NodeStatus from {} within 3 s", p.who.c_str());
+    return 1;
+  }
+  const uint32_t before = p.link->liveness().last.uptime_sec;
+  LinkOptions once = p.lo;
+  once.attempts = 1;
+  p.link.reset();
+  p.link = std::make_unique<ControllerLink>(once);
+  (void)p.link->wait_for_server(3'000'000);
+  const auto r = p.link->restart(dc::RestartNodeRequest::kMagicNumber);
+  if (!r) return p.silent("RestartNode");
+  if (!r->ok) {
+    std::printf("restart refused (in flight?; see the controller's log)\n");
+    return 1;
+  }
+  // Back = its uptime went back; or, when it was 0 already, any NodeStatus after the answer.
+  const int64_t end = monotonic_us() + 10'000'000;
+  bool back = false;
+  while (monotonic_us() < end && !back)
+    back = p.link->wait_for_server(end - monotonic_us()) && (p.link->liveness().went_back || before == 0);
+  if (!back) {
+    std::printf("restart accepted, but %s did not come back within 10 s (uptime was %u s)\n", p.who.c_str(),
+                before);
+    return 1;
+  }
+  std::printf("restarted: %s is back (uptime %u s -> %u s)\n", p.who.c_str(), before,
+              p.link->liveness().last.uptime_sec);
+  return 0;
+}
+
 }  // namespace
 
 int verb_params(int argc, char** argv) {
@@ -130,108 +240,20 @@ int verb_params(int argc, char** argv) {
                   words.size() != want_args ? " with a wrong number of arguments" : "");
     return 2;
   }
-  std::unique_ptr<ControllerLink> link;
+  ParamsSession p;
+  p.lo = lo;
+  p.timeout_s = timeout_s;
   try {
-    link = std::make_unique<ControllerLink>(lo);
+    p.link = std::make_unique<ControllerLink>(lo);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  const std::string who = "node " + std::to_string(node) + " on " + lo.bus;
-  auto silent = [&](const char* what) {
-    spdlog::error("no answer from {} to {} within {:.2f} s (3 tries)", who.c_str(), what, timeout_s);
-    return 1;
-  };
-
-  if (cmd == "list") {
-    std::printf("%-28s %14s %14s %14s %14s  %s\n", "name", "value", "default", "min", "max", "kind");
-    const int64_t t0 = monotonic_us();
-    uint16_t i = 0;
-    for (;; ++i) {
-      const auto r = link->get_index(i);
-      if (!r) return silent("GetSet (list)");
-      if (r->name_len == 0) break;  // past the end: the standard's empty answer
-      const auto id = control::find_param(r->name_view());
-      const bool in_flight = id && control::spec(*id).safe_in_flight;
-      std::printf("%-28.*s %14s %14s %14s %14s  %s%s\n", static_cast<int>(r->name_len), r->name.data(),
-                  value_text(r->value).c_str(), value_text(r->default_value).c_str(),
-                  numeric_text(r->min_value).c_str(), numeric_text(r->max_value).c_str(), kind_text(r->value),
-                  in_flight ? ", safe in flight" : "");
-    }
-    std::printf("%u parameters of %s in %.1f ms; GetSet round trip median %.0f us\n", i, who.c_str(),
-                static_cast<double>(monotonic_us() - t0) / 1000.0, median(link->round_trips_us()));
-    return 0;
-  }
-  if (cmd == "get" || cmd == "set") {
-    const std::string& name = words[1];
-    const auto r = link->get(name);
-    if (!r) return silent("GetSet");
-    if (r->name_len == 0) {
-      spdlog::error("{} has no parameter '{}'", who.c_str(), name.c_str());
-      return 1;
-    }
-    if (cmd == "get") {
-      std::printf("%s = %s (default %s, min %s, max %s, %s)\n", name.c_str(), value_text(r->value).c_str(),
-                  value_text(r->default_value).c_str(), numeric_text(r->min_value).c_str(),
-                  numeric_text(r->max_value).c_str(), kind_text(r->value));
-      return 0;
-    }
-    const auto v = parse_value(words[2], r->value);
-    if (!v) {
-      spdlog::error("'{}' is not a {} value for {}", words[2].c_str(), kind_text(r->value), name.c_str());
-      return 2;
-    }
-    const auto s = link->set(name, *v);
-    if (!s) return silent("GetSet (set)");
-    if (!(s->value == *v)) {
-      std::printf("refused: %s stays %s (asked %s; see the controller's log for why)\n", name.c_str(),
-                  value_text(s->value).c_str(), value_text(*v).c_str());
-      return 1;
-    }
-    std::printf("%s = %s (was %s; in force now, not saved until 'save')\n", name.c_str(),
-                value_text(s->value).c_str(), value_text(r->value).c_str());
-    return 0;
-  }
-  if (cmd == "save" || cmd == "erase") {
-    const auto r = link->execute(cmd == "save" ? dc::ExecuteOpcodeRequest::kOpcodeSave
-                                               : dc::ExecuteOpcodeRequest::kOpcodeErase);
-    if (!r) return silent("ExecuteOpcode");
-    std::printf("%s %s%s\n", cmd.c_str(), r->ok ? "done" : "FAILED",
-                r->ok ? (cmd == "save" ? ": the parameters in force are in the controller's file"
-                                       : ": every parameter at its default, in force and in the file")
-                      : " (see the controller's log)");
-    return r->ok ? 0 : 1;
-  }
-  // restart: one try (a second request would restart the new process), then its NodeStatus.
-  if (!link->wait_for_server(3'000'000)) {
-    spdlog::error("no NodeStatus from {} within 3 s", who.c_str());
-    return 1;
-  }
-  const uint32_t before = link->liveness().last.uptime_sec;
-  LinkOptions once = lo;
-  once.attempts = 1;
-  link.reset();
-  link = std::make_unique<ControllerLink>(once);
-  (void)link->wait_for_server(3'000'000);
-  const auto r = link->restart(dc::RestartNodeRequest::kMagicNumber);
-  if (!r) return silent("RestartNode");
-  if (!r->ok) {
-    std::printf("restart refused (in flight?; see the controller's log)\n");
-    return 1;
-  }
-  // Back = its uptime went back; or, when it was 0 already, any NodeStatus after the answer.
-  const int64_t end = monotonic_us() + 10'000'000;
-  bool back = false;
-  while (monotonic_us() < end && !back)
-    back = link->wait_for_server(end - monotonic_us()) && (link->liveness().went_back || before == 0);
-  if (!back) {
-    std::printf("restart accepted, but %s did not come back within 10 s (uptime was %u s)\n", who.c_str(),
-                before);
-    return 1;
-  }
-  std::printf("restarted: %s is back (uptime %u s -> %u s)\n", who.c_str(), before,
-              link->liveness().last.uptime_sec);
-  return 0;
+  p.who = "node " + std::to_string(node) + " on " + lo.bus;
+  if (cmd == "list") return params_list(p);
+  if (cmd == "get" || cmd == "set") return params_get_set(p, words);
+  if (cmd == "save" || cmd == "erase") return params_opcode(p, cmd);
+  return params_restart(p);
 }
 
 }  // namespace hil::harness
