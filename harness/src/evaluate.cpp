@@ -166,44 +166,139 @@ SeriesTable read_truth_csv(const std::string& path) {
 
 namespace {
 
-// The decoding of decode_bus_series over any source of frames: next(frame, iface) yields the frames
-// in log order, false at the end.
-template <class Next>
-SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
-  SeriesTable t;
-  const bus::CanFrame* frame = nullptr;
-  std::string_view iface;
-  std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
-  // Series are looked up by name once, when first needed, and then written through pointers
-  // (std::map keeps its elements in place): names are not built per frame.
+// The series decode_bus_series makes of the decoded messages, and the transfers per message type.
+// Series are looked up by name once, when first needed, and then written through pointers
+// (std::map keeps its elements in place): names are not built per frame.
+class SeriesSink {
+ public:
+  explicit SeriesSink(SeriesTable& t) : t_(t) {}
+
+  void on_message(const dronecan::Receiver::Event& ev, int64_t ts) {
+    const uint8_t src = ev.transfer.can_id.source_node_id;
+    if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
+      ++count_[kState];
+      if (src == kControllerNode) on_state(*m);
+    } else if (const auto* w = std::get_if<dronecan::Wrench>(&ev.message)) {
+      ++count_[kWrench];
+      on_wrench(*w, src);
+    } else if (const auto* r = std::get_if<dronecan::RawCommand>(&ev.message)) {
+      ++count_[kRawCommand];
+      for (std::size_t i = 0; i < r->count && i < 4; ++i) {
+        if (esc_cmd_[i] == nullptr) esc_cmd_[i] = &t_["esc_cmd" + std::to_string(i) + "_bus"];
+        esc_cmd_[i]->push(ts, static_cast<double>(r->cmd[i]));
+      }
+    } else if (std::holds_alternative<dronecan::ImuSample>(ev.message)) {
+      ++count_[kImu];
+    } else if (std::holds_alternative<dronecan::MocapPose>(ev.message)) {
+      ++count_[kMocap];
+    } else if (std::holds_alternative<dronecan::NodeStatus>(ev.message)) {
+      ++count_[kNodeStatus];
+    } else if (std::holds_alternative<dronecan::EscStatus>(ev.message)) {
+      ++count_[kEscStatus];
+    } else if (std::holds_alternative<dronecan::InteractionCommand>(ev.message)) {
+      ++count_[kCommand];
+    }
+  }
+
+  /// Transfers per message type into summary.messages (a type that never came has no entry).
+  void add_counts(BusLogSummary& summary) const {
+    for (std::size_t k = 0; k < kKinds; ++k)
+      if (count_[k] > 0) summary.messages[kKindNames[k]] += count_[k];
+  }
+
+ private:
   using Vec3 = std::array<Series*, 3>;
-  auto series3 = [&](const std::string& prefix, const char* suffix) {
+  Vec3 series3(const std::string& prefix, const char* suffix) {
     const char* ax[3] = {"x", "y", "z"};
     Vec3 v{};
-    for (int i = 0; i < 3; ++i) v[static_cast<std::size_t>(i)] = &t[prefix + ax[i] + suffix];
+    for (int i = 0; i < 3; ++i) v[static_cast<std::size_t>(i)] = &t_[prefix + ax[i] + suffix];
     return v;
-  };
-  auto push3 = [](const Vec3& s, int64_t ts, const std::array<float, 3>& v) {
+  }
+  static void push3(const Vec3& s, int64_t ts, const std::array<float, 3>& v) {
     for (std::size_t i = 0; i < 3; ++i) s[i]->push(ts, v[i]);
-  };
+  }
+
+  void on_state(const dronecan::InteractionState& m) {
+    if (!state_)
+      state_ = StateSeries{&t_["ctl_mode"],
+                           &t_["ctl_armed"],
+                           &t_["ctl_failsafe_action"],
+                           &t_["ctl_failsafe_reason"],
+                           series3("ctl_vm_", "_m"),
+                           series3("ctl_vm_v", "_m_s"),
+                           series3("ctl_fext_", "_N")};
+    const int64_t tm = m.timestamp_us;
+    state_->mode->push(tm, static_cast<double>(m.mode));
+    state_->armed->push(tm, m.armed ? 1.0 : 0.0);
+    state_->fs_action->push(tm, static_cast<double>(m.failsafe_action));
+    state_->fs_reason->push(tm, static_cast<double>(m.failsafe_reason));
+    push3(state_->p, tm, m.p_v_W);
+    push3(state_->v, tm, m.v_v_W);
+    push3(state_->f, tm, m.f_ext_W);
+  }
+
+  void on_wrench(const dronecan::Wrench& w, uint8_t src) {
+    std::optional<WrenchSeries>& ws = wrench_[src & 0x7F];
+    if (!ws) {
+      std::string prefix;
+      if (src == kHandFtNode)
+        prefix = "hand_";
+      else if (const int k = ft_index_of_node(src); k >= 0)
+        prefix = "ft" + std::to_string(k) + "_";
+      else
+        return;
+      ws = WrenchSeries{series3(prefix + "f", "_N"), series3(prefix + "t", "_N_m")};
+    }
+    const int64_t tm = w.timestamp_us;
+    push3(ws->f, tm, w.force_S);
+    push3(ws->t, tm, w.torque_S);
+  }
+
   struct StateSeries {
     Series *mode, *armed, *fs_action, *fs_reason;
     Vec3 p, v, f;
   };
-  std::optional<StateSeries> state;
   struct WrenchSeries {
     Vec3 f, t;
   };
-  std::array<std::optional<WrenchSeries>, 128> wrench;  // by source node
-  std::array<Series*, 4> esc_cmd{};
-  // Transfers per message type, added to summary.messages at the end (a type that never came has
-  // no entry).
   enum Kind { kState, kWrench, kRawCommand, kImu, kMocap, kNodeStatus, kEscStatus, kCommand, kKinds };
   static constexpr const char* kKindNames[kKinds] = {
       "hil.interaction.State",       "hil.sensors.Wrench",     "uavcan.equipment.esc.RawCommand",
       "hil.sensors.ImuSample",       "hil.sensors.MocapPose",  "uavcan.protocol.NodeStatus",
       "uavcan.equipment.esc.Status", "hil.interaction.Command"};
-  std::array<uint64_t, kKinds> count{};
+
+  SeriesTable& t_;
+  std::optional<StateSeries> state_;
+  std::array<std::optional<WrenchSeries>, 128> wrench_;  // by source node
+  std::array<Series*, 4> esc_cmd_{};
+  std::array<uint64_t, kKinds> count_{};
+};
+
+// What the receivers rejected, per bus and reason, into summary.rejected.
+void add_rejections(const std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>>& rx,
+                    BusLogSummary& summary) {
+  for (const auto& [iface, r] : rx) {
+    for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) {
+      const auto st = static_cast<dronecan::RxStatus>(i);
+      if (dronecan::is_rejection(st) && r->rx_counters()[st] > 0)
+        summary.rejected[iface + ": " + dronecan::to_string(st)] += r->rx_counters()[st];
+    }
+    for (std::size_t i = 1; i < dronecan::kDecodeStatusCount; ++i)
+      if (r->decode_counters()[i] > 0)
+        summary.rejected[iface + ": decode " + dronecan::to_string(static_cast<dronecan::DecodeStatus>(i))] +=
+            r->decode_counters()[i];
+  }
+}
+
+// The decoding of decode_bus_series over any source of frames: next(frame, iface) yields the frames
+// in log order, false at the end. One receiver per bus.
+template <class Next>
+SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
+  SeriesTable t;
+  SeriesSink sink(t);
+  const bus::CanFrame* frame = nullptr;
+  std::string_view iface;
+  std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
   while (next(frame, iface)) {
     ++summary.frames;
     auto it = rx.find(iface);
@@ -216,74 +311,10 @@ SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
     const auto& ev = it->second->on_frame(*frame, frame->timestamp_us);
     if (!ev.has_message()) continue;
     ++summary.transfers;
-    const uint8_t src = ev.transfer.can_id.source_node_id;
-    const int64_t ts = frame->timestamp_us;
-    if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
-      ++count[kState];
-      if (src != kControllerNode) continue;
-      if (!state)
-        state = StateSeries{&t["ctl_mode"],
-                            &t["ctl_armed"],
-                            &t["ctl_failsafe_action"],
-                            &t["ctl_failsafe_reason"],
-                            series3("ctl_vm_", "_m"),
-                            series3("ctl_vm_v", "_m_s"),
-                            series3("ctl_fext_", "_N")};
-      const int64_t tm = m->timestamp_us;
-      state->mode->push(tm, static_cast<double>(m->mode));
-      state->armed->push(tm, m->armed ? 1.0 : 0.0);
-      state->fs_action->push(tm, static_cast<double>(m->failsafe_action));
-      state->fs_reason->push(tm, static_cast<double>(m->failsafe_reason));
-      push3(state->p, tm, m->p_v_W);
-      push3(state->v, tm, m->v_v_W);
-      push3(state->f, tm, m->f_ext_W);
-    } else if (const auto* w = std::get_if<dronecan::Wrench>(&ev.message)) {
-      ++count[kWrench];
-      std::optional<WrenchSeries>& ws = wrench[src & 0x7F];
-      if (!ws) {
-        std::string prefix;
-        if (src == kHandFtNode)
-          prefix = "hand_";
-        else if (const int k = ft_index_of_node(src); k >= 0)
-          prefix = "ft" + std::to_string(k) + "_";
-        else
-          continue;
-        ws = WrenchSeries{series3(prefix + "f", "_N"), series3(prefix + "t", "_N_m")};
-      }
-      const int64_t tm = w->timestamp_us;
-      push3(ws->f, tm, w->force_S);
-      push3(ws->t, tm, w->torque_S);
-    } else if (const auto* r = std::get_if<dronecan::RawCommand>(&ev.message)) {
-      ++count[kRawCommand];
-      for (std::size_t i = 0; i < r->count && i < 4; ++i) {
-        if (esc_cmd[i] == nullptr) esc_cmd[i] = &t["esc_cmd" + std::to_string(i) + "_bus"];
-        esc_cmd[i]->push(ts, static_cast<double>(r->cmd[i]));
-      }
-    } else if (std::holds_alternative<dronecan::ImuSample>(ev.message)) {
-      ++count[kImu];
-    } else if (std::holds_alternative<dronecan::MocapPose>(ev.message)) {
-      ++count[kMocap];
-    } else if (std::holds_alternative<dronecan::NodeStatus>(ev.message)) {
-      ++count[kNodeStatus];
-    } else if (std::holds_alternative<dronecan::EscStatus>(ev.message)) {
-      ++count[kEscStatus];
-    } else if (std::holds_alternative<dronecan::InteractionCommand>(ev.message)) {
-      ++count[kCommand];
-    }
+    sink.on_message(ev, frame->timestamp_us);
   }
-  for (std::size_t k = 0; k < kKinds; ++k)
-    if (count[k] > 0) summary.messages[kKindNames[k]] += count[k];
-  for (const auto& [iface, r] : rx) {
-    for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) {
-      const auto st = static_cast<dronecan::RxStatus>(i);
-      if (dronecan::is_rejection(st) && r->rx_counters()[st] > 0)
-        summary.rejected[iface + ": " + dronecan::to_string(st)] += r->rx_counters()[st];
-    }
-    for (std::size_t i = 1; i < dronecan::kDecodeStatusCount; ++i)
-      if (r->decode_counters()[i] > 0)
-        summary.rejected[iface + ": decode " + dronecan::to_string(static_cast<dronecan::DecodeStatus>(i))] +=
-            r->decode_counters()[i];
-  }
+  sink.add_counts(summary);
+  add_rejections(rx, summary);
   return t;
 }
 

@@ -140,6 +140,58 @@ std::string vehicle_label(const StackBenchOptions& o) {
   return c == std::string::npos ? v : v.substr(c + 1);
 }
 
+// The split of the run's wall time and the processes' counters, from result.json (res), plant.json
+// (pl) and controller.json (ct).
+void read_timings(RunFigures& f, const YAML::Node& res, const YAML::Node& pl, const YAML::Node& ct) {
+  f.sim_s = num(pl, {"sim_time_s"});
+  f.execute = num(res, {"outcome", "wall_time_s"});
+  f.plant_ready = num(res, {"outcome", "phases_s", "plant_ready"});
+  const double ended = num(res, {"outcome", "phases_s", "ended"});
+  const double stopped = num(res, {"outcome", "phases_s", "stopped"});
+  f.stop = stopped > 0 ? stopped - ended : 0;
+  f.merge = stopped > 0 ? num(res, {"outcome", "phases_s", "logs_merged"}) - stopped : 0;
+  f.judge = f.total - f.execute;
+  f.controller_start = num(pl, {"timing", "start_wait_s"});
+  f.truth = num(pl, {"timing", "telemetry_finish_s"});
+  f.loop = num(pl, {"timing", "wall_s"}) - f.controller_start - f.truth;
+  f.physics = num(pl, {"timing", "physics_s"});
+  f.nodes = num(pl, {"timing", "nodes_s"});
+  f.telemetry = num(pl, {"timing", "telemetry_s"});
+  f.wait = num(pl, {"timing", "wait_s"});
+  f.lockstep_waits = static_cast<uint64_t>(num(pl, {"timing", "lockstep_waits"}));
+  f.controller_busy = num(ct, {"timing", "busy_s"});
+  f.controller_cycle_us = num(ct, {"timing", "cycle_us", "mean"});
+  f.cycles = static_cast<uint64_t>(num(ct, {"cycles"}));
+  auto count = [](const YAML::Node& n, std::initializer_list<const char*> k) {
+    return static_cast<uint64_t>(num(n, k));
+  };
+  f.plant_waits = count(pl, {"buses", "vehicle", "transport", "rx_waits"});
+  f.plant_spin_hits = count(pl, {"buses", "vehicle", "transport", "rx_spin_hits"});
+  f.plant_sleeps = count(pl, {"buses", "vehicle", "transport", "rx_sleeps"});
+  f.plant_wakeups = count(pl, {"buses", "vehicle", "transport", "tx_wakeups"});
+  f.ctl_waits = count(ct, {"transport", "rx_waits"});
+  f.ctl_spin_hits = count(ct, {"transport", "rx_spin_hits"});
+  f.ctl_sleeps = count(ct, {"transport", "rx_sleeps"});
+  f.ctl_wakeups = count(ct, {"transport", "tx_wakeups"});
+}
+
+// The processes' CPU time and peak memory, the recorder's CPU time, the plant's CPU (result.json).
+void read_processes(RunFigures& f, const YAML::Node& res) {
+  if (const YAML::Node procs = res["processes"]; procs && procs.IsSequence()) {
+    for (const auto& p : procs) {
+      const bool is_plant = p["name"] && p["name"].as<std::string>() == "hil-plant";
+      const double cpu = num(p, {"cpu_user_s"}) + num(p, {"cpu_sys_s"});
+      const auto rss = static_cast<long>(num(p, {"peak_rss_kB"}));
+      (is_plant ? f.plant_cpu : f.controller_cpu) = cpu;
+      (is_plant ? f.plant_rss_kB : f.controller_rss_kB) = rss;
+    }
+  }
+  if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
+    for (const auto& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
+  if (const YAML::Node pc = res["outcome"]["placement"]["plant_cpu"]; pc && pc.IsScalar())
+    f.plant_cpu_index = pc.as<int>();
+}
+
 RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::string& scenario, int index) {
   RunFigures f;
   f.scenario = fs::path(scenario).stem().string();
@@ -180,49 +232,8 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   const YAML::Node out = res["outcome"];
   f.ok = out && out["end"] && out["end"].as<std::string>() == "completed";
   if (!f.ok) f.problem = out && out["message"] ? out["message"].as<std::string>() : "run did not complete";
-  f.sim_s = num(pl, {"sim_time_s"});
-  f.execute = num(res, {"outcome", "wall_time_s"});
-  f.plant_ready = num(res, {"outcome", "phases_s", "plant_ready"});
-  const double ended = num(res, {"outcome", "phases_s", "ended"});
-  const double stopped = num(res, {"outcome", "phases_s", "stopped"});
-  f.stop = stopped > 0 ? stopped - ended : 0;
-  f.merge = stopped > 0 ? num(res, {"outcome", "phases_s", "logs_merged"}) - stopped : 0;
-  f.judge = f.total - f.execute;
-  f.controller_start = num(pl, {"timing", "start_wait_s"});
-  f.truth = num(pl, {"timing", "telemetry_finish_s"});
-  f.loop = num(pl, {"timing", "wall_s"}) - f.controller_start - f.truth;
-  f.physics = num(pl, {"timing", "physics_s"});
-  f.nodes = num(pl, {"timing", "nodes_s"});
-  f.telemetry = num(pl, {"timing", "telemetry_s"});
-  f.wait = num(pl, {"timing", "wait_s"});
-  f.lockstep_waits = static_cast<uint64_t>(num(pl, {"timing", "lockstep_waits"}));
-  f.controller_busy = num(ct, {"timing", "busy_s"});
-  f.controller_cycle_us = num(ct, {"timing", "cycle_us", "mean"});
-  f.cycles = static_cast<uint64_t>(num(ct, {"cycles"}));
-  auto count = [](const YAML::Node& n, std::initializer_list<const char*> k) {
-    return static_cast<uint64_t>(num(n, k));
-  };
-  f.plant_waits = count(pl, {"buses", "vehicle", "transport", "rx_waits"});
-  f.plant_spin_hits = count(pl, {"buses", "vehicle", "transport", "rx_spin_hits"});
-  f.plant_sleeps = count(pl, {"buses", "vehicle", "transport", "rx_sleeps"});
-  f.plant_wakeups = count(pl, {"buses", "vehicle", "transport", "tx_wakeups"});
-  f.ctl_waits = count(ct, {"transport", "rx_waits"});
-  f.ctl_spin_hits = count(ct, {"transport", "rx_spin_hits"});
-  f.ctl_sleeps = count(ct, {"transport", "rx_sleeps"});
-  f.ctl_wakeups = count(ct, {"transport", "tx_wakeups"});
-  if (const YAML::Node procs = res["processes"]; procs && procs.IsSequence()) {
-    for (const auto& p : procs) {
-      const bool is_plant = p["name"] && p["name"].as<std::string>() == "hil-plant";
-      const double cpu = num(p, {"cpu_user_s"}) + num(p, {"cpu_sys_s"});
-      const auto rss = static_cast<long>(num(p, {"peak_rss_kB"}));
-      (is_plant ? f.plant_cpu : f.controller_cpu) = cpu;
-      (is_plant ? f.plant_rss_kB : f.controller_rss_kB) = rss;
-    }
-  }
-  if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
-    for (const auto& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
-  if (const YAML::Node pc = out["placement"]["plant_cpu"]; pc && pc.IsScalar())
-    f.plant_cpu_index = pc.as<int>();
+  read_timings(f, res, pl, ct);
+  read_processes(f, res);
   if (f.ok) {
     try {
       const OnCpu on(f.plant_cpu_index);

@@ -226,12 +226,26 @@ class Station {
   }
   void on_frame(const bus::CanFrame& f);
   void draw(bool force_line);
+  // Station::run's parts: the start, the NodeStatus and a restarted controller at time t, the
+  // script's commands (false: the script has ended), the command list's (false: still waiting for
+  // the controller's first State), one command of the list (false: it is not done yet).
+  void start();
+  void keep_up(int64_t t);
+  bool play_script(int64_t t);
+  bool play_commands(int64_t t);
+  bool play_command(const GcsCommand& c, int64_t t, bool& sent_new);
   std::optional<std::array<float, 3>> vehicle_p() const {
     if (!have_state_) return std::nullopt;
     return state_.p_v_W;
   }
 
   GcsOptions o_;
+  // Where run() is in its commands.
+  int64_t repeat_us_ = 0, next_status_ = 1'000'000, next_repeat_ = 0, cmd_started_ = 0;
+  std::size_t next_cmd_ = 0;
+  std::array<float, 3> ramp_from_{};
+  bool waiting_state_ = false;
+  int64_t wait_state_until_ = 0;
   std::unique_ptr<bus::Transport> bus_;
   dc::Transport tr_;
   dc::DataTypeIds ids_{};
@@ -366,12 +380,12 @@ void Station::draw(bool force_line) {
   }
 }
 
-int Station::run() {
-  const int64_t repeat_us = o_.repeat_hz > 0 ? std::llround(1e6 / o_.repeat_hz) : 0;
+void Station::start() {
+  repeat_us_ = o_.repeat_hz > 0 ? std::llround(1e6 / o_.repeat_hz) : 0;
   if (!o_.script.empty()) {
     const plant::World w = load_script_world(o_.script, o_.script_dir);
     script_dt_us_ = w.dt_us;
-    const int64_t rep = repeat_us > 0 ? (repeat_us + w.dt_us - 1) / w.dt_us * w.dt_us : 0;
+    const int64_t rep = repeat_us_ > 0 ? (repeat_us_ + w.dt_us - 1) / w.dt_us * w.dt_us : 0;
     script_ = std::make_unique<plant_app::GroundStationScript>(w, rep);
     script_end_us_ = w.duration_us;
   } else {
@@ -383,12 +397,84 @@ int Station::run() {
     ::close(o_.ready_fd);
   }
   send_status();  // at once, like every node at start-up
-  int64_t next_status = 1'000'000, next_repeat = 0;
-  std::size_t next_cmd = 0;
-  int64_t cmd_started = 0;
-  std::array<float, 3> ramp_from{};
-  bool waiting_state = !o_.commands.empty();
-  const int64_t wait_state_until = monotonic_us() + 1'000'000;
+  waiting_state_ = !o_.commands.empty();
+  wait_state_until_ = monotonic_us() + 1'000'000;
+}
+
+void Station::keep_up(int64_t t) {
+  if (t >= next_status_) {
+    send_status();
+    next_status_ = (t / 1'000'000 + 1) * 1'000'000;
+  }
+  if (ctl_restarted_ && content_.current().action != dc::InteractionCommand::Action::kDisarm) {
+    spdlog::warn("the controller restarted (its uptime went back): sending DISARM");
+    send_command(content_.apply(GcsCommand{GcsCommand::Kind::kDisarm, {}, {}, 0, 0}, vehicle_p()), true);
+    next_cmd_ = o_.commands.size();
+    next_repeat_ = t + repeat_us_;
+  }
+}
+
+bool Station::play_script(int64_t t) {
+  // Every physics step boundary up to now, in order (GroundStationScript's contract).
+  while (script_next_us_ <= t) {
+    for (const dc::InteractionCommand& c : script_->due(script_next_us_))
+      send_command(c, !shown_any_ || c.sequence != shown_.sequence);
+    script_next_us_ += script_dt_us_;
+  }
+  return !(script_end_us_ > 0 && t >= script_end_us_);
+}
+
+bool Station::play_command(const GcsCommand& c, int64_t t, bool& sent_new) {
+  if (c.kind == GcsCommand::Kind::kWait) {
+    if (cmd_started_ == 0) cmd_started_ = t == 0 ? 1 : t;
+    if (static_cast<double>(t - cmd_started_) < c.over_s * 1e6) return false;
+    cmd_started_ = 0;
+    return true;
+  }
+  if (c.kind == GcsCommand::Kind::kRamp) {
+    if (cmd_started_ == 0) {
+      cmd_started_ = t == 0 ? 1 : t;
+      ramp_from_ = content_.current().f_v_W;
+    }
+    const double a = std::min(1.0, static_cast<double>(t - cmd_started_) / (c.over_s * 1e6));
+    if (t >= next_repeat_ || a >= 1.0) {
+      std::array<float, 3> fv{};
+      for (std::size_t k = 0; k < 3; ++k)
+        fv[k] = static_cast<float>(ramp_from_[k] + a * (c.v[k] - ramp_from_[k]));
+      send_command(content_.set_force(fv), true);
+      sent_new = true;
+      next_repeat_ = t + repeat_us_;
+    }
+    if (a < 1.0) return false;
+    cmd_started_ = 0;
+    return true;
+  }
+  const bool first = !content_.any();
+  const uint8_t before = content_.current().sequence;
+  const dc::InteractionCommand& now_cmd = content_.apply(c, vehicle_p());
+  if (content_.any() && (first || now_cmd.sequence != before)) {
+    send_command(now_cmd, true);
+    if (first) send_command(content_.renew(), true);  // the same content under the next number
+    sent_new = true;
+  }
+  return true;
+}
+
+bool Station::play_commands(int64_t t) {
+  if (waiting_state_ && !have_state_ && monotonic_us() < wait_state_until_) return false;
+  waiting_state_ = false;
+  bool sent_new = false;
+  while (next_cmd_ < o_.commands.size() && play_command(o_.commands[next_cmd_], t, sent_new)) ++next_cmd_;
+  if (sent_new) next_repeat_ = t + repeat_us_;
+  if (content_.any() && repeat_us_ > 0 && t >= next_repeat_) {
+    send_command(content_.current(), false);
+    next_repeat_ = t + repeat_us_;
+  }
+  return true;
+}
+
+int Station::run() {
+  start();
   bus::CanFrame f;
   while (g_stop.load() == 0) {
     const bus::Status s = bus_->receive(f, 20'000);
@@ -401,71 +487,11 @@ int Station::run() {
     if (o_.bus_clock && !have_bus_t_) continue;  // no time yet
     const int64_t t = now();
     if (o_.duration_s > 0 && t >= std::llround(o_.duration_s * 1e6)) break;
-    if (t >= next_status) {
-      send_status();
-      next_status = (t / 1'000'000 + 1) * 1'000'000;
-    }
-    if (ctl_restarted_ && content_.current().action != dc::InteractionCommand::Action::kDisarm) {
-      spdlog::warn("the controller restarted (its uptime went back): sending DISARM");
-      send_command(content_.apply(GcsCommand{GcsCommand::Kind::kDisarm, {}, {}, 0, 0}, vehicle_p()), true);
-      next_cmd = o_.commands.size();
-      next_repeat = t + repeat_us;
-    }
+    keep_up(t);
     if (script_) {
-      // Every physics step boundary up to now, in order (GroundStationScript's contract).
-      while (script_next_us_ <= t) {
-        for (const dc::InteractionCommand& c : script_->due(script_next_us_))
-          send_command(c, !shown_any_ || c.sequence != shown_.sequence);
-        script_next_us_ += script_dt_us_;
-      }
-      if (script_end_us_ > 0 && t >= script_end_us_) break;
-    } else {
-      if (waiting_state && !have_state_ && monotonic_us() < wait_state_until) continue;
-      waiting_state = false;
-      bool sent_new = false;
-      while (next_cmd < o_.commands.size()) {
-        const GcsCommand& c = o_.commands[next_cmd];
-        if (c.kind == GcsCommand::Kind::kWait) {
-          if (cmd_started == 0) cmd_started = t == 0 ? 1 : t;
-          if (static_cast<double>(t - cmd_started) < c.over_s * 1e6) break;
-          cmd_started = 0;
-          ++next_cmd;
-          continue;
-        }
-        if (c.kind == GcsCommand::Kind::kRamp) {
-          if (cmd_started == 0) {
-            cmd_started = t == 0 ? 1 : t;
-            ramp_from = content_.current().f_v_W;
-          }
-          const double a = std::min(1.0, static_cast<double>(t - cmd_started) / (c.over_s * 1e6));
-          if (t >= next_repeat || a >= 1.0) {
-            std::array<float, 3> fv{};
-            for (std::size_t k = 0; k < 3; ++k)
-              fv[k] = static_cast<float>(ramp_from[k] + a * (c.v[k] - ramp_from[k]));
-            send_command(content_.set_force(fv), true);
-            sent_new = true;
-            next_repeat = t + repeat_us;
-          }
-          if (a < 1.0) break;
-          cmd_started = 0;
-          ++next_cmd;
-          continue;
-        }
-        const bool first = !content_.any();
-        const uint8_t before = content_.current().sequence;
-        const dc::InteractionCommand& now_cmd = content_.apply(c, vehicle_p());
-        if (content_.any() && (first || now_cmd.sequence != before)) {
-          send_command(now_cmd, true);
-          if (first) send_command(content_.renew(), true);  // the same content under the next number
-          sent_new = true;
-        }
-        ++next_cmd;
-      }
-      if (sent_new) next_repeat = t + repeat_us;
-      if (content_.any() && repeat_us > 0 && t >= next_repeat) {
-        send_command(content_.current(), false);
-        next_repeat = t + repeat_us;
-      }
+      if (!play_script(t)) break;
+    } else if (!play_commands(t)) {
+      continue;
     }
     draw(false);
   }

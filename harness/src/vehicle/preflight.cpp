@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -40,51 +41,43 @@ bool is_get_node_info(const bus::CanFrame& f) {
   return id.service() && id.data_type_id == dc::GetNodeInfoRequest::kDefaultDtid;
 }
 
-}  // namespace
-
-PreflightResult run_preflight(const PreflightOptions& o) {
-  bus::BusOptions bo;
-  bo.fd = o.fd;
-  bo.error_frames = true;
-  std::unique_ptr<bus::Transport> bus = bus::open_bus(o.bus, bo);
-  const dc::Transport tr = o.fd ? dc::Transport::kFd : dc::Transport::kClassic;
-  dc::Receiver rx({.local_node_id = 0, .transport = tr, .ids = {}});  // monitor: sees every transfer
-  dc::GetNodeInfoClient client(o.own_node_id, tr);
-
+// What run_preflight hears on the bus, and the GetNodeInfo requests it sends.
+struct Listener {
+  const PreflightOptions& o;
   BusObservation obs;
   std::array<int64_t, 128> status_at{}, esc_at{}, asked_at{};
   std::array<bool, 128> esc_seen{}, asked{};
-  const int64_t t0 = monotonic_us();
-  const int64_t end = t0 + o.listen_us;
-  bus::CanFrame f;
-  std::array<bus::CanFrame, 4> req{};
-  for (int64_t now = t0; now < end; now = monotonic_us()) {
-    // GetNodeInfo to every node heard and not yet answered (again after 1 s).
+
+  // GetNodeInfo to every node heard and not yet answered (again after 1 s).
+  void ask_unanswered(int64_t now, dc::GetNodeInfoClient& client, bus::Transport& bus) {
+    std::array<bus::CanFrame, 4> req{};
     for (int id = 1; id < 128; ++id) {
       NodeSeen& n = obs.nodes[static_cast<std::size_t>(id)];
       if (!n.status_seen || n.info || id == o.own_node_id) continue;
       if (asked[static_cast<std::size_t>(id)] && now - asked_at[static_cast<std::size_t>(id)] < 1'000'000)
         continue;
       const dc::EncodeResult r = client.request(static_cast<uint8_t>(id), req);
-      for (std::size_t k = 0; r.ok() && k < r.frames; ++k) (void)bus->send(req[k]);
+      for (std::size_t k = 0; r.ok() && k < r.frames; ++k) (void)bus.send(req[k]);
       asked[static_cast<std::size_t>(id)] = true;
       asked_at[static_cast<std::size_t>(id)] = now;
     }
-    const bus::Status s = bus->receive(f, std::min<int64_t>(end - now, 50'000));
-    now = monotonic_us();
-    if (s == bus::Status::kErrorFrame) {
-      ++obs.error_frames;
-      const bus::ErrorEvent e = bus::to_error_event(f);
-      obs.bus_off = obs.bus_off || e.bus_off();
-      obs.error_passive = obs.error_passive || e.error_passive();
-      obs.error_warning = obs.error_warning || e.error_warning();
-      if (e.counters_valid) {
-        obs.max_tx_errors = std::max<int>(obs.max_tx_errors, e.tx_errors);
-        obs.max_rx_errors = std::max<int>(obs.max_rx_errors, e.rx_errors);
-      }
-      continue;
+  }
+
+  void on_error_frame(const bus::CanFrame& f) {
+    ++obs.error_frames;
+    const bus::ErrorEvent e = bus::to_error_event(f);
+    obs.bus_off = obs.bus_off || e.bus_off();
+    obs.error_passive = obs.error_passive || e.error_passive();
+    obs.error_warning = obs.error_warning || e.error_warning();
+    if (e.counters_valid) {
+      obs.max_tx_errors = std::max<int>(obs.max_tx_errors, e.tx_errors);
+      obs.max_rx_errors = std::max<int>(obs.max_rx_errors, e.rx_errors);
     }
-    if (s != bus::Status::kOk) continue;
+  }
+
+  // A data frame: the bus time it took (GetNodeInfo traffic is preflight's own, not counted), and
+  // the transfer it completes.
+  void on_frame(const bus::CanFrame& f, int64_t now, dc::Receiver& rx) {
     const bool gni = is_get_node_info(f);
     const double t_us = dc::frame_time_us(f, o.timing);
     if (!gni) {
@@ -98,8 +91,11 @@ PreflightResult run_preflight(const PreflightOptions& o) {
       obs.nodes[src].bus_time_us += t_us;
     }
     const dc::Receiver::Event& ev = rx.on_frame(f, now);
-    if (!ev.has_message()) continue;
-    src = ev.transfer.can_id.source_node_id;
+    if (ev.has_message()) on_transfer(ev, now);
+  }
+
+  void on_transfer(const dc::Receiver::Event& ev, int64_t now) {
+    const uint8_t src = ev.transfer.can_id.source_node_id;
     NodeSeen& n = obs.nodes[src];
     if (const auto* st = std::get_if<dc::NodeStatus>(&ev.message)) {
       n.status_seen = true;
@@ -109,7 +105,7 @@ PreflightResult run_preflight(const PreflightOptions& o) {
       ++n.status_count;
       status_at[src] = now;
     } else if (const auto* info = std::get_if<dc::GetNodeInfoResponse>(&ev.message)) {
-      if (ev.transfer.can_id.destination_node_id != o.own_node_id) continue;
+      if (ev.transfer.can_id.destination_node_id != o.own_node_id) return;
       n.info = true;
       n.name = std::string(info->name_view());
       n.software =
@@ -123,18 +119,48 @@ PreflightResult run_preflight(const PreflightOptions& o) {
       }
     }
   }
-  const int64_t t_end = monotonic_us();
-  obs.window_us = t_end - t0;
-  for (int id = 1; id < 128; ++id) {
-    NodeSeen& n = obs.nodes[static_cast<std::size_t>(id)];
-    n.id = static_cast<uint8_t>(id);
-    if (n.status_seen) n.status_age_us = t_end - status_at[static_cast<std::size_t>(id)];
-    if (esc_seen[static_cast<std::size_t>(id)])
-      n.esc_status_age_us = t_end - esc_at[static_cast<std::size_t>(id)];
+
+  // The window's length and every node's ages at its end.
+  void finish(int64_t t0, int64_t t_end) {
+    obs.window_us = t_end - t0;
+    for (int id = 1; id < 128; ++id) {
+      NodeSeen& n = obs.nodes[static_cast<std::size_t>(id)];
+      n.id = static_cast<uint8_t>(id);
+      if (n.status_seen) n.status_age_us = t_end - status_at[static_cast<std::size_t>(id)];
+      if (esc_seen[static_cast<std::size_t>(id)])
+        n.esc_status_age_us = t_end - esc_at[static_cast<std::size_t>(id)];
+    }
   }
-  obs.rx_overrun = bus->stats()[bus::Counter::kRxOverrun];
-  if (bus::CanLinkInfo li; bus->link(li)) obs.link = li;
-  return judge_preflight(o, obs);
+};
+
+}  // namespace
+
+PreflightResult run_preflight(const PreflightOptions& o) {
+  bus::BusOptions bo;
+  bo.fd = o.fd;
+  bo.error_frames = true;
+  std::unique_ptr<bus::Transport> bus = bus::open_bus(o.bus, bo);
+  const dc::Transport tr = o.fd ? dc::Transport::kFd : dc::Transport::kClassic;
+  dc::Receiver rx({.local_node_id = 0, .transport = tr, .ids = {}});  // monitor: sees every transfer
+  dc::GetNodeInfoClient client(o.own_node_id, tr);
+
+  Listener l{o, {}, {}, {}, {}, {}, {}};
+  const int64_t t0 = monotonic_us();
+  const int64_t end = t0 + o.listen_us;
+  bus::CanFrame f;
+  for (int64_t now = t0; now < end; now = monotonic_us()) {
+    l.ask_unanswered(now, client, *bus);
+    const bus::Status s = bus->receive(f, std::min<int64_t>(end - now, 50'000));
+    now = monotonic_us();
+    if (s == bus::Status::kErrorFrame)
+      l.on_error_frame(f);
+    else if (s == bus::Status::kOk)
+      l.on_frame(f, now, rx);
+  }
+  l.finish(t0, monotonic_us());
+  l.obs.rx_overrun = bus->stats()[bus::Counter::kRxOverrun];
+  if (bus::CanLinkInfo li; bus->link(li)) l.obs.link = li;
+  return judge_preflight(o, l.obs);
 }
 
 PreflightResult judge_preflight(const PreflightOptions& o, const BusObservation& obs) {
