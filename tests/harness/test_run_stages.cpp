@@ -166,8 +166,10 @@ TEST(RunStagesValidate, RefusesWithTheMessageOfTheOption) {
   r.seed = "seven";
   EXPECT_NE(refusal_of(r).find("--seed"), std::string::npos) << refusal_of(r);
   r = ok;
+  r.bus_override = "simbus:bench";
   r.controller_bus = "can1";
-  EXPECT_EQ(refusal_of(r), "--controller-bus can1: the vehicle bus (simbus) is not a SocketCAN interface");
+  EXPECT_EQ(refusal_of(r),
+            "--controller-bus can1: the vehicle bus (simbus:bench) is not a SocketCAN interface");
   r = ok;
   r.pin = "1;0";
   EXPECT_NE(refusal_of(r).find("--pin: '1;0'"), std::string::npos) << refusal_of(r);
