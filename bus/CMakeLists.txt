@@ -20,8 +20,8 @@ set_target_properties(hil_bus PROPERTIES EXPORT_NAME bus)
 install(TARGETS hil_bus EXPORT hilTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-# hil_preset: the shared vehicle preset (header only, preset/include/hil/preset/vehicle.hpp): the
-# one definition of the physical numbers the controller and the plant both use.
+# hil_preset: the shared vehicle preset (header only, preset/include/hil/preset/vehicle.hpp, nodes.hpp): the
+# one definition of the physical numbers and node IDs the controller and the plant both use.
 add_library(hil_preset INTERFACE)
 target_include_directories(hil_preset INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/preset/include>

@@ -19,6 +19,7 @@ add_library(hil_harness_core STATIC
   src/recorder.cpp
   src/run.cpp
   src/bus_accounting.cpp
+  src/bus_schedule.cpp
   src/json_writer.cpp
   src/evaluate.cpp
   src/fault_metrics.cpp

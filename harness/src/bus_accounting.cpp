@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <initializer_list>
 
+#include "bus_schedule.hpp"
 #include "hil/bus/can_link.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/can_id.hpp"
@@ -238,7 +239,7 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
     dronecan::BusTiming t;
     t.bitrate = a.buses[0].bitrate;
     a.buses[0].model_utilisation =
-        dronecan::compute_load(dronecan::default_vehicle_schedule(dronecan::Transport::kClassic),
+        dronecan::compute_load(dronecan::vehicle_schedule(vehicle_rates(sc), dronecan::Transport::kClassic),
                                dronecan::Transport::kClassic, t)
             .utilisation;
   }

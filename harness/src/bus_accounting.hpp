@@ -15,7 +15,8 @@
 // - Load: the bits on the wire of every recorded data frame, counted with worst-case bit stuffing
 //   (the dronecan bus-load model's frame bits), per simulated second, against the bus's bit rate
 //   (the driver's on a real controller; else the scenario's buses.bitrate; else 1 Mbit/s), beside
-//   the model's figure for the default vehicle schedule (`hil bus-load`).
+//   the model's figure for the vehicle schedule of the run's own configuration (its world's sensor
+//   rates and controller parameters: bus_schedule.hpp; `hil bus-load SCENARIO`).
 // The "record complete" check (report.cpp) fails on any frame missing, lost or resent.
 #pragma once
 
@@ -46,7 +47,7 @@ struct BusAccount {
   double seconds = 0;                       ///< simulated seconds they span (the run's)
   uint32_t bitrate = 0;                     ///< the bus's bit rate
   std::string bitrate_source;               ///< "driver", "scenario" or "assumed"
-  std::optional<double> model_utilisation;  ///< the vehicle bus: `hil bus-load` of the default schedule
+  std::optional<double> model_utilisation;  ///< the vehicle bus: `hil bus-load` of the run's scenario
 
   [[nodiscard]] double bits_per_s() const { return seconds > 0 ? bits / seconds : 0.0; }
   [[nodiscard]] double utilisation() const { return bitrate > 0 ? bits_per_s() / bitrate : 0.0; }

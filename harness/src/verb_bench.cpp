@@ -9,23 +9,35 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <exception>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "bench/stack_bench.hpp"
+#include "bus_schedule.hpp"
 #include "hil/cli/conventions.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/input/cli_numbers.hpp"
 #include "json_writer.hpp"
+#include "scenario.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
 namespace {
 
 using bench::RunFigures;
+
+/// The bus budget of one scenario's schedule (`hil bus-load SCENARIO`).
+struct ScenarioBudget {
+  std::string name;
+  double classic = 0;  ///< utilisation on classic CAN at 1 Mbit/s
+  double fd = 0;       ///< on CAN FD at 1 Mbit/s nominal, 4 Mbit/s data
+};
 
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
@@ -326,6 +338,24 @@ int verb_bench(int argc, char** argv) {
       spdlog::error("cannot read scenario {}", s.c_str());
       return 2;
     }
+  // The bus budget of each scenario's own configuration (its world's rates, its controller parameters).
+  std::vector<ScenarioBudget> budgets;
+  try {
+    for (const auto& f : o.scenarios) {
+      using namespace hil::dronecan;
+      const VehicleRates rates = vehicle_rates(load_scenario(f));
+      budgets.push_back({std::filesystem::path(f).stem().string(),
+                         compute_load(vehicle_schedule(rates, Transport::kClassic), Transport::kClassic,
+                                      BusTiming{1'000'000, 0})
+                             .utilisation,
+                         compute_load(vehicle_schedule(rates, Transport::kFd), Transport::kFd,
+                                      BusTiming{1'000'000, 4'000'000})
+                             .utilisation});
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   o.progress = !quiet;
 
   utsname u{};
@@ -378,14 +408,13 @@ int verb_bench(int argc, char** argv) {
   }
 
   using namespace hil::dronecan;
-  const LoadReport classic = compute_load(default_vehicle_schedule(Transport::kClassic), Transport::kClassic,
-                                          BusTiming{1'000'000, 0});
-  const LoadReport fd =
-      compute_load(default_vehicle_schedule(Transport::kFd), Transport::kFd, BusTiming{1'000'000, 4'000'000});
   std::printf(
-      "\nbus budget of the default schedule (worst-case stuffing; `hil bus-load`): classic 1 Mbit/s %.1f%%, "
-      "CAN FD 1/4 Mbit/s %.1f%% (budget %.0f%%)\n",
-      100 * classic.utilisation, 100 * fd.utilisation, 100 * kVehicleBusBudget);
+      "\nbus budget of each scenario's schedule (worst-case stuffing; `hil bus-load SCENARIO`; budget "
+      "%.0f%%):\n",
+      100 * kVehicleBusBudget);
+  for (const ScenarioBudget& b : budgets)
+    std::printf("  %s: classic 1 Mbit/s %.1f%%, CAN FD 1/4 Mbit/s %.1f%%\n", b.name.c_str(), 100 * b.classic,
+                100 * b.fd);
   std::printf("load average at the end %s; host steal during the bench %.1f%% of CPU time%s\n", load1.c_str(),
               100 * steal, steal > 0.02 ? " (the host took CPU time from this VM: figures vary more)" : "");
 
@@ -417,8 +446,14 @@ int verb_bench(int argc, char** argv) {
     }
     w.end_object();
   }
-  w.key("bus_budget").begin_object().field("classic_1M_utilisation", classic.utilisation);
-  w.field("fd_1M_4M_utilisation", fd.utilisation).field("budget", kVehicleBusBudget).end_object();
+  w.key("bus_budget").begin_object().field("budget", kVehicleBusBudget).key("scenarios").begin_array();
+  for (const ScenarioBudget& b : budgets)
+    w.begin_object()
+        .field("scenario", b.name)
+        .field("classic_1M_utilisation", b.classic)
+        .field("fd_1M_4M_utilisation", b.fd)
+        .end_object();
+  w.end_array().end_object();
   w.end_object();
   const std::string json_path = o.out_dir + "/bench.json";
   std::ofstream(json_path) << w.str() << "\n";

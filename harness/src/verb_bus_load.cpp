@@ -1,22 +1,33 @@
-// hil bus-load: the worst-case bus utilisation of the default vehicle-bus schedule.
+// hil bus-load [--params P] [--world W | SCENARIO]: the worst-case bus utilisation of the vehicle-bus
+// schedule of a configuration (bus_schedule.hpp): the plant's rates from the world (a world file, a
+// scenario's world, or the defaults), the controller's from its parameters (a parameter file, with a
+// scenario's controller overrides on top; or the defaults).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <string>
 
+#include "bus_schedule.hpp"
 #include "hil/cli/conventions.hpp"
+#include "hil/control/params_yaml.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/input/cli_numbers.hpp"
+#include "hil/plant/world_file.hpp"
+#include "scenario.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
 
 int verb_bus_load(int argc, char** argv) {
   CLI::App app{
-      "Bus utilisation of the default vehicle-bus message schedule, counted with worst-case bit stuffing.\n"
-      "Exit 0 when it is under the 50% budget, 1 when over."};
+      "Bus utilisation of the vehicle-bus message schedule of a configuration, counted with worst-case\n"
+      "bit stuffing: the rates of the world (--world, or a scenario's) and of the controller's\n"
+      "parameters (--params, and a scenario's controller overrides); the defaults where none is given.\n"
+      "Exit 0 when it is under the 50% budget, 1 when over, 2 bad arguments or a bad file."};
   app.name("hil bus-load");
+  std::string params_file, world_file, scenario_file;
   uint32_t bitrate = 1'000'000;
   uint32_t data_bitrate = 0;
   bool fd = false;
@@ -25,6 +36,13 @@ int verb_bus_load(int argc, char** argv) {
   app.add_option("--data-bitrate", data_bitrate,
                  "CAN FD data-phase bit rate [bit/s] (default: the nominal rate)")
       ->check(CLI::Range(10'000U, 8'000'000U));
+  app.add_option("--params", params_file,
+                 "the controller's parameter file (nodes.*; default: the parameter table's defaults)");
+  auto* world_opt = app.add_option("--world", world_file,
+                                   "a plant world file (imu.rate_hz, mocap.rate_hz, esc.status_rate_hz; "
+                                   "default: the world defaults)");
+  app.add_option("SCENARIO", scenario_file, "a scenario: its world and its controller overrides")
+      ->excludes(world_opt);
   hil::input::require_decimal_numbers(app);
   cli::add_conventions(app, "hil bus-load");
   try {
@@ -39,9 +57,35 @@ int verb_bus_load(int argc, char** argv) {
   using namespace hil::dronecan;
   const Transport t = fd ? Transport::kFd : Transport::kClassic;
   const BusTiming timing{bitrate, data_bitrate};
-  const auto schedule = default_vehicle_schedule(t);
+  VehicleRates rates;
+  std::string source = "defaults";
+  try {
+    control::ParamValues params;
+    if (!params_file.empty()) params = control::load_params_file(params_file);
+    plant::World world;
+    if (!world_file.empty()) world = plant::load_world_file(world_file);
+    if (!scenario_file.empty()) {
+      const Scenario sc = load_scenario(scenario_file);
+      world = sc.world;
+      if (params_file.empty()) {
+        params = sc.params;
+      } else {
+        for (const auto& [key, value] : sc.param_overrides) params.set(*control::find_param(key), value);
+      }
+    }
+    rates = vehicle_rates(world, params);
+    std::string files;
+    for (const std::string* f : {&scenario_file, &world_file, &params_file})
+      if (!f->empty()) files += (files.empty() ? "" : ", ") + *f;
+    if (!files.empty()) source = files;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  const auto schedule = vehicle_schedule(rates, t);
   const LoadReport r = compute_load(schedule, t, timing);
 
+  std::printf("configuration: %s\n", source.c_str());
   std::printf("vehicle bus: %s, %.0f kbit/s", fd ? "CAN FD" : "classic CAN", bitrate / 1e3);
   if (fd) std::printf(" (data phase %.0f kbit/s)", timing.data_rate() / 1e3);
   std::printf(", 29-bit IDs, worst-case bit stuffing; instrument bus not counted\n\n");

@@ -14,7 +14,7 @@ std::span<const Verb> verbs() {
       Verb{"report", "merge the results of many runs into one summary", verb_report},
       Verb{"bench1d", "the paper's Section III 1-D benchmark (Figures 3 and 4)", verb_bench1d},
       Verb{"decode", "decode a candump log into named DroneCAN messages", verb_decode},
-      Verb{"bus-load", "bus utilisation of the default message schedule", verb_bus_load},
+      Verb{"bus-load", "bus utilisation of the message schedule of a configuration", verb_bus_load},
       Verb{"bench", "performance measurements of the whole stack", verb_bench},
       Verb{"gcs", "the operator's ground station on a real or virtual bus", verb_gcs},
       Verb{"preflight", "list the nodes on a bus and check what the controller needs", verb_preflight},

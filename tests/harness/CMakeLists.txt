@@ -12,9 +12,10 @@ target_compile_definitions(test_metrics PRIVATE HIL_HARNESS_SRC_DIR="${CMAKE_SOU
 hil_add_gtest(test_text_file SOURCES test_text_file.cpp LIBS hil_harness_core LABELS harness)
 hil_add_gtest(test_bad_input SOURCES test_bad_input.cpp LIBS hil_harness_core LABELS "harness;scenario-errors")
 hil_add_gtest(test_bus_accounting SOURCES test_bus_accounting.cpp LIBS hil_harness_core LABELS harness)
+hil_add_gtest(test_bus_schedule SOURCES test_bus_schedule.cpp LIBS hil_harness_core LABELS harness)
 # Facts shared across the bus (the vehicle preset, the failsafe codes), checked everywhere they are used.
 hil_add_gtest(test_shared_facts SOURCES test_shared_facts.cpp LIBS hil_harness_core LABELS harness)
-target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}")
+target_compile_definitions(test_shared_facts PRIVATE HIL_DSDL_DIR="${HIL_DSDL_DIR}" HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hil_add_gtest(test_plot SOURCES test_plot.cpp LIBS hil_plot LABELS harness)
 # The external controller's scenario rules and hil judge (no controller process; tests/board has those).
 hil_add_gtest(test_board_harness SOURCES test_board_harness.cpp LIBS hil_harness_core LABELS "harness;board")
@@ -116,6 +117,13 @@ add_test(NAME harness.cli_exit_codes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:hil> $<TARGET_FILE:hil-plant>
                  $<TARGET_FILE:hil-controller> ${CMAKE_CURRENT_BINARY_DIR}/cli-exit-codes)
 set_tests_properties(harness.cli_exit_codes PROPERTIES LABELS "harness;cli" TIMEOUT 60)
+
+# hil bus-load of a configuration: --world, --params, a scenario (the schedule from their rates),
+# exit 0 under the budget, 1 over, 2 for a bad file with its line and key.
+add_test(NAME harness.bus_load_config
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bus_load_config.sh $<TARGET_FILE:hil>
+                 ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/bus-load-config)
+set_tests_properties(harness.bus_load_config PROPERTIES LABELS "harness;cli" TIMEOUT 60)
 
 # hil check --explain KEY: the entry of docs/reference.md for one key or metric.
 add_test(NAME harness.check_explain

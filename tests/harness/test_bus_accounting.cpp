@@ -104,12 +104,28 @@ TEST(BusAccounting, EveryFrameSentIsRecordedAndTheLoadIsTheFramesBits) {
   EXPECT_DOUBLE_EQ(v.bits_per_s(), 40 * worst_case_bits(8) / 2.0);
   EXPECT_EQ(v.bitrate, 1'000'000U) << "no driver, no scenario bit rate: the vehicle bus's 1 Mbit/s";
   ASSERT_TRUE(v.model_utilisation.has_value());
-  EXPECT_NEAR(*v.model_utilisation, 0.465, 0.001) << "hil bus-load's figure of the default schedule";
+  EXPECT_NEAR(*v.model_utilisation, 0.465, 0.001) << "hil bus-load's figure of the default configuration";
   EXPECT_EQ(a.plant_tx_queue_waits, 4U);
   EXPECT_EQ(a.controller_tx_queue_wait_us, 30U);
   const std::string j = accounting_json(a, 2);
   EXPECT_NE(j.find("\"sent_by_controller\": 10"), std::string::npos) << j;
   EXPECT_NE(j.find("\"plant_waits_per_sim_s\": 2"), std::string::npos) << j;
+}
+
+TEST(BusAccounting, TheModelIsTheScheduleOfTheRunsOwnConfiguration) {
+  Fixture f;
+  f.reports(30, 10);
+  f.sc.world.imu.rate_hz = 1000;  // 500 more ImuSample and 500 more RawCommand per second
+  f.sc.buses.bitrate = 500'000;
+  const RunAccounting a = account_run(f.run, f.sc, 10, -1);
+  ASSERT_TRUE(a.computed) << a.note;
+  ASSERT_TRUE(a.buses[0].model_utilisation.has_value());
+  // The default schedule's 464880 bit/s plus 500 ImuSample (3 frames of 8 data bytes) and 500
+  // RawCommand (one frame of 8 data bytes: 7 B payload and the tail byte) per second, at 500 kbit/s.
+  const double bits = 464880.0 + 500 * 3 * worst_case_bits(8) + 500 * worst_case_bits(8);
+  EXPECT_DOUBLE_EQ(*a.buses[0].model_utilisation, bits / 500'000);
+  const std::string j = accounting_json(a, 2);
+  EXPECT_NE(j.find("\"model_utilisation\": 1.5698"), std::string::npos) << j;
 }
 
 TEST(BusAccounting, MissingFramesLossesAndResendsFailRecordComplete) {

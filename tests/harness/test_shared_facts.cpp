@@ -4,7 +4,9 @@
 // - the failsafe reasons and actions: the DSDL's constants (hil.interaction.State) are the one table
 //   of hil/dronecan/failsafe_codes.hpp, both ways; the controller (hil/control/failsafe.hpp), the
 //   wire's text (hil_types.hpp) and the harness's names (fault_metrics.hpp, scenario `reason:`)
-//   are that table's.
+//   are that table's;
+// - the node IDs (hil/preset/nodes.hpp): the controller's nodes.* defaults and its own node ID, the
+//   nodes the plant plays, hil preflight's defaults, the bus-load schedule's and docs/architecture.md.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -17,9 +19,13 @@
 #include "fault_metrics.hpp"
 #include "hil/control/failsafe.hpp"
 #include "hil/control/params.hpp"
+#include "hil/controller_node/node.hpp"
 #include "hil/dronecan/failsafe_codes.hpp"
 #include "hil/dronecan/hil_types.hpp"
 #include "hil/plant/world.hpp"
+#include "hil/plant_app/nodes.hpp"
+#include "hil/preset/nodes.hpp"
+#include "vehicle/preflight.hpp"
 
 namespace {
 
@@ -63,6 +69,46 @@ std::string upper(std::string_view n) {
   std::string s(n);
   for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   return s;
+}
+
+TEST(SharedFacts, TheNodeIdsAreThePresetsEverywhere) {
+  namespace preset = hil::preset;
+  using hil::control::param_default;
+  EXPECT_EQ(param_default(ParamId::nodes_gs), preset::kGroundStationNode);
+  EXPECT_EQ(param_default(ParamId::nodes_imu), preset::kImuNode);
+  EXPECT_EQ(param_default(ParamId::nodes_mocap), preset::kMocapNode);
+  EXPECT_EQ(param_default(ParamId::nodes_esc_base), preset::kEscFirstNode);
+  EXPECT_EQ(hil::controller_node::NodeOptions{}.node_id, preset::kControllerNode);
+  const hil::plant_app::NodeIds p;
+  EXPECT_EQ(p.controller, preset::kControllerNode);
+  EXPECT_EQ(p.esc_first, preset::kEscFirstNode);
+  EXPECT_EQ(p.imu, preset::kImuNode);
+  EXPECT_EQ(p.mocap, preset::kMocapNode);
+  EXPECT_EQ(p.ground_station, preset::kGroundStationNode);
+  EXPECT_EQ(p.wall_ft_first, preset::kWallFtFirstNode);
+  EXPECT_EQ(p.hand_ft, preset::kHandFtNode);
+  const hil::harness::PreflightOptions f;
+  EXPECT_EQ(f.controller, preset::kControllerNode);
+  EXPECT_EQ(f.ground_station, preset::kGroundStationNode);
+  EXPECT_EQ(f.imu, preset::kImuNode);
+  EXPECT_EQ(f.mocap, preset::kMocapNode);
+  EXPECT_EQ(f.esc_base, preset::kEscFirstNode);
+  // docs/architecture.md, "Node IDs": "| role | ID |" rows.
+  std::ifstream in(std::string(HIL_SOURCE_DIR) + "/docs/architecture.md");
+  ASSERT_TRUE(in) << "docs/architecture.md";
+  std::map<std::string, std::string> doc;
+  const std::regex row(R"(^\| ([^|]+?) \| ([0-9.]+) \|$)");
+  for (std::string line; std::getline(in, line);)
+    if (std::smatch m; std::regex_match(line, m, row)) doc[m[1]] = m[2];
+  auto id = [](int n) { return std::to_string(n); };
+  EXPECT_EQ(doc["controller"], id(preset::kControllerNode));
+  EXPECT_EQ(doc["ESC 0..3 (`esc_index` 0..3)"],
+            id(preset::kEscFirstNode) + ".." + id(preset::kEscFirstNode + preset::kEscCount - 1));
+  EXPECT_EQ(doc["IMU"], id(preset::kImuNode));
+  EXPECT_EQ(doc["mocap bridge"], id(preset::kMocapNode));
+  EXPECT_EQ(doc["ground station"], id(preset::kGroundStationNode));
+  EXPECT_EQ(doc["wall F/T sensor (instrument bus)"], id(preset::kWallFtFirstNode));
+  EXPECT_EQ(doc["hand-tool F/T sensor (instrument bus)"], id(preset::kHandFtNode));
 }
 
 TEST(SharedFacts, TheFailsafeTableIsTheDsdlsConstants) {

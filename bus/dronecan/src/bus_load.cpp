@@ -75,21 +75,25 @@ std::size_t size_of(const T& m, Transport t) {
 }
 }  // namespace
 
-std::vector<ScheduleEntry> default_vehicle_schedule(Transport t) {
+std::vector<ScheduleEntry> vehicle_schedule(const VehicleRates& r, Transport t) {
   RawCommand cmd;
   cmd.count = 4;
-  const std::size_t raw = size_of(cmd, t);
-  std::vector<ScheduleEntry> s = {
-      {RawCommand::kFullName, 10, 500, raw},
-      {InteractionState::kFullName, 10, 50, size_of(InteractionState{}, t)},
-      {ImuSample::kFullName, 30, 500, size_of(ImuSample{}, t)},
-      {MocapPose::kFullName, 31, 100, size_of(MocapPose{}, t)},
-      {InteractionCommand::kFullName, 40, 10, size_of(InteractionCommand{}, t)},
+  std::vector<ScheduleEntry> s;
+  auto add = [&](std::string_view name, int node, double hz, std::size_t bytes) {
+    if (hz > 0) s.push_back({name, static_cast<uint8_t>(node), hz, bytes});
   };
-  for (uint8_t esc = 20; esc <= 23; ++esc)
-    s.push_back({EscStatus::kFullName, esc, 20, size_of(EscStatus{}, t)});
-  for (uint8_t node : {10, 20, 21, 22, 23, 30, 31, 40})
-    s.push_back({NodeStatus::kFullName, node, 1, size_of(NodeStatus{}, t)});
+  add(RawCommand::kFullName, r.controller, r.imu_hz, size_of(cmd, t));
+  add(InteractionState::kFullName, r.controller, r.state_hz, size_of(InteractionState{}, t));
+  add(ImuSample::kFullName, r.imu, r.imu_hz, size_of(ImuSample{}, t));
+  add(MocapPose::kFullName, r.mocap, r.mocap_hz, size_of(MocapPose{}, t));
+  add(InteractionCommand::kFullName, r.ground_station, r.command_hz, size_of(InteractionCommand{}, t));
+  for (int i = 0; i < r.esc_count; ++i)
+    add(EscStatus::kFullName, r.esc_first + i, r.esc_status_hz, size_of(EscStatus{}, t));
+  const std::size_t status = size_of(NodeStatus{}, t);
+  add(NodeStatus::kFullName, r.controller, r.controller_status_hz, status);
+  for (int i = 0; i < r.esc_count; ++i) add(NodeStatus::kFullName, r.esc_first + i, r.node_status_hz, status);
+  for (int node : {r.imu, r.mocap, r.ground_station})
+    add(NodeStatus::kFullName, node, r.node_status_hz, status);
   return s;
 }
 

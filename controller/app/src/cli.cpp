@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 
 #include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
@@ -60,6 +61,14 @@ CliResult parse_cli(int argc, char** argv) {
     }
   }
   return r;
+}
+
+NodeOptions node_options(const CliOptions& o) {
+  NodeOptions n;
+  n.node_id = static_cast<uint8_t>(o.node_id);
+  n.transport = o.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+  n.state_period_us = o.state_rate_hz > 0 ? std::llround(1e6 / o.state_rate_hz) : 0;
+  return n;
 }
 
 }  // namespace hil::controller_node

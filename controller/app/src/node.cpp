@@ -116,6 +116,16 @@ std::string_view key_of(dc::DecodeStatus s) noexcept {
   return "unknown";
 }
 
+void set_controller_rates(const NodeOptions& o, const control::NodesConfig& nodes, dc::VehicleRates& r) {
+  r.controller = o.node_id;
+  r.state_hz = o.state_period_us > 0 ? 1e6 / static_cast<double>(o.state_period_us) : 0.0;
+  r.controller_status_hz = 1e6 / static_cast<double>(o.status_period_us);
+  r.ground_station = nodes.ground_station;
+  r.imu = nodes.imu;
+  r.mocap = nodes.mocap;
+  r.esc_first = nodes.esc_base;
+}
+
 namespace {
 
 const NodeOptions& checked(const NodeOptions& o, const control::ControllerConfig& c) {

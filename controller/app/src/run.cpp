@@ -153,10 +153,7 @@ int run_controller(const CliOptions& o) {
   const std::optional<control::ControllerConfig> config = load_config(o, values);
   if (!config) return 2;
 
-  NodeOptions nopt;
-  nopt.node_id = static_cast<uint8_t>(o.node_id);
-  nopt.transport = o.fd ? dc::Transport::kFd : dc::Transport::kClassic;
-  nopt.state_period_us = o.state_rate_hz > 0 ? std::llround(1e6 / o.state_rate_hz) : 0;
+  const NodeOptions nopt = node_options(o);
   std::unique_ptr<ControllerNode> node;
   ParamServer params(values, o.params, nopt.node_id);
   try {

@@ -29,6 +29,7 @@
 #include "hil/bus/can_link.hpp"
 #include "hil/control/node_check.hpp"
 #include "hil/dronecan/bus_load.hpp"
+#include "hil/preset/nodes.hpp"
 
 namespace hil::harness {
 
@@ -39,7 +40,8 @@ struct PreflightOptions {
   bool fd = false;
   dronecan::BusTiming timing{};
   double load_budget = dronecan::kVehicleBusBudget;
-  uint8_t controller = 10, ground_station = 40, imu = 30, mocap = 31, esc_base = 20;
+  uint8_t controller = preset::kControllerNode, ground_station = preset::kGroundStationNode,
+          imu = preset::kImuNode, mocap = preset::kMocapNode, esc_base = preset::kEscFirstNode;
   int64_t node_status_timeout_us = 3'000'000;  ///< the controller's fs.node_status_timeout
   int64_t esc_status_timeout_us = 250'000;     ///< the controller's fs.esc_timeout
 };

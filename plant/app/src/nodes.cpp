@@ -258,6 +258,20 @@ uint8_t duplicate_node_id(const std::vector<PlantNodeId>& nodes, const NodeIds& 
   return 0;
 }
 
+void set_plant_rates(const plant::World& world, const NodeIds& ids, double gs_repeat_hz,
+                     dronecan::VehicleRates& r) {
+  r.imu_hz = world.imu.rate_hz;
+  r.mocap_hz = world.mocap.rate_hz;
+  r.esc_status_hz = world.esc.status_rate_hz;
+  r.command_hz = gs_repeat_hz;
+  r.node_status_hz = 1e6 / static_cast<double>(dc::NodeStatus::kMaxBroadcastingPeriodUs);
+  r.esc_first = ids.esc_first;
+  r.imu = ids.imu;
+  r.mocap = ids.mocap;
+  r.ground_station = ids.ground_station;
+  r.esc_count = plant::kNumRotors;
+}
+
 PlantNodes::Node& PlantNodes::add_node(uint8_t id, BusPort* port, std::string_view name) {
   dc::GetNodeInfoResponse info;
   info.software_version.major = 0;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "hil/preset/nodes.hpp"
 #include "hil/preset/vehicle.hpp"
 
 namespace hil::control {
@@ -103,10 +104,10 @@ enum class ParamKind : uint8_t { kReal, kInt, kChoice, kBool };
   X(land_detect_error,   "land.detect_error",   "m",      0.3,      0.05,  5.0,   kReal, "... and the setpoint is this far below the vehicle ...") \
   X(land_detect_time,    "land.detect_time",    "s",      1.0,      0.1,   10.0,  kReal, "... for this long => disarm") \
   X(land_timeout,        "land.timeout",        "s",      60.0,     1.0,   600.0, kReal, "land mode longer than this => disarm") \
-  X(nodes_gs,            "nodes.ground_station","-",      40.0,     1.0,   127.0, kInt,  "node ID of the only accepted command source") \
-  X(nodes_imu,           "nodes.imu",           "-",      30.0,     1.0,   127.0, kInt,  "node ID of the IMU") \
-  X(nodes_mocap,         "nodes.mocap",         "-",      31.0,     1.0,   127.0, kInt,  "node ID of the mocap bridge") \
-  X(nodes_esc_base,      "nodes.esc_base",      "-",      20.0,     1.0,   124.0, kInt,  "node ID of ESC 0 (ESC i = esc_base + i)") \
+  X(nodes_gs,            "nodes.ground_station","-",      preset::kGroundStationNode,     1.0,   127.0, kInt,  "node ID of the only accepted command source") \
+  X(nodes_imu,           "nodes.imu",           "-",      preset::kImuNode,     1.0,   127.0, kInt,  "node ID of the IMU") \
+  X(nodes_mocap,         "nodes.mocap",         "-",      preset::kMocapNode,     1.0,   127.0, kInt,  "node ID of the mocap bridge") \
+  X(nodes_esc_base,      "nodes.esc_base",      "-",      preset::kEscFirstNode,     1.0,   124.0, kInt,  "node ID of ESC 0 (ESC i = esc_base + i)") \
   X(nodes_require_status,"nodes.require_node_status","-", 1.0,      0.0,   1.0,   kBool, "1: NodeStatus of GS, IMU, mocap, ESCs required (3 s rule)")
 
 // The parameters that may change while the vehicle is armed (the other attribute of the table, kept

@@ -27,7 +27,9 @@
 #include <vector>
 
 #include "hil/bus/can_frame.hpp"
+#include "hil/dronecan/standard_types.hpp"
 #include "hil/dronecan/transfer.hpp"
+#include "hil/preset/nodes.hpp"
 
 namespace hil::dronecan {
 
@@ -95,13 +97,46 @@ struct LoadReport {
 [[nodiscard]] LoadReport compute_load(std::span<const ScheduleEntry> schedule, Transport t,
                                       const BusTiming& timing);
 
-/// The default vehicle-bus schedule (node IDs: docs/architecture.md): RawCommand (4 ESCs) and ImuSample at
-/// 500 Hz, MocapPose 100 Hz, InteractionState 50 Hz, InteractionCommand 10 Hz, esc.Status 20 Hz per ESC, and
-/// NodeStatus 1 Hz from each of the 8 vehicle nodes. Payload sizes come from encoding representative
-/// messages on transport t. The instrument bus (F/T sensors) is not part of it.
-[[nodiscard]] std::vector<ScheduleEntry> default_vehicle_schedule(Transport t);
+/// What the vehicle-bus schedule is computed from: the rates the plant's nodes and the controller
+/// are configured with, and their node IDs. The defaults are the project's defaults (they reproduce
+/// `hil bus-load` without a configuration); the two sides fill their own fields from their own
+/// configuration: hil::plant_app::set_plant_rates (the world's sensor rates, the ground station's
+/// heartbeat, the nodes the plant plays) and hil::controller_node::set_controller_rates (the State
+/// and NodeStatus periods, its node ID and the nodes.* parameters). A test checks these defaults
+/// against both sides' defaults (tests/harness/test_bus_schedule.cpp).
+struct VehicleRates {
+  // The plant's side (on a real vehicle: the sensors, ESCs and the ground station).
+  double imu_hz = 500.0;        ///< hil.sensors.ImuSample (world imu.rate_hz)
+  double mocap_hz = 100.0;      ///< hil.sensors.MocapPose (world mocap.rate_hz)
+  double esc_status_hz = 20.0;  ///< uavcan.equipment.esc.Status, per ESC (world esc.status_rate_hz)
+  double command_hz = 10.0;     ///< hil.interaction.Command: the ground station's heartbeat
+  double node_status_hz = 1e6 / NodeStatus::kMaxBroadcastingPeriodUs;  ///< NodeStatus of each node
+  // The controller's side. It sends one RawCommand per IMU sample (controller_node/node.hpp), so
+  // RawCommand goes at imu_hz.
+  double state_hz = 50.0;                                                    ///< hil.interaction.State
+  double controller_status_hz = 1e6 / NodeStatus::kMaxBroadcastingPeriodUs;  ///< its NodeStatus
+  // Node IDs (hil/preset/nodes.hpp).
+  uint8_t controller = preset::kControllerNode;
+  uint8_t esc_first = preset::kEscFirstNode;  ///< ESC i is esc_first + i
+  uint8_t imu = preset::kImuNode;
+  uint8_t mocap = preset::kMocapNode;
+  uint8_t ground_station = preset::kGroundStationNode;
+  int esc_count = preset::kEscCount;
 
-/// The project's budget for the default schedule on classic CAN at 1 Mbit/s: half the bit rate,
+  bool operator==(const VehicleRates&) const = default;
+};
+
+/// The vehicle-bus schedule of `rates`: RawCommand (one per IMU sample, 4 ESC values) and State from
+/// the controller, ImuSample, MocapPose, Command, esc.Status per ESC, and NodeStatus from each of the
+/// vehicle nodes (controller, ESCs, IMU, mocap bridge, ground station); a rate of 0 drops its
+/// entries. Payload sizes come from encoding representative messages on transport t. Only periodic
+/// traffic is counted: a State sent on a mode change, a new ground-station command between two
+/// heartbeats, GetNodeInfo and parameter services are not; nor is the instrument bus (F/T sensors).
+/// With the default rates: RawCommand and ImuSample 500 Hz, MocapPose 100 Hz, State 50 Hz, Command
+/// 10 Hz, esc.Status 20 Hz per ESC, NodeStatus 1 Hz from each of the 8 nodes.
+[[nodiscard]] std::vector<ScheduleEntry> vehicle_schedule(const VehicleRates& rates, Transport t);
+
+/// The project's budget for the vehicle-bus schedule on classic CAN at 1 Mbit/s: half the bit rate,
 /// counted with worst-case bit stuffing (a faster schedule needs CAN FD).
 inline constexpr double kVehicleBusBudget = 0.5;
 

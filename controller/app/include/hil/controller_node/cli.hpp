@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/controller_node/node.hpp"
 #include "hil/controller_node/realtime.hpp"
 
 namespace hil::controller_node {
@@ -45,5 +46,9 @@ struct CliResult {
 
 /// Parses argv; prints help/version to stdout and errors to stderr.
 [[nodiscard]] CliResult parse_cli(int argc, char** argv);
+
+/// The node's options that follow from the command line (--node-id, --fd, --state-rate): what
+/// run_controller gives ControllerNode.
+[[nodiscard]] NodeOptions node_options(const CliOptions& options);
 
 }  // namespace hil::controller_node

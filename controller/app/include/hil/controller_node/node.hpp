@@ -63,7 +63,9 @@
 #include "hil/bus/transport.hpp"
 #include "hil/control/vehicle_controller.hpp"
 #include "hil/dronecan/build_info.hpp"
+#include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/preset/nodes.hpp"
 
 namespace hil::controller_node {
 
@@ -104,7 +106,7 @@ inline constexpr std::size_t kNodeCounterCount = static_cast<std::size_t>(NodeCo
 [[nodiscard]] std::string_view key_of(dronecan::DecodeStatus s) noexcept;
 
 struct NodeOptions {
-  uint8_t node_id = 10;  ///< this node, 1..127
+  uint8_t node_id = preset::kControllerNode;  ///< this node, 1..127
   dronecan::Transport transport = dronecan::Transport::kClassic;
   dronecan::DataTypeIds ids{};
   int64_t state_period_us = 20'000;      ///< State every 20 ms of sensor time (50 Hz); 0 = on change only
@@ -112,6 +114,14 @@ struct NodeOptions {
   /// GetNodeInfo software version (major, minor, VCS commit): this build's by default.
   dronecan::SoftwareVersion software = dronecan::software_version_of(dronecan::this_build());
 };
+
+/// The controller's side of the vehicle-bus schedule (dronecan::vehicle_schedule): its node ID, the
+/// State rate (1 / state_period_us; 0, on changes only, counts none), its NodeStatus rate, and the
+/// node IDs it listens to (`nodes`, the nodes.* parameters: the vehicle's ground station, IMU, mocap
+/// bridge and ESCs). RawCommand needs no field of its own: one answers each IMU sample. The plant's
+/// rates in `rates` are left as they are.
+void set_controller_rates(const NodeOptions& options, const control::NodesConfig& nodes,
+                          dronecan::VehicleRates& rates);
 
 /// A request to this node that the shell answers (see "Services the shell answers").
 struct ServiceRequest {

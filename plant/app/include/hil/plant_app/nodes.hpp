@@ -33,22 +33,24 @@
 #include <vector>
 
 #include "hil/bus/transport.hpp"
+#include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/catalog.hpp"
 #include "hil/dronecan/node.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/plant_app/ground_station.hpp"
+#include "hil/preset/nodes.hpp"
 
 namespace hil::plant_app {
 
-/// Node IDs (docs/architecture.md, "Node IDs").
+/// Node IDs (hil/preset/nodes.hpp; docs/architecture.md, "Node IDs").
 struct NodeIds {
-  uint8_t controller = 10;
-  uint8_t esc_first = 20;
-  uint8_t imu = 30;
-  uint8_t mocap = 31;
-  uint8_t ground_station = 40;
-  uint8_t wall_ft_first = 50;
-  uint8_t hand_ft = 51;
+  uint8_t controller = preset::kControllerNode;
+  uint8_t esc_first = preset::kEscFirstNode;
+  uint8_t imu = preset::kImuNode;
+  uint8_t mocap = preset::kMocapNode;
+  uint8_t ground_station = preset::kGroundStationNode;
+  uint8_t wall_ft_first = preset::kWallFtFirstNode;
+  uint8_t hand_ft = preset::kHandFtNode;
 };
 
 /// One node the plant plays: its ID, its GetNodeInfo name, what it is, and its bus.
@@ -66,6 +68,14 @@ struct PlantNodeId {
 /// PlantNodes, FaultInjector and the harness's check.
 [[nodiscard]] std::vector<PlantNodeId> plant_node_ids(const plant::World& world, const NodeIds& ids,
                                                       bool instrument_bus);
+/// The plant's side of the vehicle-bus schedule (dronecan::vehicle_schedule): the rates of what the
+/// vehicle-bus nodes above send for `world` (ImuSample at imu.rate_hz, MocapPose at mocap.rate_hz,
+/// esc.Status at esc.status_rate_hz per ESC, NodeStatus of each node at the DroneCAN period, the
+/// ground station's Command at its heartbeat `gs_repeat_hz`, hil-plant --gs-repeat-hz), and the node
+/// IDs `ids`. The controller's fields of `rates` are left as they are.
+void set_plant_rates(const plant::World& world, const NodeIds& ids, double gs_repeat_hz,
+                     dronecan::VehicleRates& rates);
+
 /// The first node ID that two of them share, or with ids.controller; 0 when all are distinct.
 [[nodiscard]] uint8_t duplicate_node_id(const std::vector<PlantNodeId>& nodes, const NodeIds& ids);
 
