@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "bus_schedule.hpp"
 #include "hil/cli/conventions.hpp"
 #include "hil/control/params_yaml.hpp"
 #include "hil/input/cli_numbers.hpp"
@@ -56,9 +57,10 @@ int verb_preflight(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli::parse_error_exit(app, e);
   }
+  control::ParamValues v;  // the defaults without --params
   if (!params.empty()) {
     try {
-      const control::ParamValues v = control::load_params_file(params);
+      v = control::load_params_file(params);
       auto i = [&](control::ParamId id) { return static_cast<int>(std::lround(v.get(id))); };
       auto us = [&](control::ParamId id) { return static_cast<int64_t>(std::llround(v.get(id) * 1e6)); };
       if (app.count("--gs-node") == 0) gs = i(control::ParamId::nodes_gs);
@@ -82,6 +84,19 @@ int verb_preflight(int argc, char** argv) {
   o.mocap = static_cast<uint8_t>(mocap);
   o.esc_base = static_cast<uint8_t>(esc);
   o.own_node_id = static_cast<uint8_t>(own);
+  {
+    // What the configuration should put on the bus: the schedule of the controller's parameters and
+    // the nodes above, at the default sensor rates (`hil bus-load --params`).
+    dronecan::VehicleRates rates = vehicle_rates(plant::World{}, v);
+    rates.controller = o.controller;
+    rates.ground_station = o.ground_station;
+    rates.imu = o.imu;
+    rates.mocap = o.mocap;
+    rates.esc_first = o.esc_base;
+    const dronecan::Transport t = o.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+    o.schedule_utilisation =
+        dronecan::compute_load(dronecan::vehicle_schedule(rates, t), t, o.timing).utilisation;
+  }
   PreflightResult r;
   try {
     r = run_preflight(o);

@@ -68,6 +68,9 @@ cat "$out/preflight.txt"
 fail=0
 [ $rc -eq $expect_rc ] || { echo "FAIL: preflight exit $rc, expected $expect_rc"; fail=1; }
 grep -qF "$expect_text" "$out/preflight.txt" || { echo "FAIL: '$expect_text' not in the report"; fail=1; }
+# Beside the measured load, the schedule of the configuration (the defaults here: `hil bus-load`).
+grep -qF 'schedule of the configuration (`hil bus-load`): 46.5% of 1000 kbit/s' "$out/preflight.txt" ||
+  { echo "FAIL: no schedule of the configuration in the report"; fail=1; }
 if [ "$case_" = gcs_commands ]; then
   # The station's plain-line view (stdout is not a terminal): the controller armed, holding.
   grep -q 'state hold armed' "$out/gcs.txt" || { echo "FAIL: the controller did not report armed in hold"; tail -5 "$out/gcs.txt"; cat "$out/gcs.log"; fail=1; }

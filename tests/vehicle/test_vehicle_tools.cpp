@@ -151,6 +151,16 @@ hil::bus::CanLinkInfo can0(hil::bus::CanState state, uint32_t bitrate, uint32_t 
   return l;
 }
 
+TEST(Preflight, TheReportShowsTheConfigurationsScheduleBesideTheMeasuredLoad) {
+  PreflightOptions opt;
+  const PreflightResult r = judge_preflight(opt, complete_bus());
+  const std::string line = "schedule of the configuration (`hil bus-load`): ";
+  EXPECT_EQ(preflight_report(opt, r).find(line), std::string::npos) << "none given, none shown";
+  opt.schedule_utilisation = 0.46488;  // the default schedule's 464.88 kbit/s
+  EXPECT_NE(preflight_report(opt, r).find(line + "46.5% of 1000 kbit/s\n"), std::string::npos)
+      << preflight_report(opt, r);
+}
+
 TEST(Preflight, TheDriversLinkStateAndBitRateAreJudged) {
   PreflightOptions opt;  // configured: 1 Mbit/s
   BusObservation o = complete_bus();

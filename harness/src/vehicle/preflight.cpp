@@ -255,6 +255,12 @@ std::string preflight_report(const PreflightOptions& o, const PreflightResult& r
                 .c_str()
           : "");
   out += line;
+  if (o.schedule_utilisation) {
+    std::snprintf(line, sizeof line,
+                  "schedule of the configuration (`hil bus-load`): %.1f%% of %.0f kbit/s\n",
+                  100 * *o.schedule_utilisation, o.timing.bitrate / 1000.0);
+    out += line;
+  }
   if (obs.link) out += "link: " + bus::describe(*obs.link) + "\n";
   for (const std::string& w : r.warnings) out += "warning: " + w + "\n";
   if (r.ok()) {

@@ -44,6 +44,9 @@ struct PreflightOptions {
           imu = preset::kImuNode, mocap = preset::kMocapNode, esc_base = preset::kEscFirstNode;
   int64_t node_status_timeout_us = 3'000'000;  ///< the controller's fs.node_status_timeout
   int64_t esc_status_timeout_us = 250'000;     ///< the controller's fs.esc_timeout
+  /// The load the configuration's schedule should put on the bus (dronecan::vehicle_schedule of the
+  /// nodes above at the default rates: `hil bus-load`), printed beside the measured one; not judged.
+  std::optional<double> schedule_utilisation;
 };
 
 /// What was seen of one node.
