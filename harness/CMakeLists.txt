@@ -20,6 +20,7 @@ add_library(hil_harness_core STATIC
   src/run.cpp
   src/run_stages.cpp
   src/bus_accounting.cpp
+  src/bus_schedule.cpp
   src/json_writer.cpp
   src/evaluate.cpp
   src/fault_metrics.cpp
