@@ -16,6 +16,22 @@
 #include "verbs.hpp"
 
 namespace hil::harness {
+namespace {
+
+// What the configuration should put on the bus: the schedule of the controller's parameters and the
+// nodes of `o`, at the default sensor rates (`hil bus-load --params`), as a fraction of o.timing.
+double configured_utilisation(const PreflightOptions& o, const control::ParamValues& v) {
+  dronecan::VehicleRates rates = vehicle_rates(plant::World{}, v);
+  rates.controller = o.controller;
+  rates.ground_station = o.ground_station;
+  rates.imu = o.imu;
+  rates.mocap = o.mocap;
+  rates.esc_first = o.esc_base;
+  const dronecan::Transport t = o.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
+  return dronecan::compute_load(dronecan::vehicle_schedule(rates, t), t, o.timing).utilisation;
+}
+
+}  // namespace
 
 int verb_preflight(int argc, char** argv) {
   CLI::App app{
@@ -84,19 +100,7 @@ int verb_preflight(int argc, char** argv) {
   o.mocap = static_cast<uint8_t>(mocap);
   o.esc_base = static_cast<uint8_t>(esc);
   o.own_node_id = static_cast<uint8_t>(own);
-  {
-    // What the configuration should put on the bus: the schedule of the controller's parameters and
-    // the nodes above, at the default sensor rates (`hil bus-load --params`).
-    dronecan::VehicleRates rates = vehicle_rates(plant::World{}, v);
-    rates.controller = o.controller;
-    rates.ground_station = o.ground_station;
-    rates.imu = o.imu;
-    rates.mocap = o.mocap;
-    rates.esc_first = o.esc_base;
-    const dronecan::Transport t = o.fd ? dronecan::Transport::kFd : dronecan::Transport::kClassic;
-    o.schedule_utilisation =
-        dronecan::compute_load(dronecan::vehicle_schedule(rates, t), t, o.timing).utilisation;
-  }
+  o.schedule_utilisation = configured_utilisation(o, v);
   PreflightResult r;
   try {
     r = run_preflight(o);
