@@ -17,9 +17,8 @@
 namespace hil::harness {
 namespace {
 
-constexpr uint8_t kControllerNode = 10;
-constexpr uint8_t kWallFtFirstNode = 50;
-constexpr uint8_t kHandFtNode = 51;
+constexpr uint8_t kWallFtFirstNode = preset::kWallFtFirstNode;
+constexpr uint8_t kHandFtNode = preset::kHandFtNode;
 
 std::string fmt(double v) {
   char b[32];
@@ -171,13 +170,13 @@ namespace {
 // (std::map keeps its elements in place): names are not built per frame.
 class SeriesSink {
  public:
-  explicit SeriesSink(SeriesTable& t) : t_(t) {}
+  SeriesSink(SeriesTable& t, uint8_t controller_node) : t_(t), controller_node_(controller_node) {}
 
   void on_message(const dronecan::Receiver::Event& ev, int64_t ts) {
     const uint8_t src = ev.transfer.can_id.source_node_id;
     if (const auto* m = std::get_if<dronecan::InteractionState>(&ev.message)) {
       ++count_[kState];
-      if (src == kControllerNode) on_state(*m);
+      if (src == controller_node_) on_state(*m);
     } else if (const auto* w = std::get_if<dronecan::Wrench>(&ev.message)) {
       ++count_[kWrench];
       on_wrench(*w, src);
@@ -268,6 +267,7 @@ class SeriesSink {
       "uavcan.equipment.esc.Status", "hil.interaction.Command"};
 
   SeriesTable& t_;
+  uint8_t controller_node_;
   std::optional<StateSeries> state_;
   std::array<std::optional<WrenchSeries>, 128> wrench_;  // by source node
   std::array<Series*, 4> esc_cmd_{};
@@ -293,9 +293,9 @@ void add_rejections(const std::map<std::string, std::unique_ptr<dronecan::Receiv
 // The decoding of decode_bus_series over any source of frames: next(frame, iface) yields the frames
 // in log order, false at the end. One receiver per bus.
 template <class Next>
-SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
+SeriesTable decode_frames(Next&& next, BusLogSummary& summary, uint8_t controller_node) {
   SeriesTable t;
-  SeriesSink sink(t);
+  SeriesSink sink(t, controller_node);
   const bus::CanFrame* frame = nullptr;
   std::string_view iface;
   std::map<std::string, std::unique_ptr<dronecan::Receiver>, std::less<>> rx;
@@ -320,7 +320,7 @@ SeriesTable decode_frames(Next&& next, BusLogSummary& summary) {
 
 }  // namespace
 
-SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary) {
+SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary, uint8_t controller_node) {
   bus::CandumpReader reader(bus_log, bus::CandumpReader::Mode::kLenient);
   bus::CandumpRecord rec;
   SeriesTable t = decode_frames(
@@ -330,13 +330,13 @@ SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary
         iface = rec.iface();
         return true;
       },
-      summary);
+      summary, controller_node);
   summary.bad_lines = reader.errors();
   return t;
 }
 
 SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std::vector<std::string>& labels,
-                              BusLogSummary& summary) {
+                              BusLogSummary& summary, uint8_t controller_node) {
   std::size_t i = 0;
   return decode_frames(
       [&](const bus::CanFrame*& f, std::string_view& iface) {
@@ -347,7 +347,7 @@ SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std:
         ++i;
         return true;
       },
-      summary);
+      summary, controller_node);
 }
 
 std::optional<SensedWall> sensed_wall(const Scenario& sc) {

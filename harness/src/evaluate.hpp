@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/preset/nodes.hpp"
 #include "recorder.hpp"
 #include "scenario.hpp"
 #include "series.hpp"
@@ -35,12 +36,14 @@ struct BusLogSummary {
 /// std::runtime_error naming file:line for a malformed line.
 SeriesTable read_truth_csv(const std::string& path);
 
-/// Decodes the bus log into series (names above). Never throws on bad frames: they are counted.
-SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary);
+/// Decodes the bus log into series (names above); the controller's State is the one published by
+/// node `controller_node`. Never throws on bad frames: they are counted.
+SeriesTable decode_bus_series(const std::string& bus_log, BusLogSummary& summary,
+                              uint8_t controller_node = preset::kControllerNode);
 /// The same from the merged frames merge_lanes kept (`labels[lane]` names each frame's bus, as in
 /// bus.log): the result equals decoding the bus.log those frames were written to.
 SeriesTable decode_bus_series(const std::vector<MergedFrame>& frames, const std::vector<std::string>& labels,
-                              BusLogSummary& summary);
+                              BusLogSummary& summary, uint8_t controller_node = preset::kControllerNode);
 
 struct MetricValue {
   std::string name;

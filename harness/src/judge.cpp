@@ -58,7 +58,7 @@ LogJudgement judge_bus_log(const Scenario& sc, const std::string& log_path, std:
   if (!std::filesystem::is_regular_file(log_path, ec))
     throw std::runtime_error(log_path + ": not a readable file");
   LogJudgement out;
-  SeriesTable decoded = decode_bus_series(log_path, out.bus);
+  SeriesTable decoded = decode_bus_series(log_path, out.bus, sc.harness.controller_node_id());
   const std::optional<FirstImu> imu = first_imu_sample(log_path);
   if (imu) out.frame_offset_us = imu->frame_us - imu->message_us;
   out.t0_us = t0_us ? t0_us : (imu ? std::optional<int64_t>(imu->message_us) : std::nullopt);

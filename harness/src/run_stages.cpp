@@ -11,6 +11,7 @@
 
 #include "hil/bus/can_link.hpp"
 #include "hil/input/numbers.hpp"
+#include "hil/preset/nodes.hpp"
 #include "text_file.hpp"
 
 namespace hil::harness {
@@ -166,10 +167,12 @@ void judge_run(const Scenario& sc, RunOutcome& run, bool gcs_script, JudgedRun& 
     record_note = e.what();
   }
   // From the frames in memory, before they are freed.
-  j.accounting = account_run(run, sc, 10, gcs_script ? 40 : -1);
+  j.accounting =
+      account_run(run, sc, sc.harness.controller_node_id(), gcs_script ? preset::kGroundStationNode : -1);
   try {
-    j.decoded = run.frames.empty() ? decode_bus_series(run.bus_log, j.bus)
-                                   : decode_bus_series(run.frames, run.frame_labels, j.bus);
+    const uint8_t ctl = sc.harness.controller_node_id();
+    j.decoded = run.frames.empty() ? decode_bus_series(run.bus_log, j.bus, ctl)
+                                   : decode_bus_series(run.frames, run.frame_labels, j.bus, ctl);
     std::vector<MergedFrame>().swap(run.frames);
   } catch (const std::exception& e) {
     record_note += (record_note.empty() ? "" : "; ") + std::string(e.what());

@@ -657,7 +657,7 @@ bool parse_controller_choice(std::string_view text, HarnessOptions& h) {
   }
   if (text == "external") {
     h.external_controller = true;
-    h.controller_node = 10;
+    h.controller_node = preset::kControllerNode;
     return true;
   }
   constexpr std::string_view kPrefix = "external=";

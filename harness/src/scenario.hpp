@@ -28,6 +28,7 @@
 #include "hil/control/params.hpp"
 #include "hil/plant/world.hpp"
 #include "hil/plant_app/fault_spec.hpp"
+#include "hil/preset/nodes.hpp"
 #include "series.hpp"
 #include "yaml_reader.hpp"
 
@@ -98,7 +99,13 @@ struct HarnessOptions {
   /// vehicle bus (true: "external" or "external=NODE_ID"; README docs/board-in-the-loop.md). Key
   /// harness.controller, or hil run --controller.
   bool external_controller = false;
-  uint8_t controller_node = 10;  ///< the external controller's node ID
+  uint8_t controller_node = preset::kControllerNode;  ///< the external controller's node ID
+
+  /// The node ID the run's controller publishes from: the external controller's, or the spawned
+  /// hil-controller's (the preset's).
+  [[nodiscard]] uint8_t controller_node_id() const noexcept {
+    return external_controller ? controller_node : preset::kControllerNode;
+  }
 };
 
 /// Parses "spawn", "external" or "external=NODE_ID" (1..127) into `h`; false if it is none of them.

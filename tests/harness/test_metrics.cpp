@@ -212,3 +212,30 @@ hand_ft_sensor: {rate_hz: 500}
   EXPECT_TRUE(has("p_z_m") && has("wall2_ft_fz_N") && has("ft1_tz_N_m") && has("hand_fx_N"));
   EXPECT_FALSE(has("wall1_ft_fz_N") || has("wall3_fn_N") || has("ft2_fz_N") || has("t_s"));
 }
+
+TEST(RunSignals, TheControllersStateIsTheOneOfTheRunsControllerNode) {
+  // An external controller at node 12: its State is the controller's; a State from node 10 (another
+  // node on the bus) is not. With the default node the other way round.
+  namespace dc = hil::dronecan;
+  std::vector<MergedFrame> frames;
+  std::array<hil::bus::CanFrame, 8> out{};
+  auto add = [&](uint8_t node, float pos_x) {
+    dc::Publisher<dc::InteractionState> pub(node, dc::InteractionState::kDefaultDtid, 8,
+                                            dc::Transport::kClassic);
+    dc::InteractionState m{};
+    m.p_v_W[0] = pos_x;
+    const auto e = pub.publish(m, out);
+    ASSERT_TRUE(e.ok());
+    for (std::size_t i = 0; i < e.frames; ++i) frames.push_back(MergedFrame{out[i], 0});
+  };
+  add(10, 1.0F);
+  add(12, 2.0F);
+  for (const auto& [node, want] : {std::pair<uint8_t, double>{12, 2.0}, {10, 1.0}}) {
+    BusLogSummary summary;
+    const SeriesTable decoded = decode_bus_series(frames, {"vehicle"}, summary, node);
+    const auto it = decoded.find("ctl_vm_x_m");
+    ASSERT_NE(it, decoded.end()) << int(node);
+    ASSERT_EQ(it->second.v.size(), 1U) << int(node);
+    EXPECT_EQ(it->second.v[0], want) << int(node);
+  }
+}
