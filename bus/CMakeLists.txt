@@ -13,7 +13,7 @@ add_library(hil_bus STATIC
 target_include_directories(hil_bus PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_bus PUBLIC Threads::Threads)
+target_link_libraries(hil_bus PUBLIC Threads::Threads hil_json)  # can_link_json
 hil_project_target(hil_bus)
 
 set_target_properties(hil_bus PROPERTIES EXPORT_NAME bus)
@@ -33,3 +33,15 @@ install(DIRECTORY preset/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_subdirectory(dronecan)
 add_subdirectory(cli)
 add_subdirectory(input)
+
+# hil_json: JSON as the project writes and reads it (header only, json/include/hil/json/json.hpp,
+# on nlohmann-json): key order kept, one layout, the numbers' and non-finite values' rules, parse
+# errors naming file, line and column.
+add_library(hil_json INTERFACE)
+target_include_directories(hil_json INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/json/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hil_json INTERFACE nlohmann_json::nlohmann_json)
+set_target_properties(hil_json PROPERTIES EXPORT_NAME json)
+install(TARGETS hil_json EXPORT hilTargets)
+install(DIRECTORY json/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -2,15 +2,15 @@
 #
 #   dpkg --add-architecture arm64 && apt-get update
 #   apt-get install crossbuild-essential-arm64 libspdlog-dev:arm64 libfmt-dev:arm64 libyaml-cpp0.7:arm64 \
-#                   libeigen3-dev libcli11-dev
+#                   libeigen3-dev libcli11-dev nlohmann-json3-dev
 #   cmake -S . -B build/arm64 -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake \
 #         -DHIL_CONTROLLER_ONLY=ON [-Dyaml-cpp_DIR=DIR]
 #   cmake --build build/arm64 --target hil-controller
 #
 # Debian's multiarch layout puts the arm64 libraries in /usr/lib/aarch64-linux-gnu next to the native
 # ones, so no sysroot is needed: CMAKE_LIBRARY_ARCHITECTURE makes find_package look there first.
-# Header-only, architecture-independent packages (Eigen, CLI11: Architecture all, Multi-Arch foreign)
-# are used from the native install. libyaml-cpp-dev is not Multi-Arch in Debian 12: its arm64 variant
+# Header-only, architecture-independent packages (Eigen, CLI11, nlohmann-json: Architecture all,
+# Multi-Arch foreign) are used from the native install. libyaml-cpp-dev is not Multi-Arch in Debian 12: its arm64 variant
 # would replace the native one, so `./hil build --target arm64` unpacks it (with `apt-get download` and
 # `dpkg -x`) into build/arm64-deps and passes -Dyaml-cpp_DIR; docs/vehicle.md ("Cross build for
 # arm64") says more.

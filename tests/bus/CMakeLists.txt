@@ -1,6 +1,7 @@
 hil_add_gtest(test_bus_frame SOURCES test_can_frame.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_transport_unit SOURCES test_transport_unit.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_can_link SOURCES test_can_link.cpp LIBS hil_bus LABELS bus)
+hil_add_gtest(test_bus_json SOURCES test_json.cpp LIBS hil_json LABELS bus)
 hil_add_gtest(test_bus_candump SOURCES test_candump.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_send_burst SOURCES test_send_burst.cpp LIBS hil_bus LABELS bus)
 hil_add_gtest(test_bus_simbus_wait SOURCES test_simbus_wait.cpp LIBS hil_bus LABELS bus)
