@@ -50,7 +50,7 @@ add_library(hil_controller_node STATIC
 )
 target_include_directories(hil_controller_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
 target_link_libraries(hil_controller_node PUBLIC hil_control hil_dronecan hil_control_params
-  PRIVATE hil_input hil_cli spdlog::spdlog CLI11::CLI11)
+  PRIVATE hil_input hil_cli hil_json spdlog::spdlog CLI11::CLI11)
 hil_project_target(hil_controller_node)
 
 add_executable(hil-controller app/main.cpp)

@@ -19,7 +19,6 @@ add_library(hil_harness_core STATIC
   src/recorder.cpp
   src/run.cpp
   src/bus_accounting.cpp
-  src/json_writer.cpp
   src/evaluate.cpp
   src/fault_metrics.cpp
   src/metrics.cpp
@@ -33,7 +32,7 @@ add_library(hil_harness_core STATIC
   src/judge.cpp
 )
 target_include_directories(hil_harness_core PUBLIC src)
-target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_input hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node hil_cli yaml-cpp spdlog::spdlog)
+target_link_libraries(hil_harness_core PUBLIC hil_plot hil_bus hil_dronecan hil_input hil_plant_world hil_plant_node hil_plant_faults hil_control_params hil_controller_node hil_cli hil_json yaml-cpp spdlog::spdlog)
 hil_project_target(hil_harness_core)
 
 # hil_sweep: sweep files, their expansion into runs, shards, parallel runs, merged reports.
@@ -52,13 +51,13 @@ add_library(hil_sweep STATIC
   src/sweep/submit.cpp
 )
 target_include_directories(hil_sweep PUBLIC src)
-target_link_libraries(hil_sweep PUBLIC hil_harness_core hil_plant_model)
+target_link_libraries(hil_sweep PUBLIC hil_harness_core hil_plant_model PRIVATE hil_json)
 hil_project_target(hil_sweep)
 
 # hil_stack_bench: `hil bench`, the whole stack's speed (runs `hil run`, replays physics in-process).
 add_library(hil_stack_bench STATIC src/bench/replay.cpp src/bench/round_trip.cpp src/bench/stack_bench.cpp)
 target_include_directories(hil_stack_bench PUBLIC src)
-target_link_libraries(hil_stack_bench PUBLIC hil_harness_core hil_plant_world hil_dronecan PRIVATE yaml-cpp)
+target_link_libraries(hil_stack_bench PUBLIC hil_harness_core hil_plant_world hil_dronecan PRIVATE hil_json)
 hil_project_target(hil_stack_bench)
 
 add_executable(hil
@@ -78,7 +77,7 @@ add_executable(hil
   src/verb_judge.cpp
 )
 target_include_directories(hil PRIVATE src)
-target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot hil_cli CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(hil PRIVATE hil_harness_core hil_sweep hil_stack_bench hil_bus hil_dronecan hil_bench1d hil_plot hil_cli hil_json CLI11::CLI11 spdlog::spdlog)
 hil_project_target(hil)
 add_dependencies(hil_apps hil)
 install(TARGETS hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

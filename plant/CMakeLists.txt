@@ -65,7 +65,8 @@ add_library(hil_plant_node STATIC
   app/src/app.cpp
 )
 target_include_directories(hil_plant_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
-target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_plant_faults hil_dronecan hil_cli PRIVATE hil_input CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(hil_plant_node PUBLIC hil_plant_world hil_plant_faults hil_dronecan hil_cli hil_json PRIVATE hil_input CLI11::CLI11
+  spdlog::spdlog)
 hil_project_target(hil_plant_node)
 
 add_executable(hil-plant app/main.cpp)

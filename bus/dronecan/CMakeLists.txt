@@ -28,7 +28,7 @@ add_library(hil_dronecan STATIC
 target_include_directories(hil_dronecan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hil_dronecan PUBLIC hil_bus hil_build_info hil_failsafe_codes)
+target_link_libraries(hil_dronecan PUBLIC hil_bus hil_build_info hil_failsafe_codes hil_json)  # fields_json
 hil_project_target(hil_dronecan)
 
 # hil_build_info: this build's version and VCS commit (cmake/HilBuildInfo.cmake generates the source).

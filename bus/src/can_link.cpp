@@ -17,6 +17,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "hil/json/json.hpp"
 #include "sys_error.hpp"
 
 namespace hil::bus {
@@ -406,68 +407,50 @@ std::vector<LinkFinding> check_can_link(const CanLinkInfo& l, uint32_t expected_
   return f;
 }
 
-std::string can_link_json(const CanLinkInfo& s, const CanLinkInfo* e, int indent) {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  std::string j = "{\n";
-  bool first = true;
-  auto kv = [&](const char* k, const std::string& v) {
-    j += std::string(first ? "" : ",\n") + pad + "  \"" + k + "\": " + v;
-    first = false;
-  };
-  auto q = [](std::string_view v) {
-    std::string r(1, '"');
-    r.append(v);
-    r += '"';
-    return r;
-  };
-  auto u = [](uint64_t v) { return std::to_string(v); };
-  kv("interface", q(s.name_view()));
-  kv("kind", q(s.kind_view()));
-  kv("up", s.up ? "true" : "false");
-  kv("mtu", u(s.mtu));
-  kv("fd", s.mtu == 72 ? "true" : "false");
-  kv("txqueuelen", u(s.txqueuelen));
+json::Json can_link_json(const CanLinkInfo& s, const CanLinkInfo* e) {
+  json::Json j = json::Json::object();
+  j["interface"] = std::string(s.name_view());
+  j["kind"] = std::string(s.kind_view());
+  j["up"] = s.up;
+  j["mtu"] = uint64_t{s.mtu};
+  j["fd"] = s.mtu == 72;
+  j["txqueuelen"] = uint64_t{s.txqueuelen};
   if (s.controller()) {
-    kv("state", q(s.has_state ? to_string(s.state) : "UNKNOWN"));
-    kv("berr_tx", u(s.tx_error_count));
-    kv("berr_rx", u(s.rx_error_count));
-    kv("bitrate", u(s.bitrate));
-    kv("sample_point", format("%.3f", s.sample_point_permille / 1000.0));
-    kv("data_bitrate", u(s.data_bitrate));
-    kv("restart_ms", s.has_restart_ms ? u(s.restart_ms) : "null");
+    j["state"] = s.has_state ? to_string(s.state) : "UNKNOWN";
+    j["berr_tx"] = uint64_t{s.tx_error_count};
+    j["berr_rx"] = uint64_t{s.rx_error_count};
+    j["bitrate"] = uint64_t{s.bitrate};
+    j["sample_point"] = json::rounded(s.sample_point_permille / 1000.0, "%.3f");
+    j["data_bitrate"] = uint64_t{s.data_bitrate};
+    j["restart_ms"] = s.has_restart_ms ? json::Json(uint64_t{s.restart_ms}) : json::Json();
   }
   if (e != nullptr) {
     if (e->controller()) {
-      kv("end_state", q(e->has_state ? to_string(e->state) : "UNKNOWN"));
-      kv("end_berr_tx", u(e->tx_error_count));
-      kv("end_berr_rx", u(e->rx_error_count));
+      j["end_state"] = e->has_state ? to_string(e->state) : "UNKNOWN";
+      j["end_berr_tx"] = uint64_t{e->tx_error_count};
+      j["end_berr_rx"] = uint64_t{e->rx_error_count};
     }
     const CanLinkCounters& a = s.counters;
     const CanLinkCounters& b = e->counters;
-    std::string d = "{";
-    auto dv = [&](const char* k, uint64_t v) {
-      d += std::string(d.size() > 1 ? ", " : "") + "\"" + k + "\": " + std::to_string(v);
-    };
-    dv("rx_packets", moved(a.rx_packets, b.rx_packets));
-    dv("tx_packets", moved(a.tx_packets, b.tx_packets));
-    dv("rx_errors", moved(a.rx_errors, b.rx_errors));
-    dv("rx_over_errors", moved(a.rx_over_errors, b.rx_over_errors));
-    dv("rx_fifo_errors", moved(a.rx_fifo_errors, b.rx_fifo_errors));
-    dv("rx_missed_errors", moved(a.rx_missed_errors, b.rx_missed_errors));
-    dv("rx_dropped", moved(a.rx_dropped, b.rx_dropped));
-    dv("tx_errors", moved(a.tx_errors, b.tx_errors));
-    dv("tx_dropped", moved(a.tx_dropped, b.tx_dropped));
+    json::Json& d = j["during_run"] = json::Json::object();
+    d["rx_packets"] = moved(a.rx_packets, b.rx_packets);
+    d["tx_packets"] = moved(a.tx_packets, b.tx_packets);
+    d["rx_errors"] = moved(a.rx_errors, b.rx_errors);
+    d["rx_over_errors"] = moved(a.rx_over_errors, b.rx_over_errors);
+    d["rx_fifo_errors"] = moved(a.rx_fifo_errors, b.rx_fifo_errors);
+    d["rx_missed_errors"] = moved(a.rx_missed_errors, b.rx_missed_errors);
+    d["rx_dropped"] = moved(a.rx_dropped, b.rx_dropped);
+    d["tx_errors"] = moved(a.tx_errors, b.tx_errors);
+    d["tx_dropped"] = moved(a.tx_dropped, b.tx_dropped);
     if (s.has_device_counters && e->has_device_counters) {
-      dv("bus_error", moved(s.device.bus_error, e->device.bus_error));
-      dv("error_warning", moved(s.device.error_warning, e->device.error_warning));
-      dv("error_passive", moved(s.device.error_passive, e->device.error_passive));
-      dv("bus_off", moved(s.device.bus_off, e->device.bus_off));
-      dv("arbitration_lost", moved(s.device.arbitration_lost, e->device.arbitration_lost));
-      dv("restarts", moved(s.device.restarts, e->device.restarts));
+      d["bus_error"] = moved(s.device.bus_error, e->device.bus_error);
+      d["error_warning"] = moved(s.device.error_warning, e->device.error_warning);
+      d["error_passive"] = moved(s.device.error_passive, e->device.error_passive);
+      d["bus_off"] = moved(s.device.bus_off, e->device.bus_off);
+      d["arbitration_lost"] = moved(s.device.arbitration_lost, e->device.arbitration_lost);
+      d["restarts"] = moved(s.device.restarts, e->device.restarts);
     }
-    kv("during_run", d + "}");
   }
-  j += "\n" + pad + "}";
   return j;
 }
 

@@ -1,67 +1,59 @@
 #include "bus_accounting.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
-#include <cstdio>
+#include <cmath>
+#include <fstream>
 #include <initializer_list>
+#include <iterator>
 
 #include "hil/bus/can_link.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/dronecan/can_id.hpp"
-#include "json_writer.hpp"
+#include "hil/json/json.hpp"
 
 namespace hil::harness {
 namespace {
 
-YAML::Node load_report(const std::string& path) {
+using json::Json;
+using json::rounded;
+
+// A process's JSON report: null when there is none or it is not one JSON object (a process that
+// crashed writes no report, or half of one).
+Json load_report(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return nullptr;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
-    const YAML::Node n = YAML::LoadFile(path);
-    if (n.IsMap()) return n;
-  } catch (const std::exception&) {
+    Json j = json::parse(text, path);
+    return j.is_object() ? j : Json();
+  } catch (const json::JsonError&) {
+    return nullptr;
   }
-  return YAML::Node(YAML::NodeType::Undefined);  // a default Node is a defined null
 }
 
-// n[k0][k1]... without yaml-cpp's exceptions: an invalid node where a key is missing (a process
-// that crashed writes no report, or one without that part).
-YAML::Node at(const YAML::Node& n, std::initializer_list<const char*> path) {
-  YAML::Node cur = n;
+// n[k0][k1]...: null where a key is missing (a report without that part).
+const Json* at(const Json* n, std::initializer_list<const char*> path) {
   for (const char* k : path) {
-    const YAML::Node& c = cur;  // const: a missing key is not created
-    if (!c || !c.IsMap() || !c[k]) return YAML::Node(YAML::NodeType::Undefined);
-    cur.reset(c[k]);  // rebinds (operator= would write into the node shared with `n`)
+    if (n == nullptr || !n->is_object()) return nullptr;
+    const auto it = n->find(k);
+    n = it == n->end() ? nullptr : &*it;
   }
-  return cur;
+  return n;
 }
 
-uint64_t u64(const YAML::Node& n) {
-  try {
-    return n && n.IsScalar() ? n.as<uint64_t>() : 0;
-  } catch (const std::exception&) {
-    return 0;
-  }
+std::optional<uint64_t> opt_u64(const Json* n) {
+  if (n == nullptr || !n->is_number_unsigned()) return std::nullopt;
+  return n->get<uint64_t>();
 }
 
-std::optional<uint64_t> opt_u64(const YAML::Node& n) {
-  if (!n || !n.IsScalar()) return std::nullopt;
-  try {
-    return n.as<uint64_t>();
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
+uint64_t u64(const Json* n) {
+  return opt_u64(n).value_or(0);
 }
 
 // The DroneCAN source node of a frame (0: anonymous, or not an extended frame).
 int source_node(const bus::CanFrame& f) {
   if (!f.extended()) return -1;
   return dronecan::parse_can_id(f.id).source_node_id;
-}
-
-std::string num(double v, const char* fmt = "%.6g") {
-  char b[48];
-  std::snprintf(b, sizeof b, fmt, v);
-  return b;
 }
 
 }  // namespace
@@ -160,8 +152,10 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
   // The simulated time the frames span: the scenario's length when the run reached its end.
   const int64_t reached = std::max<int64_t>(run.sim_time_reached_us, 0);
   a.sim_seconds = static_cast<double>(run.ran_to_end() ? sc.duration_us() : reached) * 1e-6;
-  const YAML::Node plant = load_report(run.plant.report_path);
-  const YAML::Node ctl = load_report(run.controller.report_path);
+  const Json plant_report = load_report(run.plant.report_path);
+  const Json ctl_report = load_report(run.controller.report_path);
+  const Json* plant = plant_report.is_null() ? nullptr : &plant_report;
+  const Json* ctl = ctl_report.is_null() ? nullptr : &ctl_report;
   if (!plant) a.note += "no hil-plant report: its frames are not compared; ";
   if (!ctl) a.note += "no hil-controller report: its frames are not compared; ";
   for (std::size_t i = 0; i < run.buses.size(); ++i) {
@@ -169,8 +163,8 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
     b.label = run.buses[i].label;
     b.uri = run.buses[i].uri;
     const bool vehicle = i == 0;
-    const YAML::Node port = at(plant, {"buses", vehicle ? "vehicle" : "instrument"});
-    if (port && port.IsMap()) {
+    const Json* port = at(plant, {"buses", vehicle ? "vehicle" : "instrument"});
+    if (port != nullptr && port->is_object()) {
       b.plant_sent = opt_u64(at(port, {"transport", "tx_frames"}));
       b.plant_rx_overrun = u64(at(port, {"transport", "rx_overrun"}));
       b.plant_rx_overflow = u64(at(port, {"transport", "err_rx_overflow"}));
@@ -245,8 +239,8 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
   if (plant) {
     a.imu_resends = u64(at(plant, {"imu_resends"}));
     for (const char* port : {"vehicle", "instrument"}) {
-      const YAML::Node t = at(plant, {"buses", port, "transport"});
-      if (!t || !t.IsMap()) continue;
+      const Json* t = at(plant, {"buses", port, "transport"});
+      if (t == nullptr || !t->is_object()) continue;
       a.plant_tx_queue_waits += u64(at(t, {"tx_queue_waits"}));
       a.plant_tx_queue_wait_us += u64(at(t, {"tx_queue_wait_us"}));
       a.plant_tx_buffer_full += u64(at(t, {"tx_buffer_full"}));
@@ -270,55 +264,71 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
   return a;
 }
 
-std::string accounting_json(const RunAccounting& a, int indent) {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  if (!a.computed) return "{\"computed\": false, \"note\": \"" + JsonWriter::escape(a.note) + "\"}";
-  auto opt = [](const std::optional<uint64_t>& v) { return v ? std::to_string(*v) : std::string("null"); };
-  std::string s =
-      "{\n" + pad + "  \"computed\": true,\n" + pad + "  \"note\": \"" + JsonWriter::escape(a.note) + "\",\n";
-  s += pad + "  \"sim_seconds\": " + num(a.sim_seconds) + ",\n";
-  s += pad + "  \"frames_missing\": " + std::to_string(a.missing()) + ",\n";
-  s += pad + "  \"frames_lost_at_receivers\": " + std::to_string(a.lost()) + ",\n";
-  s += pad + "  \"lockstep\": {\"imu_resends\": " + std::to_string(a.imu_resends) +
-       ", \"imu_resends_answered\": " + std::to_string(a.imu_resends_answered) +
-       ", \"imu_resends_late\": " + std::to_string(a.imu_resends_late) + "},\n";
+namespace {
+
+// A count of bits, computed as a double: the nearest integer (printf's "%.0f", ties to even).
+uint64_t whole_bits(double v) {
+  return v > 0 ? static_cast<uint64_t>(std::nearbyint(v)) : 0;
+}
+
+Json bus_account_json(const BusAccount& b) {
+  Json j = Json::object();
+  j["bus"] = b.label;
+  j["uri"] = b.uri;
+  j["frames"] = b.frames;
+  j["error_frames"] = b.error_frames;
+  j["recorded_from_plant"] = b.from_plant;
+  j["sent_by_plant"] = b.plant_sent ? Json(*b.plant_sent) : Json();
+  j["recorded_from_controller"] = b.from_controller;
+  j["sent_by_controller"] = b.controller_sent ? Json(*b.controller_sent) : Json();
+  j["recorded_from_others"] = b.from_others;
+  j["missing"] = b.missing();
+  Json& lost = j["lost"] = Json::object();
+  lost["recorder_overrun"] = b.recorder_overrun;
+  lost["plant_rx_overrun"] = b.plant_rx_overrun;
+  lost["controller_rx_overrun"] = b.controller_rx_overrun;
+  lost["plant_err_rx_overflow"] = b.plant_rx_overflow;
+  lost["controller_err_rx_overflow"] = b.controller_rx_overflow;
+  lost["driver_rx_over_errors"] = b.driver_rx_over_errors;
+  lost["driver_rx_errors"] = b.driver_rx_errors;
+  Json& load = j["load"] = Json::object();
+  load["bits"] = whole_bits(b.bits);
+  load["bits_per_sim_s"] = whole_bits(b.bits_per_s());
+  load["bitrate"] = b.bitrate;
+  load["bitrate_source"] = b.bitrate_source;
+  load["utilisation"] = rounded(b.utilisation(), "%.4f");
+  load["model_utilisation"] = b.model_utilisation ? Json(rounded(*b.model_utilisation, "%.4f")) : Json();
+  load["stuffing"] = "worst case";
+  return j;
+}
+
+}  // namespace
+
+Json accounting_json(const RunAccounting& a) {
+  Json j = Json::object();
+  j["computed"] = a.computed;
+  j["note"] = a.note;
+  if (!a.computed) return j;
+  j["sim_seconds"] = rounded(a.sim_seconds, "%.6g");
+  j["frames_missing"] = a.missing();
+  j["frames_lost_at_receivers"] = a.lost();
+  Json& ls = j["lockstep"] = Json::object();
+  ls["imu_resends"] = a.imu_resends;
+  ls["imu_resends_answered"] = a.imu_resends_answered;
+  ls["imu_resends_late"] = a.imu_resends_late;
   const double sec = a.sim_seconds > 0 ? a.sim_seconds : 1.0;
-  s += pad + "  \"tx_queue_full\": {\"plant_waits\": " + std::to_string(a.plant_tx_queue_waits) +
-       ", \"plant_waits_per_sim_s\": " + num(static_cast<double>(a.plant_tx_queue_waits) / sec) +
-       ", \"plant_wait_us\": " + std::to_string(a.plant_tx_queue_wait_us) +
-       ", \"plant_gave_up\": " + std::to_string(a.plant_tx_buffer_full) +
-       ", \"controller_waits\": " + std::to_string(a.controller_tx_queue_waits) +
-       ", \"controller_waits_per_sim_s\": " + num(static_cast<double>(a.controller_tx_queue_waits) / sec) +
-       ", \"controller_wait_us\": " + std::to_string(a.controller_tx_queue_wait_us) +
-       ", \"controller_gave_up\": " + std::to_string(a.controller_tx_buffer_full) + "},\n";
-  s += pad + "  \"buses\": [";
-  for (std::size_t i = 0; i < a.buses.size(); ++i) {
-    const BusAccount& b = a.buses[i];
-    s += std::string(i == 0 ? "\n" : ",\n") + pad + "    {\"bus\": \"" + b.label + "\", \"uri\": \"" + b.uri +
-         "\", \"frames\": " + std::to_string(b.frames) +
-         ", \"error_frames\": " + std::to_string(b.error_frames) + ",\n" + pad +
-         "     \"recorded_from_plant\": " + std::to_string(b.from_plant) +
-         ", \"sent_by_plant\": " + opt(b.plant_sent) +
-         ", \"recorded_from_controller\": " + std::to_string(b.from_controller) +
-         ", \"sent_by_controller\": " + opt(b.controller_sent) +
-         ", \"recorded_from_others\": " + std::to_string(b.from_others) +
-         ", \"missing\": " + std::to_string(b.missing()) + ",\n" + pad +
-         "     \"lost\": {\"recorder_overrun\": " + std::to_string(b.recorder_overrun) +
-         ", \"plant_rx_overrun\": " + std::to_string(b.plant_rx_overrun) +
-         ", \"controller_rx_overrun\": " + std::to_string(b.controller_rx_overrun) +
-         ", \"plant_err_rx_overflow\": " + std::to_string(b.plant_rx_overflow) +
-         ", \"controller_err_rx_overflow\": " + std::to_string(b.controller_rx_overflow) +
-         ", \"driver_rx_over_errors\": " + std::to_string(b.driver_rx_over_errors) +
-         ", \"driver_rx_errors\": " + std::to_string(b.driver_rx_errors) + "},\n" + pad +
-         "     \"load\": {\"bits\": " + num(b.bits, "%.0f") +
-         ", \"bits_per_sim_s\": " + num(b.bits_per_s(), "%.0f") +
-         ", \"bitrate\": " + std::to_string(b.bitrate) + ", \"bitrate_source\": \"" + b.bitrate_source +
-         "\", \"utilisation\": " + num(b.utilisation(), "%.4f") + ", \"model_utilisation\": " +
-         (b.model_utilisation ? num(*b.model_utilisation, "%.4f") : std::string("null")) +
-         ", \"stuffing\": \"worst case\"}}";
-  }
-  s += "\n" + pad + "  ]\n" + pad + "}";
-  return s;
+  Json& q = j["tx_queue_full"] = Json::object();
+  q["plant_waits"] = a.plant_tx_queue_waits;
+  q["plant_waits_per_sim_s"] = rounded(static_cast<double>(a.plant_tx_queue_waits) / sec, "%.6g");
+  q["plant_wait_us"] = a.plant_tx_queue_wait_us;
+  q["plant_gave_up"] = a.plant_tx_buffer_full;
+  q["controller_waits"] = a.controller_tx_queue_waits;
+  q["controller_waits_per_sim_s"] = rounded(static_cast<double>(a.controller_tx_queue_waits) / sec, "%.6g");
+  q["controller_wait_us"] = a.controller_tx_queue_wait_us;
+  q["controller_gave_up"] = a.controller_tx_buffer_full;
+  Json& buses = j["buses"] = Json::array();
+  for (const BusAccount& b : a.buses) buses.push_back(bus_account_json(b));
+  return j;
 }
 
 }  // namespace hil::harness

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "hil/json/json_fwd.hpp"
 #include "recorder.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
@@ -92,6 +93,6 @@ RunAccounting account_run(const RunOutcome& run, const Scenario& sc, int control
                           int external_gcs_node);
 
 /// The accounting as the value of result.json's "accounting" key.
-std::string accounting_json(const RunAccounting& a, int indent);
+json::Json accounting_json(const RunAccounting& a);
 
 }  // namespace hil::harness

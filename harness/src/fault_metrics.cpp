@@ -46,21 +46,24 @@ const Series* find(const SeriesTable& t, const std::string& name) {
   return it == t.end() || it->second.empty() ? nullptr : &it->second;
 }
 
-YAML::Node read_report(const std::string& path) {
+using json::Json;
+
+// A process's JSON report; null when there is none or it is not one JSON object.
+Json read_report(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
+  if (!in) return nullptr;
   std::ostringstream ss;
   ss << in.rdbuf();
   try {
-    YAML::Node n = YAML::Load(ss.str());
-    return n.IsMap() ? n : YAML::Node();
-  } catch (const std::exception&) {
-    return {};
+    Json n = json::parse(ss.str(), path);
+    return n.is_object() ? n : Json();
+  } catch (const json::JsonError&) {
+    return nullptr;
   }
 }
 
-YAML::Node bus_node(const BusLogSummary& b, const RunOutcome* run) {
-  YAML::Node n(YAML::NodeType::Map);
+Json bus_node(const BusLogSummary& b, const RunOutcome* run) {
+  Json n = Json::object();
   uint64_t error_frames = 0, overrun = 0;
   if (run != nullptr)
     for (const RecorderStats& r : run->recorder) {
@@ -72,38 +75,31 @@ YAML::Node bus_node(const BusLogSummary& b, const RunOutcome* run) {
   n["frames"] = b.frames;
   n["transfers"] = b.transfers;
   n["bad_lines"] = b.bad_lines;
-  YAML::Node m(YAML::NodeType::Map);
+  Json& m = n["messages"] = Json::object();
   for (const auto& [k, v] : b.messages) m[k] = v;
-  n["messages"] = m;
-  YAML::Node r(YAML::NodeType::Map);
+  Json& r = n["rejected"] = Json::object();
   for (const auto& [k, v] : b.rejected) r[k] = v;
-  n["rejected"] = r;
   return n;
 }
 
 /// Walks `rest` into `node`: the longest key matching a prefix of rest (up to a dot or its end).
-std::optional<double> walk(const YAML::Node& node, const std::string& rest, const std::string& done,
+std::optional<double> walk(const Json& node, const std::string& rest, const std::string& done,
                            std::string& why) {
   if (rest.empty()) {
-    if (!node.IsScalar()) {
-      why = "'" + done + "' is not a number (a " +
-            (node.IsMap()        ? "mapping"
-             : node.IsSequence() ? "list"
-                                 : "null") +
-            ")";
+    if (node.is_boolean()) return node.get<bool>() ? 1.0 : 0.0;
+    if (node.is_number()) return node.get<double>();
+    if (node.is_string()) {
+      why = "'" + done + "' is '" + node.get<std::string>() + "', not a number";
       return std::nullopt;
     }
-    const std::string& v = node.Scalar();
-    if (v == "true") return 1.0;
-    if (v == "false") return 0.0;
-    try {
-      return node.as<double>();
-    } catch (const std::exception&) {
-      why = "'" + done + "' is '" + v + "', not a number";
-      return std::nullopt;
-    }
+    why = "'" + done + "' is not a number (a " +
+          (node.is_object()  ? "mapping"
+           : node.is_array() ? "list"
+                             : "null") +
+          ")";
+    return std::nullopt;
   }
-  if (node.IsSequence()) {
+  if (node.is_array()) {
     const auto dot = rest.find('.');
     const std::string head = rest.substr(0, dot);
     std::size_t idx = 0;
@@ -119,25 +115,25 @@ std::optional<double> walk(const YAML::Node& node, const std::string& rest, cons
     }
     return walk(node[idx], dot == std::string::npos ? "" : rest.substr(dot + 1), done + "." + head, why);
   }
-  if (!node.IsMap()) {
+  if (!node.is_object()) {
     why = "'" + done + "' has no key '" + rest + "'";
     return std::nullopt;
   }
   std::string best;
-  for (const auto& kv : node) {
-    const std::string k = kv.first.Scalar();
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string& k = it.key();
     if (k.size() <= best.size()) continue;
     if (rest == k || (rest.size() > k.size() && rest.compare(0, k.size(), k) == 0 && rest[k.size()] == '.'))
       best = k;
   }
   if (best.empty()) {
     std::string keys;
-    for (const auto& kv : node) keys += (keys.empty() ? "" : ", ") + kv.first.Scalar();
+    for (auto it = node.begin(); it != node.end(); ++it) keys += (keys.empty() ? "" : ", ") + it.key();
     why = "'" + done + "' has no key matching '" + rest + "' (keys: " + keys + ")";
     return std::nullopt;
   }
-  return walk(node[best], rest.size() == best.size() ? "" : rest.substr(best.size() + 1), done + "." + best,
-              why);
+  return walk(node.at(best), rest.size() == best.size() ? "" : rest.substr(best.size() + 1),
+              done + "." + best, why);
 }
 
 /// First sample at or after t0 where pred(value) holds (with its index).
@@ -216,8 +212,8 @@ std::optional<double> lookup_counter(const RunFacts& facts, const std::string& p
     }
     return walk(bus_node(*facts.bus, facts.run), rest, "bus", why);
   }
-  const YAML::Node& rep = root == "plant" ? facts.plant_report : facts.controller_report;
-  if (!rep || !rep.IsMap()) {
+  const Json& rep = root == "plant" ? facts.plant_report : facts.controller_report;
+  if (!rep.is_object()) {
     why = "hil-" + root + " wrote no report (it crashed or was killed)";
     return std::nullopt;
   }

@@ -14,8 +14,6 @@
 // reply), else the time at which it sent the signal.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -23,6 +21,7 @@
 
 #include "evaluate.hpp"
 #include "hil/control/failsafe.hpp"
+#include "hil/json/json.hpp"
 #include "run.hpp"
 #include "scenario.hpp"
 
@@ -32,8 +31,8 @@ namespace hil::harness {
 struct RunFacts {
   const RunOutcome* run = nullptr;
   const BusLogSummary* bus = nullptr;
-  YAML::Node plant_report;       ///< null when hil-plant wrote none (a crash)
-  YAML::Node controller_report;  ///< null when hil-controller wrote none (killed)
+  json::Json plant_report;       ///< null when hil-plant wrote none (a crash)
+  json::Json controller_report;  ///< null when hil-controller wrote none (killed)
 };
 /// Reads the processes' JSON reports (a missing or unreadable one stays null).
 RunFacts load_run_facts(const RunOutcome& run, const BusLogSummary& bus);

@@ -1,7 +1,6 @@
 #include "report.hpp"
 
 #include <sys/resource.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <charconv>
@@ -14,7 +13,7 @@
 #include <stdexcept>
 
 #include "evaluate.hpp"
-#include "json_writer.hpp"
+#include "hil/json/json.hpp"
 #include "metrics.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
@@ -23,6 +22,7 @@ namespace hil::harness {
 namespace {
 
 namespace fs = std::filesystem;
+using json::Json;
 
 // The plot data's column of the closed-form contact force (computed here, not a telemetry column).
 const std::string kReferenceColumn = "closed_form_contact_N";
@@ -37,34 +37,34 @@ const char* mode_name(RunMode m) {
   return m == RunMode::kLockstep ? "lockstep" : "realtime";
 }
 
-/// A child's JSON report as it wrote it, if it is one JSON object (yaml-cpp reads JSON); else "null"
-/// (a process that crashed may have written none).
-std::string json_report_or_null(const std::string& path) {
-  std::string raw = read_text(path);
+/// A child's JSON report as it wrote it, if it is one JSON object; else null (a process that
+/// crashed may have written none, or half of one).
+Json json_report_or_null(const std::string& path) {
+  const std::string raw = read_text(path);
+  if (raw.empty()) return nullptr;
   try {
-    if (raw.empty() || !YAML::Load(raw).IsMap()) return "null";
-  } catch (const std::exception&) {
-    return "null";
+    Json j = json::parse(raw, path);
+    return j.is_object() ? j : Json();
+  } catch (const json::JsonError&) {
+    return nullptr;
   }
-  while (!raw.empty() && (raw.back() == '\n' || raw.back() == ' ')) raw.pop_back();
-  return raw;
 }
 
-void process_json(JsonWriter& w, const ProcessOutcome& p) {
-  w.begin_object();
-  w.field("name", p.name);
+Json process_json(const ProcessOutcome& p) {
+  Json j = Json::object();
+  j["name"] = p.name;
   if (p.exit) {
-    w.field("exit", p.exit->describe());
-    w.field("exit_code", p.exit->signaled ? -p.exit->signal : p.exit->code);
-    w.field("cpu_user_s", p.exit->user_s);
-    w.field("cpu_sys_s", p.exit->sys_s);
-    w.field("peak_rss_kB", static_cast<int64_t>(p.exit->max_rss_kb));
+    j["exit"] = p.exit->describe();
+    j["exit_code"] = p.exit->signaled ? -p.exit->signal : p.exit->code;
+    j["cpu_user_s"] = p.exit->user_s;
+    j["cpu_sys_s"] = p.exit->sys_s;
+    j["peak_rss_kB"] = static_cast<int64_t>(p.exit->max_rss_kb);
   } else {
-    w.key("exit").null();
+    j["exit"] = nullptr;
   }
-  w.field("stopped_by_harness", p.stopped_by_harness);
-  w.field("log", fs::path(p.log_path).filename().string());
-  w.end_object();
+  j["stopped_by_harness"] = p.stopped_by_harness;
+  j["log"] = fs::path(p.log_path).filename().string();
+  return j;
 }
 
 double median_of(std::vector<double> v) {
@@ -74,32 +74,157 @@ double median_of(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-void external_json(JsonWriter& w, const ExternalReport& e) {
-  w.key("external_controller").begin_object();
-  w.field("node", static_cast<uint64_t>(e.node)).field("bus", e.bus).field("name", e.name);
-  w.field("version", e.version)
-      .field("this_version", e.this_version)
-      .field("commit_differs", e.commit_differs);
+Json external_json(const ExternalReport& e) {
+  Json j = Json::object();
+  j["node"] = static_cast<uint64_t>(e.node);
+  j["bus"] = e.bus;
+  j["name"] = e.name;
+  j["version"] = e.version;
+  j["this_version"] = e.this_version;
+  j["commit_differs"] = e.commit_differs;
   char fp[24];
   std::snprintf(fp, sizeof fp, "%016llx", static_cast<unsigned long long>(e.fingerprint));
-  w.field("params_fingerprint", std::string(fp)).field("session", static_cast<uint64_t>(e.session));
-  w.field("params_read", static_cast<uint64_t>(e.params_read));
-  w.key("params_set").begin_array();
-  for (const auto& p : e.params_set) w.value(p);
-  w.end_array();
-  w.key("phases_s").begin_object();  // wall seconds since the run started
-  w.field("found", e.found_s).field("identified", e.identified_s).field("session_started", e.session_s);
-  w.field("params_pushed", e.params_s).field("announced", e.announced_s).field("first_step", e.clock_s);
-  w.end_object();
-  w.key("getset_round_trip_us").begin_object();
+  j["params_fingerprint"] = std::string(fp);
+  j["session"] = static_cast<uint64_t>(e.session);
+  j["params_read"] = static_cast<uint64_t>(e.params_read);
+  j["params_set"] = e.params_set;
+  Json& ph = j["phases_s"] = Json::object();  // wall seconds since the run started
+  ph["found"] = e.found_s;
+  ph["identified"] = e.identified_s;
+  ph["session_started"] = e.session_s;
+  ph["params_pushed"] = e.params_s;
+  ph["announced"] = e.announced_s;
+  ph["first_step"] = e.clock_s;
   std::vector<double> rtt = e.getset_rtt_us;
   std::sort(rtt.begin(), rtt.end());
-  w.field("count", static_cast<uint64_t>(rtt.size()));
-  w.field("median", median_of(rtt));
-  w.field("p90", rtt.empty() ? 0.0 : rtt[std::min(rtt.size() - 1, rtt.size() * 9 / 10)]);
-  w.field("max", rtt.empty() ? 0.0 : rtt.back());
-  w.end_object();
-  w.end_object();
+  Json& rt = j["getset_round_trip_us"] = Json::object();
+  rt["count"] = static_cast<uint64_t>(rtt.size());
+  rt["median"] = median_of(rtt);
+  rt["p90"] = rtt.empty() ? 0.0 : rtt[std::min(rtt.size() - 1, rtt.size() * 9 / 10)];
+  rt["max"] = rtt.empty() ? 0.0 : rtt.back();
+  return j;
+}
+
+double seconds(int64_t us) {
+  return static_cast<double>(us) / 1e6;
+}
+
+// result.json's "outcome": how the run ended, its times and where its processes ran.
+Json outcome_json(const Scenario& sc, const RunOutcome& run) {
+  Json j = Json::object();
+  j["end"] = to_string(run.end);
+  j["message"] = run.message;
+  j["sim_time_reached_s"] = seconds(std::max<int64_t>(run.sim_time_reached_us, 0));
+  j["wall_time_s"] = run.wall_s;
+  // Simulated time over wall time: the simulated time the run reached (all of it when it completed).
+  const double sim_s = run.ran_to_end()
+                           ? seconds(sc.duration_us())
+                           : seconds(std::clamp<int64_t>(run.sim_time_reached_us, 0, sc.duration_us()));
+  j["real_time_factor"] = run.wall_s > 0 ? sim_s / run.wall_s : 0.0;
+  Json& ph = j["phases_s"] = Json::object();  // wall seconds since the run started
+  ph["plant_ready"] = run.phases.plant_ready_s;
+  ph["ended"] = run.phases.ended_s;
+  ph["stopped"] = run.phases.stopped_s;
+  ph["logs_merged"] = run.phases.merged_s;
+  Json& pl = j["placement"] = Json::object();  // RunOptions::pin
+  pl["plant_cpu"] = run.plant_cpu >= 0 ? Json(static_cast<int64_t>(run.plant_cpu)) : Json();
+  pl["controller_cpu"] = run.controller_cpu >= 0 ? Json(static_cast<int64_t>(run.controller_cpu)) : Json();
+  pl["how"] = run.placement;
+  rusage self{};
+  getrusage(RUSAGE_SELF, &self);
+  j["harness_peak_rss_kB"] = static_cast<int64_t>(self.ru_maxrss);
+  return j;
+}
+
+// result.json's "expectations": each expectation of the scenario with its verdict.
+Json expectations_json(const Judgement& judgement) {
+  Json a = Json::array();
+  for (const auto& v : judgement.verdicts) {
+    const Expectation& e = *v.expectation;
+    Json j = Json::object();
+    j["name"] = e.name;
+    j["metric"] = e.metric;
+    if (!is_builtin_metric(e.metric)) j["stat"] = to_string(e.stat);
+    j["window_s"] = Json::array({seconds(e.t0_us), seconds(e.t1_us)});
+    if (e.min) j["min"] = *e.min;
+    if (e.max) j["max"] = *e.max;
+    if (e.near) {
+      j["near"] = *e.near;
+      j["tol"] = e.tol;
+      j["relative"] = e.relative;
+    }
+    j["value"] = v.value ? Json(*v.value) : Json();
+    j["pass"] = v.pass;
+    j["detail"] = v.detail;
+    j["where"] = e.where;
+    a.push_back(std::move(j));
+  }
+  return a;
+}
+
+// result.json's "bus": what bus.log holds, the recorder's counts, the SocketCAN links.
+Json bus_json(const BusLogSummary& bus, const RunOutcome& run) {
+  Json j = Json::object();
+  j["frames"] = bus.frames;
+  j["transfers"] = bus.transfers;
+  Json& msgs = j["messages"] = Json::object();
+  for (const auto& [k, n] : bus.messages) msgs[k] = n;
+  Json& rej = j["rejected"] = Json::object();
+  for (const auto& [k, n] : bus.rejected) rej[k] = n;
+  Json& rec = j["recorder"] = Json::array();
+  for (std::size_t i = 0; i < run.recorder.size() && i < run.buses.size(); ++i) {
+    const auto& s = run.recorder[i];
+    Json r = Json::object();
+    r["bus"] = run.buses[i].label;
+    r["uri"] = run.buses[i].uri;
+    r["frames"] = s.frames;
+    r["error_frames"] = s.error_frames;
+    r["overrun"] = s.overrun;
+    r["write_errors"] = s.write_errors;
+    r["cpu_s"] = s.cpu_s;
+    rec.push_back(std::move(r));
+  }
+  // SocketCAN: the interfaces as their drivers reported them before the start and how their
+  // counters moved during the run; what the checks before the start warned about.
+  Json& links = j["links"] = Json::array();
+  for (const LinkRecord& l : run.links) {
+    Json o = Json::object();
+    o["role"] = l.role;
+    o["interface"] = l.ifname;
+    if (l.have_start)
+      o["link"] = bus::can_link_json(l.start, l.have_end ? &l.end : nullptr);
+    else
+      o["error"] = l.error;
+    links.push_back(std::move(o));
+  }
+  j["link_warnings"] = run.link_warnings;
+  return j;
+}
+
+// result.json's "faults": every fault of the scenario; the plant's injector counts are in
+// reports.hil-plant.faults.
+Json faults_json(const Scenario& sc, const RunOutcome& run) {
+  Json a = Json::array();
+  for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {
+    const plant_app::FaultEntry& f = sc.faults.entries[k];
+    Json j = Json::object();
+    j["index"] = static_cast<uint64_t>(k);
+    j["kind"] = plant_app::to_string(f.kind);
+    j["label"] = f.label;
+    j["at_s"] = seconds(f.at_us);
+    j["until_s"] = f.until_us >= 0 ? Json(seconds(f.until_us)) : Json();
+    j["where"] = f.where;
+    if (f.kind == plant_app::FaultKind::kProcess) {
+      j["process"] = f.process.process == plant_app::ProcessName::kController ? "controller" : "plant";
+      j["signal"] = "SIG" + f.process.signal_name;
+      j["applied_at_s"] = nullptr;
+      for (const auto& [idx, t] : run.faults_applied)
+        if (idx < sc.process_faults.size() && sc.process_faults[idx].index == k)
+          j["applied_at_s"] = seconds(t);
+    }
+    a.push_back(std::move(j));
+  }
+  return a;
 }
 
 }  // namespace
@@ -165,173 +290,42 @@ bool Report::pass() const {
 void write_result_json(const Report& r, const std::string& path) {
   const Scenario& sc = *r.scenario;
   const RunOutcome& run = *r.run;
-  JsonWriter w;
-  w.begin_object();
-  w.field("scenario", sc.name);
-  w.field("file", sc.file);
-  w.field("description", sc.description);
-  w.field("seed", static_cast<uint64_t>(sc.world.seed));
-  w.field("mode", mode_name(sc.mode));
-  w.field("duration_s", static_cast<double>(sc.duration_us()) / 1e6);
-  w.field("pass", r.pass());
-  w.key("outcome").begin_object();
-  w.field("end", to_string(run.end));
-  w.field("message", run.message);
-  w.field("sim_time_reached_s", static_cast<double>(std::max<int64_t>(run.sim_time_reached_us, 0)) / 1e6);
-  w.field("wall_time_s", run.wall_s);
-  // Simulated time over wall time: the simulated time the run reached (all of it when it completed).
-  const double sim_s =
-      run.ran_to_end()
-          ? static_cast<double>(sc.duration_us()) / 1e6
-          : static_cast<double>(std::clamp<int64_t>(run.sim_time_reached_us, 0, sc.duration_us())) / 1e6;
-  w.field("real_time_factor", run.wall_s > 0 ? sim_s / run.wall_s : 0.0);
-  w.key("phases_s").begin_object();  // wall seconds since the run started
-  w.field("plant_ready", run.phases.plant_ready_s);
-  w.field("ended", run.phases.ended_s);
-  w.field("stopped", run.phases.stopped_s);
-  w.field("logs_merged", run.phases.merged_s);
-  w.end_object();
-  w.key("placement").begin_object();  // RunOptions::pin
-  w.key("plant_cpu");
-  run.plant_cpu >= 0 ? w.value(static_cast<int64_t>(run.plant_cpu)) : w.null();
-  w.key("controller_cpu");
-  run.controller_cpu >= 0 ? w.value(static_cast<int64_t>(run.controller_cpu)) : w.null();
-  w.field("how", run.placement);
-  w.end_object();
-  rusage self{};
-  getrusage(RUSAGE_SELF, &self);
-  w.field("harness_peak_rss_kB", static_cast<int64_t>(self.ru_maxrss));
-  w.end_object();
-  w.key("checks").begin_array();
-  for (const auto& c : r.checks) {
-    w.begin_object().field("name", c.name).field("pass", c.pass).field("detail", c.detail).end_object();
-  }
-  w.end_array();
-  w.key("expectations").begin_array();
-  for (const auto& v : r.judgement->verdicts) {
-    const Expectation& e = *v.expectation;
-    w.begin_object();
-    w.field("name", e.name);
-    w.field("metric", e.metric);
-    if (!is_builtin_metric(e.metric)) w.field("stat", to_string(e.stat));
-    w.key("window_s")
-        .begin_array()
-        .value(static_cast<double>(e.t0_us) / 1e6)
-        .value(static_cast<double>(e.t1_us) / 1e6)
-        .end_array();
-    if (e.min) w.field("min", *e.min);
-    if (e.max) w.field("max", *e.max);
-    if (e.near) {
-      w.field("near", *e.near).field("tol", e.tol).field("relative", e.relative);
-    }
-    if (v.value)
-      w.field("value", *v.value);
-    else
-      w.key("value").null();
-    w.field("pass", v.pass);
-    w.field("detail", v.detail);
-    w.field("where", e.where);
-    w.end_object();
-  }
-  w.end_array();
-  w.key("metrics").begin_array();
-  for (const auto& m : r.judgement->metrics) {
-    w.begin_object().field("name", m.name).field("unit", m.unit);
-    if (m.value)
-      w.field("value", *m.value);
-    else
-      w.key("value").null();
-    w.field("note", m.note).end_object();
-  }
-  w.end_array();
-  w.key("bus").begin_object();
-  w.field("frames", r.bus->frames);
-  w.field("transfers", r.bus->transfers);
-  w.key("messages").begin_object();
-  for (const auto& [k, n] : r.bus->messages) w.field(k, n);
-  w.end_object();
-  w.key("rejected").begin_object();
-  for (const auto& [k, n] : r.bus->rejected) w.field(k, n);
-  w.end_object();
-  w.key("recorder").begin_array();
-  for (std::size_t i = 0; i < run.recorder.size() && i < run.buses.size(); ++i) {
-    const auto& s = run.recorder[i];
-    w.begin_object()
-        .field("bus", run.buses[i].label)
-        .field("uri", run.buses[i].uri)
-        .field("frames", s.frames)
-        .field("error_frames", s.error_frames)
-        .field("overrun", s.overrun)
-        .field("write_errors", s.write_errors)
-        .field("cpu_s", s.cpu_s)
-        .end_object();
-  }
-  w.end_array();
-  // SocketCAN: the interfaces as their drivers reported them before the start and how their
-  // counters moved during the run; what the checks before the start warned about.
-  w.key("links").begin_array();
-  for (const LinkRecord& l : run.links) {
-    w.begin_object().field("role", l.role).field("interface", l.ifname);
-    if (l.have_start)
-      w.key("link").raw(bus::can_link_json(l.start, l.have_end ? &l.end : nullptr, 6));
-    else
-      w.field("error", l.error);
-    w.end_object();
-  }
-  w.end_array();
-  w.key("link_warnings").begin_array();
-  for (const std::string& s : run.link_warnings) w.value(s);
-  w.end_array();
-  w.end_object();
-  w.key("accounting").raw(r.accounting != nullptr ? accounting_json(*r.accounting, 2) : std::string("null"));
-  // Every fault of the scenario; the plant's injector counts are in reports.hil-plant.faults.
-  w.key("faults").begin_array();
-  for (std::size_t k = 0; k < sc.faults.entries.size(); ++k) {
-    const plant_app::FaultEntry& f = sc.faults.entries[k];
-    w.begin_object().field("index", static_cast<uint64_t>(k)).field("kind", plant_app::to_string(f.kind));
-    w.field("label", f.label).field("at_s", static_cast<double>(f.at_us) / 1e6);
-    if (f.until_us >= 0)
-      w.field("until_s", static_cast<double>(f.until_us) / 1e6);
-    else
-      w.key("until_s").null();
-    w.field("where", f.where);
-    if (f.kind == plant_app::FaultKind::kProcess) {
-      w.field("process", f.process.process == plant_app::ProcessName::kController ? "controller" : "plant");
-      w.field("signal", "SIG" + f.process.signal_name);
-      bool applied = false;
-      for (const auto& [idx, t] : run.faults_applied)
-        if (idx < sc.process_faults.size() && sc.process_faults[idx].index == k) {
-          w.field("applied_at_s", static_cast<double>(t) / 1e6);
-          applied = true;
-        }
-      if (!applied) w.key("applied_at_s").null();
-    }
-    w.end_object();
-  }
-  w.end_array();
-  w.key("events").begin_array();
+  Json j = Json::object();
+  j["scenario"] = sc.name;
+  j["file"] = sc.file;
+  j["description"] = sc.description;
+  j["seed"] = static_cast<uint64_t>(sc.world.seed);
+  j["mode"] = mode_name(sc.mode);
+  j["duration_s"] = seconds(sc.duration_us());
+  j["pass"] = r.pass();
+  j["outcome"] = outcome_json(sc, run);
+  Json& checks = j["checks"] = Json::array();
+  for (const auto& c : r.checks)
+    checks.push_back(Json::object({{"name", c.name}, {"pass", c.pass}, {"detail", c.detail}}));
+  j["expectations"] = expectations_json(*r.judgement);
+  Json& metrics = j["metrics"] = Json::array();
+  for (const auto& m : r.judgement->metrics)
+    metrics.push_back(Json::object({{"name", m.name},
+                                    {"unit", m.unit},
+                                    {"value", m.value ? Json(*m.value) : Json()},
+                                    {"note", m.note}}));
+  j["bus"] = bus_json(*r.bus, run);
+  j["accounting"] = r.accounting != nullptr ? accounting_json(*r.accounting) : Json();
+  j["faults"] = faults_json(sc, run);
+  Json& events = j["events"] = Json::array();
   for (const RunEvent& e : r.events)
-    w.begin_object().field("t_s", static_cast<double>(e.t_us) / 1e6).field("what", e.what).end_object();
-  w.end_array();
-  w.key("processes").begin_array();
-  process_json(w, run.plant);
-  if (!run.external) process_json(w, run.controller);
-  w.end_array();
-  if (run.external) external_json(w, *run.external);
-  w.end_object();
+    events.push_back(Json::object({{"t_s", seconds(e.t_us)}, {"what", e.what}}));
+  Json& procs = j["processes"] = Json::array();
+  procs.push_back(process_json(run.plant));
+  if (!run.external) procs.push_back(process_json(run.controller));
+  if (run.external) j["external_controller"] = external_json(*run.external);
   // The processes' own reports (their counters by reason), embedded as they wrote them.
-  std::string text = w.str();
-  std::string reports;
+  Json& reports = j["reports"] = Json::object();
   for (const auto* p : {&run.plant, &run.controller}) {
     if (p == &run.controller && run.external) continue;  // an external controller writes no report here
-    reports += std::string(reports.empty() ? "" : ",\n") + "    \"" + p->name +
-               "\": " + json_report_or_null(p->report_path);
+    reports[p->name] = json_report_or_null(p->report_path);
   }
-  const auto last = text.rfind('}');
-  text = text.substr(0, last);
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-  text += ",\n  \"reports\": {\n" + reports + "\n  }\n}\n";
-  write_file_atomically(path, text);
+  write_file_atomically(path, json::text(j));
 }
 
 void write_junit_xml(const Report& r, const std::string& path) {

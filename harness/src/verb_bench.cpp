@@ -19,13 +19,14 @@
 #include "hil/cli/conventions.hpp"
 #include "hil/dronecan/bus_load.hpp"
 #include "hil/input/cli_numbers.hpp"
-#include "json_writer.hpp"
+#include "hil/json/json.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
 namespace {
 
 using bench::RunFigures;
+using json::Json;
 
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
@@ -231,52 +232,86 @@ void print_tables(const std::vector<Summary>& sums) {
                 s.m.at("ctl_sleeps_per_cycle"), s.m.at("ctl_wakeups_per_cycle"));
 }
 
-void json_summary(JsonWriter& w, const Summary& s) {
-  w.begin_object().field("scenario", s.scenario).field("variant", s.variant).field("runs", s.runs);
-  w.field("passed", s.passed)
-      .field("bus_log_identical", s.identical)
-      .field("replay_matches", s.replay_matches);
-  w.key("medians").begin_object();
-  for (const auto& [k, v] : s.m) w.field(k, v);
-  w.end_object().end_object();
+Json json_summary(const Summary& s) {
+  Json j = Json::object();
+  j["scenario"] = s.scenario;
+  j["variant"] = s.variant;
+  j["runs"] = s.runs;
+  j["passed"] = s.passed;
+  j["bus_log_identical"] = s.identical;
+  j["replay_matches"] = s.replay_matches;
+  Json& m = j["medians"] = Json::object();
+  for (const auto& [k, v] : s.m) m[k] = v;
+  return j;
 }
 
-void json_run(JsonWriter& w, const RunFigures& r) {
-  w.begin_object().field("scenario", r.scenario).field("variant", r.variant).field("index", r.index);
-  w.field("dir", r.dir).field("ok", r.ok).field("pass", r.pass).field("problem", r.problem);
-  w.field("steal", r.steal);
-  w.field("sim_s", r.sim_s).field("loop_rtf", r.loop_rtf()).field("total_rtf", r.total_rtf());
-  w.field("total_s", r.total).field("execute_s", r.execute).field("setup_s", r.plant_ready);
-  w.field("controller_start_s", r.controller_start).field("loop_s", r.loop).field("truth_s", r.truth);
-  w.field("stop_s", r.stop);
-  w.field("merge_s", r.merge).field("judge_s", r.judge);
-  w.field("physics_s", r.physics)
-      .field("nodes_s", r.nodes)
-      .field("telemetry_s", r.telemetry)
-      .field("wait_s", r.wait);
-  w.field("lockstep_waits", r.lockstep_waits).field("cycles", r.cycles);
-  w.field("controller_busy_s", r.controller_busy).field("controller_cycle_us", r.controller_cycle_us);
-  w.field("controller_cpu_s", r.controller_cpu).field("plant_cpu_s", r.plant_cpu);
-  w.field("recorder_cpu_s", r.recorder_cpu).field("hil_cpu_s", r.hil_cpu);
-  w.field("plant_rss_kB", static_cast<int64_t>(r.plant_rss_kB));
-  w.field("controller_rss_kB", static_cast<int64_t>(r.controller_rss_kB));
-  w.field("hil_rss_kB", static_cast<int64_t>(r.hil_rss_kB));
-  w.field("same_bus_log", r.same_bus_log);
-  w.key("physics_only")
-      .begin_object()
-      .field("wall_s", r.physics_only_s())
-      .field("cpu_s", r.physics_only_s(true));
-  w.field("rtf", r.physics_only_rtf()).field("cpu", static_cast<int64_t>(r.replay_cpu));
-  w.key("after").begin_object().field("wall_s", r.replay.wall_s).field("cpu_s", r.replay.cpu_s);
-  w.field("steps", r.replay.steps).field("rtf", r.replay.rtf()).field("matches_run", r.replay.matches);
-  w.field("mismatch", r.replay.mismatch).end_object();
-  w.key("before")
-      .begin_object()
-      .field("wall_s", r.replay_before.wall_s)
-      .field("cpu_s", r.replay_before.cpu_s);
-  w.field("steps", r.replay_before.steps).field("rtf", r.replay_before.rtf()).end_object();
-  w.end_object();
-  w.end_object();
+Json json_run(const RunFigures& r) {
+  Json j = Json::object();
+  j["scenario"] = r.scenario;
+  j["variant"] = r.variant;
+  j["index"] = r.index;
+  j["dir"] = r.dir;
+  j["ok"] = r.ok;
+  j["pass"] = r.pass;
+  j["problem"] = r.problem;
+  j["steal"] = r.steal;
+  j["sim_s"] = r.sim_s;
+  j["loop_rtf"] = r.loop_rtf();
+  j["total_rtf"] = r.total_rtf();
+  j["total_s"] = r.total;
+  j["execute_s"] = r.execute;
+  j["setup_s"] = r.plant_ready;
+  j["controller_start_s"] = r.controller_start;
+  j["loop_s"] = r.loop;
+  j["truth_s"] = r.truth;
+  j["stop_s"] = r.stop;
+  j["merge_s"] = r.merge;
+  j["judge_s"] = r.judge;
+  j["physics_s"] = r.physics;
+  j["nodes_s"] = r.nodes;
+  j["telemetry_s"] = r.telemetry;
+  j["wait_s"] = r.wait;
+  j["lockstep_waits"] = r.lockstep_waits;
+  j["cycles"] = r.cycles;
+  j["controller_busy_s"] = r.controller_busy;
+  j["controller_cycle_us"] = r.controller_cycle_us;
+  j["controller_cpu_s"] = r.controller_cpu;
+  j["plant_cpu_s"] = r.plant_cpu;
+  j["recorder_cpu_s"] = r.recorder_cpu;
+  j["hil_cpu_s"] = r.hil_cpu;
+  j["plant_rss_kB"] = static_cast<int64_t>(r.plant_rss_kB);
+  j["controller_rss_kB"] = static_cast<int64_t>(r.controller_rss_kB);
+  j["hil_rss_kB"] = static_cast<int64_t>(r.hil_rss_kB);
+  j["same_bus_log"] = r.same_bus_log;
+  Json& po = j["physics_only"] = Json::object();
+  po["wall_s"] = r.physics_only_s();
+  po["cpu_s"] = r.physics_only_s(true);
+  po["rtf"] = r.physics_only_rtf();
+  po["cpu"] = static_cast<int64_t>(r.replay_cpu);
+  Json& after = po["after"] = Json::object();
+  after["wall_s"] = r.replay.wall_s;
+  after["cpu_s"] = r.replay.cpu_s;
+  after["steps"] = r.replay.steps;
+  after["rtf"] = r.replay.rtf();
+  after["matches_run"] = r.replay.matches;
+  after["mismatch"] = r.replay.mismatch;
+  Json& before = po["before"] = Json::object();
+  before["wall_s"] = r.replay_before.wall_s;
+  before["cpu_s"] = r.replay_before.cpu_s;
+  before["steps"] = r.replay_before.steps;
+  before["rtf"] = r.replay_before.rtf();
+  return j;
+}
+
+Json json_round_trip(const bench::RoundTripStats& rtt) {
+  Json j = Json::object();
+  j["count"] = rtt.count;
+  j["p50_us"] = rtt.p50_us;
+  j["p99_us"] = rtt.p99_us;
+  j["max_us"] = rtt.max_us;
+  j["mean_us"] = rtt.mean_us;
+  j["error"] = rtt.error;
+  return j;
 }
 
 }  // namespace
@@ -389,39 +424,40 @@ int verb_bench(int argc, char** argv) {
   std::printf("load average at the end %s; host steal during the bench %.1f%% of CPU time%s\n", load1.c_str(),
               100 * steal, steal > 0.02 ? " (the host took CPU time from this VM: figures vary more)" : "");
 
-  JsonWriter w;
-  w.begin_object();
-  w.key("machine").begin_object().field("cpus", static_cast<int64_t>(ncpu)).field("cpu_model", cpu_model());
-  w.field("steal_fraction", steal);
-  w.field("kernel", std::string(u.sysname) + " " + u.release)
-      .field("load_start", load0)
-      .field("load_end", load1);
-  w.end_object();
-  w.key("summaries").begin_array();
-  for (const auto& s : sums) json_summary(w, s);
-  w.end_array();
-  w.key("runs").begin_array();
-  for (const auto& r : res.runs) json_run(w, r);
-  w.end_array();
+  Json j = Json::object();
+  Json& machine = j["machine"] = Json::object();
+  machine["cpus"] = static_cast<int64_t>(ncpu);
+  machine["cpu_model"] = cpu_model();
+  machine["steal_fraction"] = steal;
+  machine["kernel"] = std::string(u.sysname) + " " + u.release;
+  machine["load_start"] = load0;
+  machine["load_end"] = load1;
+  Json& summaries = j["summaries"] = Json::array();
+  for (const auto& s : sums) summaries.push_back(json_summary(s));
+  Json& runs = j["runs"] = Json::array();
+  for (const auto& r : res.runs) runs.push_back(json_run(r));
   if (res.realtime) {
     const auto& rt = *res.realtime;
-    w.key("realtime").begin_object().field("ok", rt.ok).field("problem", rt.problem).field("sim_s", rt.sim_s);
-    w.field("commands", rt.commands).field("latency_median_us", rt.lat_median_us);
-    w.field("latency_p99_us", rt.lat_p99_us).field("latency_max_us", rt.lat_max_us);
-    w.field("latency_mean_us", rt.lat_mean_us).field("deadline_misses", rt.deadline_misses);
-    w.field("steps", rt.steps).field("samples_unanswered", rt.unanswered);
-    for (const auto* rtt : {&rt.round_trip_before, &rt.round_trip_after}) {
-      w.key(rtt == &rt.round_trip_before ? "round_trip_before" : "round_trip_after").begin_object();
-      w.field("count", rtt->count).field("p50_us", rtt->p50_us).field("p99_us", rtt->p99_us);
-      w.field("max_us", rtt->max_us).field("mean_us", rtt->mean_us).field("error", rtt->error).end_object();
-    }
-    w.end_object();
+    Json& o_rt = j["realtime"] = Json::object();
+    o_rt["ok"] = rt.ok;
+    o_rt["problem"] = rt.problem;
+    o_rt["sim_s"] = rt.sim_s;
+    o_rt["commands"] = rt.commands;
+    o_rt["latency_median_us"] = rt.lat_median_us;
+    o_rt["latency_p99_us"] = rt.lat_p99_us;
+    o_rt["latency_max_us"] = rt.lat_max_us;
+    o_rt["latency_mean_us"] = rt.lat_mean_us;
+    o_rt["deadline_misses"] = rt.deadline_misses;
+    o_rt["steps"] = rt.steps;
+    o_rt["samples_unanswered"] = rt.unanswered;
+    o_rt["round_trip_before"] = json_round_trip(rt.round_trip_before);
+    o_rt["round_trip_after"] = json_round_trip(rt.round_trip_after);
   }
-  w.key("bus_budget").begin_object().field("classic_1M_utilisation", classic.utilisation);
-  w.field("fd_1M_4M_utilisation", fd.utilisation).field("budget", kVehicleBusBudget).end_object();
-  w.end_object();
+  j["bus_budget"] = Json::object({{"classic_1M_utilisation", classic.utilisation},
+                                  {"fd_1M_4M_utilisation", fd.utilisation},
+                                  {"budget", kVehicleBusBudget}});
   const std::string json_path = o.out_dir + "/bench.json";
-  std::ofstream(json_path) << w.str() << "\n";
+  std::ofstream(json_path) << json::text(j);
   std::printf("figures of every run: %s\n", json_path.c_str());
   if (!all_ok)
     std::printf("NOTE: some runs failed, differed from the first run, or did not replay exactly\n");

@@ -18,6 +18,7 @@
 #include "hil/dronecan/format.hpp"
 #include "hil/dronecan/node.hpp"
 #include "hil/input/cli_numbers.hpp"
+#include "hil/json/json.hpp"
 #include "verbs.hpp"
 
 namespace hil::harness {
@@ -34,6 +35,11 @@ std::string time_text(int64_t us) {
   std::snprintf(buf, sizeof buf, "%lld.%06lld", static_cast<long long>(us / 1'000'000),
                 static_cast<long long>(us % 1'000'000));
   return buf;
+}
+
+// The time of time_text as a JSON number: us / 1e6 is the double nearest to that decimal.
+double seconds(int64_t us) {
+  return static_cast<double>(us) / 1e6;
 }
 
 std::string hex(std::span<const uint8_t> b) {
@@ -54,22 +60,21 @@ class Printer {
     const RxTransfer& t = ev.transfer;
     const std::string_view name = type_name(t.can_id.kind, t.can_id.data_type_id, ids);
     if (json_) {
-      std::string s = head(rec, t.timestamp_us, "transfer");
-      s += ",\"src\":" + std::to_string(t.can_id.source_node_id);
-      s += ",\"dst\":" +
-           (t.can_id.service() ? std::to_string(t.can_id.destination_node_id) : std::string("null"));
-      s += ",\"kind\":" + json_string(to_string(t.can_id.kind));
-      s += ",\"dtid\":" + std::to_string(t.can_id.data_type_id);
-      s += ",\"type\":" + json_string(name);
-      s += ",\"tid\":" + std::to_string(t.transfer_id);
-      s += ",\"prio\":" + std::to_string(t.can_id.priority);
+      json::Json j = head(rec, t.timestamp_us, "transfer");
+      j["src"] = t.can_id.source_node_id;
+      j["dst"] = t.can_id.service() ? json::Json(t.can_id.destination_node_id) : json::Json();
+      j["kind"] = json_bytes(to_string(t.can_id.kind));
+      j["dtid"] = t.can_id.data_type_id;
+      j["type"] = json_bytes(name);
+      j["tid"] = t.transfer_id;
+      j["prio"] = t.can_id.priority;
       if (ev.decode == DecodeStatus::kOk) {
-        s += ",\"fields\":" + fields_json(ev.message);
+        j["fields"] = fields_json_value(ev.message);
       } else {
-        s += ",\"error\":" + json_string(to_string(ev.decode));
-        s += ",\"payload\":" + json_string(hex(t.payload));
+        j["error"] = json_bytes(to_string(ev.decode));
+        j["payload"] = hex(t.payload);
       }
-      line(s + "}");
+      line(j);
       return;
     }
     std::string s = time_text(t.timestamp_us) + " " + std::string(rec.iface()) + " " +
@@ -92,7 +97,7 @@ class Printer {
     const std::string frame = bus::to_string(rec.frame);
     // For DroneCAN frames, say whose transfer it was.
     std::string who;
-    std::string who_json;
+    json::Json who_json = json::Json::object();
     if (ids != nullptr && rec.frame.len > 0) {
       const CanId id = parse_can_id(rec.frame.id);
       const std::string_view name = type_name(id.kind, id.data_type_id, *ids);
@@ -101,13 +106,17 @@ class Printer {
             (id.service() ? std::to_string(id.destination_node_id) : std::string("*")) + " " +
             (name.empty() ? "dtid " + std::to_string(id.data_type_id) : std::string(name)) + " tid " +
             std::to_string(tid);
-      who_json = ",\"src\":" + std::to_string(id.source_node_id) +
-                 ",\"dtid\":" + std::to_string(id.data_type_id) + ",\"type\":" + json_string(name) +
-                 ",\"tid\":" + std::to_string(tid);
+      who_json["src"] = id.source_node_id;
+      who_json["dtid"] = id.data_type_id;
+      who_json["type"] = json_bytes(name);
+      who_json["tid"] = tid;
     }
     if (json_) {
-      line(head(rec, rec.frame.timestamp_us, what) + who_json + ",\"frame\":" + json_string(frame) +
-           ",\"reason\":" + json_string(reason) + "}");
+      json::Json j = head(rec, rec.frame.timestamp_us, what);
+      j.update(who_json);  // appended in order
+      j["frame"] = json_bytes(frame);
+      j["reason"] = json_bytes(reason);
+      line(j);
     } else {
       line(time_text(rec.frame.timestamp_us) + " " + std::string(rec.iface()) + " " + what + who + " " +
            frame + " (" + reason + ")");
@@ -115,20 +124,29 @@ class Printer {
   }
 
   void abandoned(const bus::CandumpRecord& rec, uint64_t n) {
-    if (json_)
-      line(head(rec, rec.frame.timestamp_us, "abandoned") + ",\"count\":" + std::to_string(n) + "}");
-    else
+    if (json_) {
+      json::Json j = head(rec, rec.frame.timestamp_us, "abandoned");
+      j["count"] = n;
+      line(j);
+    } else {
       line(time_text(rec.frame.timestamp_us) + " " + std::string(rec.iface()) + " " + std::to_string(n) +
            " incomplete transfer(s) abandoned (missing frames or transfer-ID timeout)");
+    }
   }
 
   void pending(std::string_view iface, const RxPending& p, const DataTypeIds& ids) {
     const std::string_view name = type_name(p.can_id.kind, p.can_id.data_type_id, ids);
     if (json_) {
-      line("{\"line\":null,\"t\":" + time_text(p.timestamp_us) + ",\"bus\":" + json_string(iface) +
-           ",\"what\":\"incomplete\",\"src\":" + std::to_string(p.can_id.source_node_id) +
-           ",\"type\":" + json_string(name) + ",\"tid\":" + std::to_string(p.transfer_id) +
-           ",\"bytes\":" + std::to_string(p.bytes) + "}");
+      json::Json j = json::Json::object();
+      j["line"] = nullptr;
+      j["t"] = seconds(p.timestamp_us);
+      j["bus"] = json_bytes(iface);
+      j["what"] = "incomplete";
+      j["src"] = p.can_id.source_node_id;
+      j["type"] = json_bytes(name);
+      j["tid"] = p.transfer_id;
+      j["bytes"] = p.bytes;
+      line(j);
     } else {
       line(time_text(p.timestamp_us) + " " + std::string(iface) + " " +
            std::to_string(p.can_id.source_node_id) + " " + std::string(name) + " tid " +
@@ -138,19 +156,29 @@ class Printer {
   }
 
   void bad_line(const std::string& file, uint64_t n, bus::CandumpError e) {
-    if (json_)
-      line("{\"line\":" + std::to_string(n) +
-           ",\"what\":\"bad_line\",\"reason\":" + json_string(bus::to_string(e)) + "}");
-    else
+    if (json_) {
+      json::Json j = json::Json::object();
+      j["line"] = n;
+      j["what"] = "bad_line";
+      j["reason"] = json_bytes(bus::to_string(e));
+      line(j);
+    } else {
       line(file + ":" + std::to_string(n) + ": not a candump line (" + bus::to_string(e) + ")");
+    }
   }
 
  private:
-  std::string head(const bus::CandumpRecord& rec, int64_t t_us, std::string_view what) const {
-    return "{\"line\":" + std::to_string(rec.line) + ",\"t\":" + time_text(t_us) +
-           ",\"t_us\":" + std::to_string(t_us) + ",\"bus\":" + json_string(rec.iface()) +
-           ",\"what\":" + json_string(what);
+  static json::Json head(const bus::CandumpRecord& rec, int64_t t_us, std::string_view what) {
+    json::Json j = json::Json::object();
+    j["line"] = rec.line;
+    j["t"] = seconds(t_us);
+    j["t_us"] = t_us;
+    j["bus"] = json_bytes(rec.iface());
+    j["what"] = json_bytes(what);
+    return j;
   }
+  // One JSON line: non-ASCII as \u00XX (json_bytes: one character per byte).
+  void line(const json::Json& j) { line(json::text_line(j, true)); }
   void line(const std::string& s) {
     std::fwrite(s.data(), 1, s.size(), stdout);
     std::fputc('\n', stdout);

@@ -9,7 +9,7 @@
 
 #include "hil/cli/conventions.hpp"
 #include "hil/input/cli_numbers.hpp"
-#include "json_writer.hpp"
+#include "hil/json/json.hpp"
 #include "judge.hpp"
 #include "scenario.hpp"
 #include "text_file.hpp"
@@ -70,22 +70,20 @@ int verb_judge(int argc, char** argv) {
               j.pass() ? "PASS" : "FAIL", passed + failed, passed, failed, na,
               passed + failed == 0 ? " (nothing to judge)" : "");
   if (!json.empty()) {
-    JsonWriter w;
-    w.begin_object().field("scenario", sc.name).field("log", log).field("pass", j.pass());
-    w.key("t0_s");
-    j.t0_us ? w.value(static_cast<double>(*j.t0_us) / 1e6) : w.null();
-    w.key("expectations").begin_array();
+    hil::json::Json w = hil::json::Json::object();
+    w["scenario"] = sc.name;
+    w["log"] = log;
+    w["pass"] = j.pass();
+    w["t0_s"] = j.t0_us ? hil::json::Json(static_cast<double>(*j.t0_us) / 1e6) : hil::json::Json();
+    hil::json::Json& ex = w["expectations"] = hil::json::Json::array();
     for (const LogVerdict& v : j.verdicts)
-      w.begin_object()
-          .field("name", v.name)
-          .field("status", v.status == S::kPass   ? "pass"
-                           : v.status == S::kFail ? "fail"
-                                                  : "not judgeable")
-          .field("detail", v.detail)
-          .end_object();
-    w.end_array().end_object();
+      ex.push_back(hil::json::Json::object({{"name", v.name},
+                                            {"status", v.status == S::kPass   ? "pass"
+                                                       : v.status == S::kFail ? "fail"
+                                                                              : "not judgeable"},
+                                            {"detail", v.detail}}));
     try {
-      write_file_atomically(json, w.str());
+      write_file_atomically(json, hil::json::text(w));
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
       return 2;

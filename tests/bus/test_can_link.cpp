@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hil/bus/can_link.hpp"
+#include "hil/json/json.hpp"
 
 namespace hil::bus {
 namespace {
@@ -285,17 +286,22 @@ TEST(CanLink, JsonHasTheFactsAndHowTheDriverCountersMoved) {
   b.counters.rx_packets = 10100;
   b.device.restarts = 3;
   b.state = CanState::kErrorWarning;
-  const std::string j = can_link_json(a, &b, 2);
-  EXPECT_NE(j.find("\"interface\": \"can0\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"state\": \"ERROR-ACTIVE\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"end_state\": \"ERROR-WARNING\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"bitrate\": 1000000"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"sample_point\": 0.750"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"restart_ms\": 100"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"rx_errors\": 7"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"rx_over_errors\": 0"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"rx_packets\": 10000"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"restarts\": 3"), std::string::npos) << j;
+  const hil::json::Json j = can_link_json(a, &b);
+  EXPECT_EQ(j["interface"], "can0") << j;
+  EXPECT_EQ(j["state"], "ERROR-ACTIVE") << j;
+  EXPECT_EQ(j["end_state"], "ERROR-WARNING") << j;
+  EXPECT_EQ(j["bitrate"], 1000000) << j;
+  EXPECT_EQ(j["sample_point"], 0.75) << j;
+  EXPECT_EQ(j["restart_ms"], 100) << j;
+  EXPECT_EQ(j["during_run"]["rx_errors"], 7) << j;
+  EXPECT_EQ(j["during_run"]["rx_over_errors"], 0) << j;
+  EXPECT_EQ(j["during_run"]["rx_packets"], 10000) << j;
+  EXPECT_EQ(j["during_run"]["restarts"], 3) << j;
+  // The report's key order: the start's facts, then the end's, then how the counters moved.
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys.front(), "interface");
+  EXPECT_EQ(keys.back(), "during_run");
 }
 
 // A reader that plays back a list of links (the states a real bus would go through).

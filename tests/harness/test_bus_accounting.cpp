@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "bus_accounting.hpp"
 #include "hil/dronecan/can_id.hpp"
+#include "hil/json/json.hpp"
 #include "report.hpp"
 
 namespace hil::harness {
@@ -107,9 +109,13 @@ TEST(BusAccounting, EveryFrameSentIsRecordedAndTheLoadIsTheFramesBits) {
   EXPECT_NEAR(*v.model_utilisation, 0.465, 0.001) << "hil bus-load's figure of the default schedule";
   EXPECT_EQ(a.plant_tx_queue_waits, 4U);
   EXPECT_EQ(a.controller_tx_queue_wait_us, 30U);
-  const std::string j = accounting_json(a, 2);
-  EXPECT_NE(j.find("\"sent_by_controller\": 10"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"plant_waits_per_sim_s\": 2"), std::string::npos) << j;
+  const hil::json::Json j = accounting_json(a);
+  EXPECT_EQ(j["buses"][0]["sent_by_controller"], 10) << j;
+  EXPECT_EQ(j["tx_queue_full"]["plant_waits_per_sim_s"], 2.0) << j;  // 4 waits in 2 simulated seconds
+  // The bits are a whole number (the sum of the frames' worst-case bit times, rounded).
+  EXPECT_EQ(j["buses"][0]["load"]["bits"], static_cast<uint64_t>(std::nearbyint(40 * worst_case_bits(8))))
+      << j;
+  EXPECT_TRUE(j["buses"][0]["load"]["bits"].is_number_integer()) << j;
 }
 
 TEST(BusAccounting, MissingFramesLossesAndResendsFailRecordComplete) {
@@ -162,7 +168,7 @@ TEST(BusAccounting, AResendAnsweredTwiceWasLateNotLost) {
   RunAccounting a = account_run(f.run, f.sc, 10, -1);
   EXPECT_EQ(a.imu_resends_late, 2U);
   EXPECT_TRUE(a.problems().empty()) << a.problems().front();
-  EXPECT_NE(accounting_json(a, 0).find("\"imu_resends_late\": 2"), std::string::npos);
+  EXPECT_EQ(accounting_json(a)["lockstep"]["imu_resends_late"], 2);
 
   f.reports(30, 10, 3, 2, 0,
             1);  // one late; one reply lost (answered again, one copy arrived); one sample lost

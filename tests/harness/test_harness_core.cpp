@@ -15,7 +15,6 @@
 #include "hil/dronecan/node.hpp"
 #include "hil/dronecan/standard_types.hpp"
 #include "hil/plant/world_file.hpp"
-#include "json_writer.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
 #include "scenario.hpp"
@@ -172,12 +171,6 @@ pushes:
   const double impulse = 4.0 * 2.0 / std::numbers::pi;  // ∫ A sin(π τ / T) dτ over [0, T] = 2 A T / π
   const double expected = impulse / (9.6 + 0.2 + (14.4 / 14.4) * 9.6);
   EXPECT_NEAR(*predicted_rest_displacement(sc, s), expected, 1e-5 * expected);
-}
-
-TEST(JsonWriter, EscapesAndRoundTripsNumbers) {
-  JsonWriter w;
-  w.begin_object().field("a\"b", std::string("x\ny")).field("v", 0.1).field("n", std::nan("")).end_object();
-  EXPECT_EQ(w.str(), "{\n  \"a\\\"b\": \"x\\ny\",\n  \"v\": 0.1,\n  \"n\": null\n}\n");
 }
 
 namespace {

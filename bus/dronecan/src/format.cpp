@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hil/json/json.hpp"
+
 namespace hil::dronecan {
 
 namespace {
@@ -204,33 +206,27 @@ class TextVisitor final : public FieldVisitor {
 
 class JsonVisitor final : public FieldVisitor {
  public:
-  std::string out = "{";
-  void u(std::string_view n, uint64_t v) override { put(n, std::to_string(v)); }
-  void i(std::string_view n, int64_t v) override { put(n, std::to_string(v)); }
-  void f(std::string_view n, double v) override { put(n, json_number(v)); }
-  void b(std::string_view n, bool v) override { put(n, v ? "true" : "false"); }
-  void text(std::string_view n, std::string_view v) override { put(n, json_string(v)); }
+  json::Json out = json::Json::object();
+  void u(std::string_view n, uint64_t v) override { out[key(n)] = v; }
+  void i(std::string_view n, int64_t v) override { out[key(n)] = v; }
+  void f(std::string_view n, double v) override { out[key(n)] = json_number(v); }
+  void b(std::string_view n, bool v) override { out[key(n)] = v; }
+  void text(std::string_view n, std::string_view v) override { out[key(n)] = json_bytes(v); }
   void floats(std::string_view n, std::span<const float> v) override {
-    put(n, list(v, [](auto x) { return json_number(x); }));
+    json::Json& a = out[key(n)] = json::Json::array();
+    for (const float x : v) a.push_back(json_number(x));
   }
   void ints(std::string_view n, std::span<const int32_t> v) override {
-    put(n, list(v, [](auto x) { return std::to_string(x); }));
+    json::Json& a = out[key(n)] = json::Json::array();
+    for (const int32_t x : v) a.push_back(x);
   }
   void bytes(std::string_view n, std::span<const uint8_t> v) override {
-    put(n, list(v, [](auto x) { return std::to_string(x); }));
-  }
-  std::string finish() {
-    out.push_back('}');
-    return out;
+    json::Json& a = out[key(n)] = json::Json::array();
+    for (const uint8_t x : v) a.push_back(x);
   }
 
  private:
-  void put(std::string_view n, const std::string& v) {
-    if (out.size() > 1) out += ',';
-    out += json_string(n);
-    out += ':';
-    out += v;
-  }
+  static std::string key(std::string_view n) { return std::string(n); }  // field names are ASCII
 };
 
 }  // namespace
@@ -261,37 +257,35 @@ std::string fields_text(const Message& m) {
   return v.out;
 }
 
-std::string fields_json(const Message& m) {
+json::Json fields_json_value(const Message& m) {
   JsonVisitor v;
   visit_fields(m, v);
-  return v.finish();
+  return std::move(v.out);
 }
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
+std::string fields_json(const Message& m) {
+  return json::text_line(fields_json_value(m), true);
+}
+
+json::Json json_bytes(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
     const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
+    if (u < 0x80) {
       out += c;
-    } else if (u < 0x20 || u >= 0x7F) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      out += buf;
-    } else {
-      out += c;
+    } else {  // U+0080..U+00FF in UTF-8
+      out += static_cast<char>(0xC0 | (u >> 6));
+      out += static_cast<char>(0x80 | (u & 0x3F));
     }
   }
-  out.push_back('"');
   return out;
 }
 
-std::string json_number(double v) {
-  if (std::isnan(v)) return "\"NaN\"";
-  if (std::isinf(v)) return v > 0 ? "\"Infinity\"" : "\"-Infinity\"";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+json::Json json_number(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  return json::number(json::rounded(v, "%.9g"));  // a whole number as an integer, as "%.9g" writes it
 }
 
 }  // namespace hil::dronecan

@@ -1,7 +1,6 @@
 #include "bench/replay.hpp"
 
 #include <time.h>
-#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <chrono>
@@ -13,6 +12,7 @@
 
 #include "hil/bus/candump.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/json/json.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/plant/world_file.hpp"
 #include "scenario.hpp"
@@ -70,14 +70,21 @@ ReplayInput load_replay(const std::string& run_dir, const std::string& vehicle_l
   // world.yaml is the scenario's text: the plant's part, read as hil-plant reads it.
   in.world = plant::parse_world(read_text(world_path), world_path,
                                 scenario_dir.empty() ? run_dir : scenario_dir, scenario_harness_keys());
-  const YAML::Node rep = YAML::Load(read_text(report_path));
-  if (!rep["seed"] || !rep["command_latency_us"] || !rep["command_latency_steps"])
+  const json::Json rep = json::parse(read_text(report_path), report_path);  // throws JsonError
+  if (!rep.is_object() || !rep.contains("seed") || !rep.contains("command_latency_us") ||
+      !rep.contains("command_latency_steps"))
     throw std::runtime_error(report_path + ": no seed/command_latency_us/command_latency_steps");
-  in.world.seed = rep["seed"].as<uint64_t>();
-  in.latency_us = rep["command_latency_us"].as<int64_t>();
-  in.latency_steps = rep["command_latency_steps"].as<int64_t>();
-  const bool fd = rep["fd"] && rep["fd"].as<bool>();
-  const uint8_t controller = rep["controller_node"] ? rep["controller_node"].as<uint8_t>() : 10;
+  bool fd = false;
+  uint8_t controller = 10;
+  try {
+    in.world.seed = rep.at("seed").get<uint64_t>();
+    in.latency_us = rep.at("command_latency_us").get<int64_t>();
+    in.latency_steps = rep.at("command_latency_steps").get<int64_t>();
+    fd = rep.contains("fd") && rep.at("fd").get<bool>();
+    if (rep.contains("controller_node")) controller = rep.at("controller_node").get<uint8_t>();
+  } catch (const json::Json::exception& e) {
+    throw std::runtime_error(report_path + ": " + e.what());
+  }
   in.truth_csv = run_dir + "/truth.csv";
 
   dc::Receiver::Config rc;

@@ -2,16 +2,17 @@
 
 #include <sched.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <sstream>
 
 #include "hil/bus/simbus.hpp"
+#include "hil/json/json.hpp"
 #include "process.hpp"
 
 namespace hil::harness::bench {
@@ -76,28 +77,42 @@ bool same_file(const std::string& a, const std::string& b) {
   return i == end && j == end;
 }
 
-YAML::Node load_json(const std::string& path) {
+using json::Json;
+
+// A JSON file of a run; null when it is missing or not JSON (a run that failed).
+Json load_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return nullptr;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
-    return YAML::LoadFile(path);
-  } catch (const std::exception&) {
-    return YAML::Node();
+    return json::parse(text, path);
+  } catch (const json::JsonError&) {
+    return nullptr;
   }
 }
 
-// A number at a path of keys, or 0 when absent (older binaries write fewer figures).
-double num(const YAML::Node& root, std::initializer_list<const char*> keys) {
-  // reset(), not operator=: assigning to a YAML::Node that refers to a tree node rewrites that node.
-  YAML::Node n;
-  n.reset(root);
+// The value at a path of keys; null when absent.
+const Json& at(const Json& root, std::initializer_list<const char*> keys) {
+  static const Json none;
+  const Json* n = &root;
   for (const char* k : keys) {
-    if (!n || !n.IsMap() || !n[k]) return 0.0;
-    n.reset(n[k]);
+    if (!n->is_object()) return none;
+    const auto it = n->find(k);
+    if (it == n->end()) return none;
+    n = &*it;
   }
-  try {
-    return n.as<double>();
-  } catch (const std::exception&) {
-    return 0.0;
-  }
+  return *n;
+}
+
+// A number at a path of keys, or 0 when absent (older binaries write fewer figures).
+double num(const Json& root, std::initializer_list<const char*> keys) {
+  const Json& n = at(root, keys);
+  return n.is_number() ? n.get<double>() : 0.0;
+}
+
+std::string text_at(const Json& root, std::initializer_list<const char*> keys) {
+  const Json& n = at(root, keys);
+  return n.is_string() ? n.get<std::string>() : std::string();
 }
 
 struct Spawned {
@@ -170,16 +185,18 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
     return f;
   }
   f.pass = s.exit->code == 0;
-  const YAML::Node res = load_json(f.dir + "/result.json");
-  const YAML::Node pl = load_json(f.dir + "/plant.json");
-  const YAML::Node ct = load_json(f.dir + "/controller.json");
-  if (!res || !pl) {
+  const Json res = load_json(f.dir + "/result.json");
+  const Json pl = load_json(f.dir + "/plant.json");
+  const Json ct = load_json(f.dir + "/controller.json");
+  if (!res.is_object() || !pl.is_object()) {
     f.problem = "no result.json or plant.json in " + f.dir;
     return f;
   }
-  const YAML::Node out = res["outcome"];
-  f.ok = out && out["end"] && out["end"].as<std::string>() == "completed";
-  if (!f.ok) f.problem = out && out["message"] ? out["message"].as<std::string>() : "run did not complete";
+  f.ok = text_at(res, {"outcome", "end"}) == "completed";
+  if (!f.ok) {
+    f.problem = text_at(res, {"outcome", "message"});
+    if (f.problem.empty()) f.problem = "run did not complete";
+  }
   f.sim_s = num(pl, {"sim_time_s"});
   f.execute = num(res, {"outcome", "wall_time_s"});
   f.plant_ready = num(res, {"outcome", "phases_s", "plant_ready"});
@@ -199,7 +216,7 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   f.controller_busy = num(ct, {"timing", "busy_s"});
   f.controller_cycle_us = num(ct, {"timing", "cycle_us", "mean"});
   f.cycles = static_cast<uint64_t>(num(ct, {"cycles"}));
-  auto count = [](const YAML::Node& n, std::initializer_list<const char*> k) {
+  auto count = [](const Json& n, std::initializer_list<const char*> k) {
     return static_cast<uint64_t>(num(n, k));
   };
   f.plant_waits = count(pl, {"buses", "vehicle", "transport", "rx_waits"});
@@ -210,19 +227,19 @@ RunFigures one_run(const Variant& v, const StackBenchOptions& o, const std::stri
   f.ctl_spin_hits = count(ct, {"transport", "rx_spin_hits"});
   f.ctl_sleeps = count(ct, {"transport", "rx_sleeps"});
   f.ctl_wakeups = count(ct, {"transport", "tx_wakeups"});
-  if (const YAML::Node procs = res["processes"]; procs && procs.IsSequence()) {
-    for (const auto& p : procs) {
-      const bool is_plant = p["name"] && p["name"].as<std::string>() == "hil-plant";
+  if (const Json& procs = at(res, {"processes"}); procs.is_array()) {
+    for (const Json& p : procs) {
+      const bool is_plant = text_at(p, {"name"}) == "hil-plant";
       const double cpu = num(p, {"cpu_user_s"}) + num(p, {"cpu_sys_s"});
       const auto rss = static_cast<long>(num(p, {"peak_rss_kB"}));
       (is_plant ? f.plant_cpu : f.controller_cpu) = cpu;
       (is_plant ? f.plant_rss_kB : f.controller_rss_kB) = rss;
     }
   }
-  if (const YAML::Node rec = res["bus"]["recorder"]; rec && rec.IsSequence())
-    for (const auto& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
-  if (const YAML::Node pc = out["placement"]["plant_cpu"]; pc && pc.IsScalar())
-    f.plant_cpu_index = pc.as<int>();
+  if (const Json& rec = at(res, {"bus", "recorder"}); rec.is_array())
+    for (const Json& r : rec) f.recorder_cpu += num(r, {"cpu_s"});  // one thread per bus
+  if (const Json& pc = at(res, {"outcome", "placement", "plant_cpu"}); pc.is_number_integer())
+    f.plant_cpu_index = pc.get<int>();
   if (f.ok) {
     try {
       const OnCpu on(f.plant_cpu_index);
@@ -276,8 +293,8 @@ RealtimeFigures realtime_run(const StackBenchOptions& o, const std::string& scen
     return r;
   }
   r.round_trip_after = bus_round_trip(rtt_uri, o.round_trips, 0);
-  const YAML::Node pl = load_json(r.dir + "/run/plant.json");
-  if (!pl || !pl["realtime"] || !pl["realtime"].IsMap()) {
+  const Json pl = load_json(r.dir + "/run/plant.json");
+  if (!at(pl, {"realtime"}).is_object()) {
     const std::string log = read_text(r.dir + "/hil.log");
     r.problem =
         "no real-time report in " + r.dir + "/run/plant.json; hil run said: " + log.substr(0, log.find('\n'));

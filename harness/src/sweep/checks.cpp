@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "json_writer.hpp"
+#include "hil/json/json.hpp"
 #include "yaml_reader.hpp"
 
 namespace hil::harness::sweep {
@@ -95,30 +95,34 @@ std::vector<CheckSpec> parse_checks(const YAML::Node& node, const std::string& f
   return out;
 }
 
-std::string checks_json(const std::vector<CheckSpec>& checks, int indent) {
-  JsonWriter w;
-  w.begin_array();
+namespace {
+
+// A number of the checks as the sweep file writes it: a whole number as an integer ({fv: 1}, not
+// 1.0), so that the text the sweep's fingerprint hashes (expand.cpp) keeps the sweep file's form.
+json::Json check_number(double v) {
+  if (std::isfinite(v) && v == std::trunc(v) && std::fabs(v) < 1e15) return static_cast<int64_t>(v);
+  return v;
+}
+
+}  // namespace
+
+json::Json checks_json(const std::vector<CheckSpec>& checks) {
+  json::Json a = json::Json::array();
   for (const auto& k : checks) {
-    w.begin_object().field("name", k.name).field("metric", k.metric);
+    json::Json j = json::Json::object();
+    j["name"] = k.name;
+    j["metric"] = k.metric;
     if (k.kind == CheckKind::kScalesAs) {
-      w.key("scales_as").begin_object();
-      for (const auto& [l, p] : k.powers) w.field(l, p);
-      w.end_object();
-      w.field("tol", k.tol);
+      json::Json& powers = j["scales_as"] = json::Json::object();
+      for (const auto& [l, p] : k.powers) powers[l] = check_number(p);
+      j["tol"] = check_number(k.tol);
     } else {
-      w.field(k.kind == CheckKind::kIncreasesWith ? "increases_with" : "decreases_with", k.by);
-      if (k.min_step_given) w.field("min_step", k.min_step);
+      j[k.kind == CheckKind::kIncreasesWith ? "increases_with" : "decreases_with"] = k.by;
+      if (k.min_step_given) j["min_step"] = check_number(k.min_step);
     }
-    w.end_object();
+    a.push_back(std::move(j));
   }
-  w.end_array();
-  // Indent every line after the first by `indent` spaces so it nests inside another document.
-  std::string s;
-  for (const char ch : w.str()) {
-    s += ch;
-    if (ch == '\n') s.append(static_cast<std::size_t>(indent), ' ');
-  }
-  return s;
+  return a;
 }
 
 CheckResult evaluate_check(const CheckSpec& k, const std::vector<CheckRun>& runs) {

@@ -25,6 +25,8 @@
 #include <utility>
 #include <vector>
 
+#include "hil/json/json_fwd.hpp"
+
 namespace hil::harness::sweep {
 
 enum class CheckKind { kScalesAs, kIncreasesWith, kDecreasesWith };
@@ -47,7 +49,7 @@ std::vector<CheckSpec> parse_checks(const YAML::Node& node, const std::string& f
                                     const std::vector<std::string>& labels);
 
 /// The checks in the sweep file's own syntax, as JSON (parse_checks reads it back).
-std::string checks_json(const std::vector<CheckSpec>& checks, int indent);
+json::Json checks_json(const std::vector<CheckSpec>& checks);
 
 /// What a check sees of one run.
 struct CheckRun {

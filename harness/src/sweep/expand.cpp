@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "hil/json/json.hpp"
 #include "scenario.hpp"
 #include "yaml_reader.hpp"
 
@@ -307,7 +308,7 @@ Expansion expand_sweep(const SweepSpec& spec) {
     }
     fp_input += run.id + "\n" + run.scenario_text + '\0';
   }
-  fp_input += checks_json(spec.checks, 0) + "\nplot " + spec.plot.axis + " " + spec.plot.force + "\n";
+  fp_input += json::text(checks_json(spec.checks)) + "plot " + spec.plot.axis + " " + spec.plot.force + "\n";
   ex.fingerprint = fnv1a_hex(fp_input);
   return ex;
 }

@@ -9,6 +9,7 @@
 
 #include "hil/control/params.hpp"
 #include "hil/input/input_file.hpp"
+#include "hil/json/json.hpp"
 #include "plot.hpp"
 #include "text_file.hpp"
 #include "yaml_reader.hpp"
@@ -37,13 +38,32 @@ std::string csv(const std::string& s) {
   return o + "\"";
 }
 
-std::optional<double> number_or_null(const YAML::Node& n) {
-  if (!n || n.IsNull()) return std::nullopt;
-  return n.as<double>();
+using json::Json;
+
+// n[key], null when n is not an object or has no such key.
+const Json& member(const Json& n, const char* key) {
+  static const Json none;
+  if (!n.is_object()) return none;
+  const auto it = n.find(key);
+  return it == n.end() ? none : *it;
 }
 
-std::string scalar_or(const YAML::Node& n, const std::string& def) {
-  return n && n.IsScalar() ? n.Scalar() : def;
+std::optional<double> number_or_null(const Json& n) {
+  if (n.is_null()) return std::nullopt;
+  return n.get<double>();  // throws for what is not a number
+}
+
+std::string scalar_or(const Json& n, const std::string& def) {
+  if (n.is_string()) return n.get<std::string>();
+  return n.is_number() || n.is_boolean() ? n.dump() : def;
+}
+
+// The elements of a list (nothing for a missing one).
+const Json& list(const Json& n) {
+  static const Json none = Json::array();
+  if (n.is_null()) return none;
+  if (!n.is_array()) throw std::invalid_argument(n.type_name() + std::string(" where a list belongs"));
+  return n;
 }
 
 /// Appends " #2", " #3", ... to names that repeat within one run, so each column is one value.
@@ -460,25 +480,33 @@ RunRecord read_run_folder(const std::string& folder, const std::string& plain_id
   } catch (const input::InputFileError& e) {
     throw InputError(e.what());
   }
+  Json n;
   try {
-    const YAML::Node n = YAML::Load(text);
-    if (!n.IsMap() || !n["outcome"] || !n["pass"]) throw InputError(path + ": not a result.json of hil run");
-    r.scenario = scalar_or(n["scenario"], "");
-    if (!r.seed && n["seed"]) r.seed = n["seed"].as<uint64_t>();
-    r.pass = n["pass"].as<bool>() && (!r.hil_run_exit || *r.hil_run_exit == 0);
-    r.end = scalar_or(n["outcome"]["end"], "?");
-    if (n["outcome"]["wall_time_s"]) r.wall_s = n["outcome"]["wall_time_s"].as<double>();
-    if (n["outcome"]["real_time_factor"]) r.real_time_factor = n["outcome"]["real_time_factor"].as<double>();
-    for (const auto& c : n["checks"])
-      r.checks.push_back(
-          {scalar_or(c["name"], "?"), std::nullopt, c["pass"].as<bool>(), scalar_or(c["detail"], "")});
-    for (const auto& e : n["expectations"])
-      r.expectations.push_back({scalar_or(e["name"], "?"), number_or_null(e["value"]), e["pass"].as<bool>(),
-                                scalar_or(e["detail"], "")});
-    for (const auto& m : n["metrics"])
-      r.metrics.push_back(
-          {scalar_or(m["name"], "?"), number_or_null(m["value"]), true, scalar_or(m["note"], "")});
-  } catch (const YAML::Exception& e) {
+    n = json::parse(text, path);
+  } catch (const json::JsonError& e) {
+    throw InputError(e.what());
+  }
+  if (!n.is_object() || !n.contains("outcome") || !n.contains("pass"))
+    throw InputError(path + ": not a result.json of hil run");
+  try {
+    const Json& outcome = member(n, "outcome");
+    r.scenario = scalar_or(member(n, "scenario"), "");
+    if (!r.seed && n.contains("seed")) r.seed = n.at("seed").get<uint64_t>();
+    r.pass = n.at("pass").get<bool>() && (!r.hil_run_exit || *r.hil_run_exit == 0);
+    r.end = scalar_or(member(outcome, "end"), "?");
+    if (const Json& w = member(outcome, "wall_time_s"); !w.is_null()) r.wall_s = w.get<double>();
+    if (const Json& f = member(outcome, "real_time_factor"); !f.is_null())
+      r.real_time_factor = f.get<double>();
+    for (const Json& c : list(member(n, "checks")))
+      r.checks.push_back({scalar_or(member(c, "name"), "?"), std::nullopt, member(c, "pass").get<bool>(),
+                          scalar_or(member(c, "detail"), "")});
+    for (const Json& e : list(member(n, "expectations")))
+      r.expectations.push_back({scalar_or(member(e, "name"), "?"), number_or_null(member(e, "value")),
+                                member(e, "pass").get<bool>(), scalar_or(member(e, "detail"), "")});
+    for (const Json& m : list(member(n, "metrics")))
+      r.metrics.push_back({scalar_or(member(m, "name"), "?"), number_or_null(member(m, "value")), true,
+                           scalar_or(member(m, "note"), "")});
+  } catch (const std::exception& e) {  // a value of the wrong type
     throw InputError(path + ": not readable as a result.json: " + e.what());
   }
   return r;

@@ -9,6 +9,7 @@
 #include "hil/bus/simbus.hpp"
 #include "hil/dronecan/can_id.hpp"
 #include "hil/dronecan/crc.hpp"
+#include "hil/json/json.hpp"
 
 namespace hil::plant_app {
 namespace {
@@ -634,46 +635,39 @@ Status FaultInjector::on_send_or_queue(BusPort& port, TxKind kind, std::span<con
   return transfer(port, kind, frames, send_now);
 }
 
-std::string FaultInjector::report_json(int indent) const {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  std::string s = "{\n";
-  auto num = [](int64_t v) { return std::to_string(v); };
-  s += pad + "  \"entries\": [";
+json::Json FaultInjector::report_json() const {
+  json::Json j = json::Json::object();
+  json::Json& entries = j["entries"] = json::Json::array();
   for (std::size_t i = 0; i < plan_.entries.size(); ++i) {
     const FaultEntry& e = plan_.entries[i];
     const FaultEntryCounts& c = counts_[i];
-    std::string label;
-    for (char ch : e.label) {
-      if (ch == '"' || ch == '\\') label += '\\';
-      label += ch;
-    }
-    s += std::string(i == 0 ? "\n" : ",\n") + pad + "    {\"index\": " + std::to_string(i) +
-         ", \"kind\": \"" + to_string(e.kind) + "\", \"label\": \"" + label +
-         "\", \"at_us\": " + num(e.at_us) + ", \"until_us\": " + num(e.until_us) +
-         ", \"matched\": " + std::to_string(c.matched) + ", \"applied\": " + std::to_string(c.applied) +
-         ", \"frames\": " + std::to_string(c.frames) + ", \"skipped\": " + std::to_string(c.skipped) +
-         ", \"pool_full\": " + std::to_string(c.pool_full) +
-         ", \"first_applied_us\": " + num(c.first_applied_us) +
-         ", \"last_applied_us\": " + num(c.last_applied_us) + "}";
+    json::Json o = json::Json::object();
+    o["index"] = i;
+    o["kind"] = to_string(e.kind);
+    o["label"] = e.label;
+    o["at_us"] = e.at_us;
+    o["until_us"] = e.until_us;
+    o["matched"] = c.matched;
+    o["applied"] = c.applied;
+    o["frames"] = c.frames;
+    o["skipped"] = c.skipped;
+    o["pool_full"] = c.pool_full;
+    o["first_applied_us"] = c.first_applied_us;
+    o["last_applied_us"] = c.last_applied_us;
+    entries.push_back(std::move(o));
   }
-  s += std::string(plan_.entries.empty() ? "]" : "\n" + pad + "  ]") + ",\n";
   const char* buses[3] = {"vehicle", "instrument", "plant"};
-  s += pad + "  \"expected_rejections\": {";
+  json::Json& rej = j["expected_rejections"] = json::Json::object();
   for (std::size_t b = 0; b < 3; ++b) {
-    s += std::string(b == 0 ? "\n" : ",\n") + pad + "    \"" + buses[b] + "\": {";
+    json::Json& bus = rej[buses[b]] = json::Json::object();
     for (std::size_t k = 0; k < kPredictedCount; ++k)
-      s += std::string(k == 0 ? "" : ", ") + "\"" + to_string(static_cast<Predicted>(k)) +
-           "\": " + std::to_string(expected_[b][k]);
-    s += "}";
+      bus[to_string(static_cast<Predicted>(k))] = expected_[b][k];
   }
-  s += "\n" + pad + "  },\n";
-  s += pad + "  \"expected_controller\": {";
+  json::Json& ctl = j["expected_controller"] = json::Json::object();
   for (std::size_t k = 0; k < kPredictedCtlCount; ++k)
-    s += std::string(k == 0 ? "" : ", ") + "\"" + to_string(static_cast<PredictedCtl>(k)) +
-         "\": " + std::to_string(expected_ctl_[k]);
-  s += "},\n";
-  s += pad + "  \"held_at_end\": " + std::to_string(n_held_) + "\n" + pad + "}";
-  return s;
+    ctl[to_string(static_cast<PredictedCtl>(k))] = expected_ctl_[k];
+  j["held_at_end"] = n_held_;
+  return j;
 }
 
 }  // namespace hil::plant_app

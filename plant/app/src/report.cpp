@@ -4,16 +4,12 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <stdexcept>
-#include <type_traits>
 
 #include "hil/bus/cpu_affinity.hpp"
 #include "hil/bus/simbus.hpp"
+#include "hil/json/json.hpp"
 
 namespace hil::plant_app {
 namespace {
@@ -40,148 +36,72 @@ constexpr const char* kDecodeKeys[] = {
     "ok", "truncated", "trailing_bytes", "array_too_long", "invalid_value", "unknown_type"};
 static_assert(std::size(kDecodeKeys) == dronecan::kDecodeStatusCount);
 
-// A small JSON writer: commas and indentation are handled here; objects nest with open()/close().
-class Json {
- public:
-  std::string s;
-
-  void open(const char* k = nullptr) {
-    if (k != nullptr) key(k);
-    s += '{';
-    first_ = true;
-    ++depth_;
-  }
-  void close() {
-    --depth_;
-    s += '\n';
-    s.append(static_cast<std::size_t>(2 * depth_), ' ');
-    s += '}';
-    first_ = false;
-  }
-  void key(const char* k) {
-    if (!first_) s += ',';
-    first_ = false;
-    s += '\n';
-    s.append(static_cast<std::size_t>(2 * depth_), ' ');
-    str(k);
-    s += ": ";
-  }
-  void str(std::string_view v) {
-    s += '"';
-    for (char c : v) {
-      if (c == '"' || c == '\\') {
-        s += '\\';
-        s += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-        s += buf;
-      } else {
-        s += c;
-      }
-    }
-    s += '"';
-  }
-  void num(double v) {
-    if (!std::isfinite(v)) {
-      s += "null";
-      return;
-    }
-    char buf[32];
-    s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-  }
-  template <class T>
-  void kv(const char* k, const T& v) {
-    key(k);
-    if constexpr (std::is_same_v<T, bool>)
-      s += v ? "true" : "false";
-    else if constexpr (std::is_convertible_v<T, std::string_view>)
-      str(v);
-    else if constexpr (std::is_floating_point_v<T>)
-      num(static_cast<double>(v));
-    else
-      s += std::to_string(v);
-  }
-  void kv_null(const char* k) {
-    key(k);
-    s += "null";
-  }
-  template <class It>
-  void kv_array(const char* k, It begin, It end) {
-    key(k);
-    s += '[';
-    for (It it = begin; it != end; ++it) {
-      if (it != begin) s += ", ";
-      s += std::to_string(*it);
-    }
-    s += ']';
-  }
-
- private:
-  bool first_ = true;
-  int depth_ = 0;
-};
+using json::Json;
 
 double sec(int64_t ns) {
   return static_cast<double>(ns) * 1e-9;
 }
 
-void latency_object(Json& j, const char* k, const LatencyStats& l) {
-  j.open(k);
-  j.kv("count", l.count());
-  j.kv("median", l.percentile(0.5));
-  j.kv("p99", l.percentile(0.99));
-  j.kv("max", l.max());
-  j.kv("mean", l.mean());
-  j.close();
+Json latency_object(const LatencyStats& l) {
+  Json j = Json::object();
+  j["count"] = l.count();
+  j["median"] = l.percentile(0.5);
+  j["p99"] = l.percentile(0.99);
+  j["max"] = l.max();
+  j["mean"] = l.mean();
+  return j;
 }
 
-void port_object(Json& j, const char* k, const BusPort& p, const std::vector<uint8_t>& nodes,
+Json port_object(const BusPort& p, const std::vector<uint8_t>& nodes,
                  const std::optional<bus::CanLinkInfo>& link_start,
                  const std::optional<bus::CanLinkInfo>& link_end) {
-  j.open(k);
-  j.kv("uri", p.transport().uri());
-  if (link_start) {
-    j.key("link");
-    j.s += bus::can_link_json(*link_start, link_end ? &*link_end : nullptr, 4);
-  } else {
-    j.kv_null("link");
-  }
-  j.kv_array("nodes", nodes.begin(), nodes.end());
+  Json j = Json::object();
+  j["uri"] = p.transport().uri();
+  j["link"] = link_start ? bus::can_link_json(*link_start, link_end ? &*link_end : nullptr) : Json();
+  j["nodes"] = nodes;
   const BusPort::Counters& c = p.counters;
-  j.open("tx_transfers");
-  for (std::size_t i = 0; i < kTxKindCount; ++i) j.kv(to_string(static_cast<TxKind>(i)), c.tx_transfers[i]);
-  j.close();
-  j.open("tx_frames");
-  for (std::size_t i = 0; i < kTxKindCount; ++i) j.kv(to_string(static_cast<TxKind>(i)), c.tx_frames[i]);
-  j.close();
-  j.open("tx_failed_transfers");
+  Json& txt = j["tx_transfers"] = Json::object();
+  for (std::size_t i = 0; i < kTxKindCount; ++i) txt[to_string(static_cast<TxKind>(i))] = c.tx_transfers[i];
+  Json& txf = j["tx_frames"] = Json::object();
+  for (std::size_t i = 0; i < kTxKindCount; ++i) txf[to_string(static_cast<TxKind>(i))] = c.tx_frames[i];
+  Json& txx = j["tx_failed_transfers"] = Json::object();
   for (std::size_t i = 0; i < kTxKindCount; ++i)
-    j.kv(to_string(static_cast<TxKind>(i)), c.tx_failed_transfers[i]);
-  j.close();
-  j.open("rx_frames");
-  for (std::size_t i = 0; i < kRxKindCount; ++i) j.kv(to_string(static_cast<RxKind>(i)), c.rx_frames[i]);
-  j.close();
-  j.open("rx_transfers");
-  for (std::size_t i = 0; i < kRxKindCount; ++i) j.kv(to_string(static_cast<RxKind>(i)), c.rx_transfers[i]);
-  j.close();
-  j.kv("rx_error_frames", c.rx_error_frames);
-  j.open("transport");
+    txx[to_string(static_cast<TxKind>(i))] = c.tx_failed_transfers[i];
+  Json& rxf = j["rx_frames"] = Json::object();
+  for (std::size_t i = 0; i < kRxKindCount; ++i) rxf[to_string(static_cast<RxKind>(i))] = c.rx_frames[i];
+  Json& rxt = j["rx_transfers"] = Json::object();
+  for (std::size_t i = 0; i < kRxKindCount; ++i) rxt[to_string(static_cast<RxKind>(i))] = c.rx_transfers[i];
+  j["rx_error_frames"] = c.rx_error_frames;
+  Json& tr = j["transport"] = Json::object();
   const bus::TransportStats& ts = p.transport().stats();
   for (std::size_t i = 0; i < bus::kCounterCount; ++i)
-    j.kv(bus::to_string(static_cast<bus::Counter>(i)), ts.value[i]);
-  j.close();
+    tr[bus::to_string(static_cast<bus::Counter>(i))] = ts.value[i];
   const dronecan::RxCounters& rc = p.receiver().rx_counters();
-  j.open("dronecan_rx");
-  for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) j.kv(kRxStatusKeys[i], rc.by_status[i]);
-  j.kv("abandoned", rc.abandoned);
-  j.kv("evicted", rc.evicted);
-  j.close();
-  j.open("dronecan_decode");
+  Json& rx = j["dronecan_rx"] = Json::object();
+  for (std::size_t i = 0; i < dronecan::kRxStatusCount; ++i) rx[kRxStatusKeys[i]] = rc.by_status[i];
+  rx["abandoned"] = rc.abandoned;
+  rx["evicted"] = rc.evicted;
+  Json& dec = j["dronecan_decode"] = Json::object();
   const auto& dcnt = p.receiver().decode_counters();
-  for (std::size_t i = 0; i < dronecan::kDecodeStatusCount; ++i) j.kv(kDecodeKeys[i], dcnt[i]);
-  j.close();
-  j.close();
+  for (std::size_t i = 0; i < dronecan::kDecodeStatusCount; ++i) dec[kDecodeKeys[i]] = dcnt[i];
+  return j;
+}
+
+Json timing_object(const PlantLoop& loop) {
+  const LoopStats& st = loop.stats();
+  Json j = Json::object();
+  const double wall = sec(st.wall_ns);
+  j["wall_s"] = wall;
+  j["start_wait_s"] = sec(st.start_wait_ns);
+  j["telemetry_finish_s"] = sec(st.telemetry_finish_ns);  // after the loop: truth.csv's text
+  const double run_wall = sec(st.wall_ns - st.start_wait_ns - st.telemetry_finish_ns);
+  j["real_time_factor"] = run_wall > 0 ? static_cast<double>(loop.plant().time_us()) * 1e-6 / run_wall : 0.0;
+  j["physics_s"] = sec(st.physics_ns);
+  j["nodes_s"] = sec(st.nodes_ns);
+  j["telemetry_s"] = sec(st.telemetry_ns);
+  j["wait_s"] = sec(st.wait_ns);
+  j["lockstep_waits"] = st.lockstep_waits;
+  return j;
 }
 
 }  // namespace
@@ -198,135 +118,121 @@ int exit_code_of(const RunResult& r) noexcept {
   return kExitRuntimeError;
 }
 
+namespace {
+
+// The run's settings and the loop's exchange with the controller (the report's first keys).
+void run_fields(Json& j, const Options& o, const RunConfig& c, const PlantLoop& loop, const RunResult& r,
+                int exit_code) {
+  const LoopStats& st = loop.stats();
+  const plant::Plant& p = loop.plant();
+  j["program"] = "hil-plant";
+  j["exit_code"] = exit_code;
+  j["exit_reason"] = to_string(r.reason);
+  j["message"] = r.message;
+  j["signal"] = r.signal;
+  j["mode"] = c.realtime ? "realtime" : "lockstep";
+  j["world"] = o.world_path;
+  j["seed"] = c.world.seed;
+  j["dt_us"] = c.world.dt_us;
+  j["duration_us"] = c.duration_us;
+  j["sim_time_us"] = p.time_us();
+  j["sim_time_s"] = static_cast<double>(p.time_us()) * 1e-6;
+  j["physics_steps"] = st.physics_steps;
+  j["controller_node"] = static_cast<int>(c.controller_node);
+  j["fd"] = c.fd;
+  j["spin_us"] = c.spin_us;
+  j["spin_policy"] = c.spin_adaptive ? "adaptive" : "fixed";
+  j["cpus"] = bus::cpu_list_text(bus::allowed_cpus());
+  j["command_latency_us"] = c.latency_us;
+  j["command_latency_steps"] = c.latency_steps;
+  j["command_latency_source"] = c.latency_from_bus_model ? "bus_model" : "flag";
+  j["imu_samples_sent"] = st.imu_samples_sent;
+  Json& raw = j["raw_commands"] = Json::object();
+  raw["received"] = st.raw_commands_received;
+  raw["applied"] = st.raw_commands_applied;
+  raw["rejected"] = st.raw_commands_rejected;
+  raw["unsolicited"] = st.raw_commands_unsolicited;
+  raw["other_node"] = st.raw_commands_other_node;
+  j["samples_unanswered"] = st.samples_unanswered;
+  j["replies_lost_to_faults"] = st.replies_lost_to_faults;
+  j["reply_timeout_us"] = c.reply_timeout_us;
+  j["imu_resends"] = st.imu_resends;
+  j["samples_after_controller_gone"] = st.samples_after_controller_gone;
+  j["command_latency_from_stamps"] = c.latency_from_stamps;
+}
+
+// The plant's counters, the ground station's, the telemetry's and the buses'.
+void counter_fields(Json& j, const Options& o, const RunConfig& c, const PlantLoop& loop,
+                    const LinkSnapshots& links) {
+  const LoopStats& st = loop.stats();
+  const plant::PlantCounters& pc = loop.plant().counters();
+  j["esc_timeouts"] = pc.esc_timeouts;
+  Json& pl = j["plant"] = Json::object();
+  pl["steps"] = pc.steps;
+  pl["steps_refused_nonfinite"] = pc.steps_refused_nonfinite;
+  pl["esc_commands_accepted"] = pc.esc_commands_accepted;
+  pl["esc_rejected_bad_index"] = pc.esc_rejected_bad_index;
+  pl["esc_rejected_out_of_range"] = pc.esc_rejected_out_of_range;
+  pl["esc_rejected_queue_full"] = pc.esc_rejected_queue_full;
+  pl["esc_rejected_out_of_order"] = pc.esc_rejected_out_of_order;
+  pl["battery_brownouts"] = pc.battery_brownouts;
+  Json& gs = j["ground_station"] = Json::object();
+  gs["new_commands"] = loop.nodes().ground_station().new_commands_sent();
+  gs["repeats"] = loop.nodes().ground_station().repeats_sent();
+  j["get_node_info_answered"] = loop.nodes().get_node_info_answered();
+  j["controller_status_seen"] = st.controller_status_seen;
+  Json& tel = j["telemetry"] = Json::object();
+  tel["path"] = o.telemetry_path ? Json(*o.telemetry_path) : Json();
+  tel["every_us"] = c.telemetry_every_us;
+  tel["rows"] = st.telemetry_rows;
+  tel["bytes"] = loop.telemetry() != nullptr ? loop.telemetry()->bytes_written() : 0;
+  tel["write_errors"] = loop.telemetry() != nullptr ? loop.telemetry()->write_errors() : 0;
+  Json& buses = j["buses"] = Json::object();
+  buses["vehicle"] =
+      port_object(loop.vehicle_port(), loop.nodes().vehicle_nodes(), links.vehicle_start, links.vehicle_end);
+  const BusPort* inst = loop.instrument_port();
+  if (inst == nullptr)
+    buses["instrument"] = nullptr;
+  else if (inst == &loop.vehicle_port())
+    buses["instrument"] = "shared with vehicle";
+  else
+    buses["instrument"] =
+        port_object(*inst, loop.nodes().instrument_nodes(), links.instrument_start, links.instrument_end);
+}
+
+}  // namespace
+
 std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& loop, const RunResult& r,
                         int exit_code, const LinkSnapshots& links) {
   const LoopStats& st = loop.stats();
-  const plant::Plant& p = loop.plant();
-  const plant::PlantCounters& pc = p.counters();
-  Json j;
-  j.open();
-  j.kv("program", "hil-plant");
-  j.kv("exit_code", exit_code);
-  j.kv("exit_reason", to_string(r.reason));
-  j.kv("message", r.message);
-  j.kv("signal", r.signal);
-  j.kv("mode", c.realtime ? "realtime" : "lockstep");
-  j.kv("world", o.world_path);
-  j.kv("seed", c.world.seed);
-  j.kv("dt_us", c.world.dt_us);
-  j.kv("duration_us", c.duration_us);
-  j.kv("sim_time_us", p.time_us());
-  j.kv("sim_time_s", static_cast<double>(p.time_us()) * 1e-6);
-  j.kv("physics_steps", st.physics_steps);
-  j.kv("controller_node", static_cast<int>(c.controller_node));
-  j.kv("fd", c.fd);
-  j.kv("spin_us", c.spin_us);
-  j.kv("spin_policy", c.spin_adaptive ? "adaptive" : "fixed");
-  j.kv("cpus", bus::cpu_list_text(bus::allowed_cpus()));
-  j.kv("command_latency_us", c.latency_us);
-  j.kv("command_latency_steps", c.latency_steps);
-  j.kv("command_latency_source", c.latency_from_bus_model ? "bus_model" : "flag");
-  j.kv("imu_samples_sent", st.imu_samples_sent);
-  j.open("raw_commands");
-  j.kv("received", st.raw_commands_received);
-  j.kv("applied", st.raw_commands_applied);
-  j.kv("rejected", st.raw_commands_rejected);
-  j.kv("unsolicited", st.raw_commands_unsolicited);
-  j.kv("other_node", st.raw_commands_other_node);
-  j.close();
-  j.kv("samples_unanswered", st.samples_unanswered);
-  j.kv("replies_lost_to_faults", st.replies_lost_to_faults);
-  j.kv("reply_timeout_us", c.reply_timeout_us);
-  j.kv("imu_resends", st.imu_resends);
-  j.kv("samples_after_controller_gone", st.samples_after_controller_gone);
-  j.kv("command_latency_from_stamps", c.latency_from_stamps);
-  j.kv_array("esc_timeouts", pc.esc_timeouts.begin(), pc.esc_timeouts.end());
-  j.open("plant");
-  j.kv("steps", pc.steps);
-  j.kv("steps_refused_nonfinite", pc.steps_refused_nonfinite);
-  j.kv("esc_commands_accepted", pc.esc_commands_accepted);
-  j.kv("esc_rejected_bad_index", pc.esc_rejected_bad_index);
-  j.kv("esc_rejected_out_of_range", pc.esc_rejected_out_of_range);
-  j.kv("esc_rejected_queue_full", pc.esc_rejected_queue_full);
-  j.kv("esc_rejected_out_of_order", pc.esc_rejected_out_of_order);
-  j.kv("battery_brownouts", pc.battery_brownouts);
-  j.close();
-  j.open("ground_station");
-  j.kv("new_commands", loop.nodes().ground_station().new_commands_sent());
-  j.kv("repeats", loop.nodes().ground_station().repeats_sent());
-  j.close();
-  j.kv("get_node_info_answered", loop.nodes().get_node_info_answered());
-  j.kv("controller_status_seen", st.controller_status_seen);
-  j.open("telemetry");
-  if (o.telemetry_path)
-    j.kv("path", *o.telemetry_path);
-  else
-    j.kv_null("path");
-  j.kv("every_us", c.telemetry_every_us);
-  j.kv("rows", st.telemetry_rows);
-  j.kv("bytes", loop.telemetry() != nullptr ? loop.telemetry()->bytes_written() : 0);
-  j.kv("write_errors", loop.telemetry() != nullptr ? loop.telemetry()->write_errors() : 0);
-  j.close();
-  j.open("buses");
-  port_object(j, "vehicle", loop.vehicle_port(), loop.nodes().vehicle_nodes(), links.vehicle_start,
-              links.vehicle_end);
-  const BusPort* inst = loop.instrument_port();
-  if (inst == nullptr)
-    j.kv_null("instrument");
-  else if (inst == &loop.vehicle_port())
-    j.kv("instrument", "shared with vehicle");
-  else
-    port_object(j, "instrument", *inst, loop.nodes().instrument_nodes(), links.instrument_start,
-                links.instrument_end);
-  j.close();
-  if (c.latency_from_stamps)
-    latency_object(j, "stamp_latency_us", st.stamp_latency_us);
-  else
-    j.kv_null("stamp_latency_us");
-  j.kv("medium_frames_delayed", bus::simbus_frames_delayed(loop.vehicle_port().transport()));
-  if (const FaultInjector* f = loop.faults()) {
-    j.key("faults");
-    j.s += f->report_json(2);
-  } else {
-    j.kv_null("faults");
-  }
+  Json j = Json::object();
+  run_fields(j, o, c, loop, r, exit_code);
+  counter_fields(j, o, c, loop, links);
+  j["stamp_latency_us"] = c.latency_from_stamps ? latency_object(st.stamp_latency_us) : Json();
+  j["medium_frames_delayed"] = bus::simbus_frames_delayed(loop.vehicle_port().transport());
+  const FaultInjector* f = loop.faults();
+  j["faults"] = f != nullptr ? f->report_json() : Json();
   if (r.stall.stalled) {
-    j.open("stall");
-    j.kv("at_start", r.stall.at_start);
-    j.kv("t_us", r.stall.t_us);
-    j.kv("sample_t_us", r.stall.sample_t_us);
-    j.kv("waited_us", r.stall.waited_us);
-    j.kv("timeout_us", r.stall.at_start ? c.start_timeout_us : c.stall_timeout_us);
-    j.close();
+    Json& s = j["stall"] = Json::object();
+    s["at_start"] = r.stall.at_start;
+    s["t_us"] = r.stall.t_us;
+    s["sample_t_us"] = r.stall.sample_t_us;
+    s["waited_us"] = r.stall.waited_us;
+    s["timeout_us"] = r.stall.at_start ? c.start_timeout_us : c.stall_timeout_us;
   } else {
-    j.kv_null("stall");
+    j["stall"] = nullptr;
   }
-  j.open("timing");
-  const double wall = sec(st.wall_ns);
-  j.kv("wall_s", wall);
-  j.kv("start_wait_s", sec(st.start_wait_ns));
-  j.kv("telemetry_finish_s", sec(st.telemetry_finish_ns));  // after the loop: truth.csv's text
-  const double run_wall = sec(st.wall_ns - st.start_wait_ns - st.telemetry_finish_ns);
-  j.kv("real_time_factor", run_wall > 0 ? static_cast<double>(p.time_us()) * 1e-6 / run_wall : 0.0);
-  j.kv("physics_s", sec(st.physics_ns));
-  j.kv("nodes_s", sec(st.nodes_ns));
-  j.kv("telemetry_s", sec(st.telemetry_ns));
-  j.kv("wait_s", sec(st.wait_ns));
-  j.kv("lockstep_waits", st.lockstep_waits);
-  j.close();
+  j["timing"] = timing_object(loop);
   if (c.realtime) {
-    j.open("realtime");
-    latency_object(j, "command_latency_us", st.command_latency_us);
-    j.kv("deadline_misses", st.deadline_misses);
-    latency_object(j, "miss_lateness_us", st.miss_lateness_us);
-    latency_object(j, "wakeup_late_us", st.wakeup_late_us);
-    j.close();
+    Json& rt = j["realtime"] = Json::object();
+    rt["command_latency_us"] = latency_object(st.command_latency_us);
+    rt["deadline_misses"] = st.deadline_misses;
+    rt["miss_lateness_us"] = latency_object(st.miss_lateness_us);
+    rt["wakeup_late_us"] = latency_object(st.wakeup_late_us);
   } else {
-    j.kv_null("realtime");
+    j["realtime"] = nullptr;
   }
-  j.close();
-  j.s += '\n';
-  return j.s;
+  return json::text(j);
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {

@@ -30,7 +30,7 @@ if(TARGET hil)
   hil_cli_test(cli_decode_incomplete 0 "ImuSample tid 2: INCOMPLETE at end of log" decode ${sample})
   hil_cli_test(cli_decode_instrument_bus 0 "vcan1 50 -> \\* hil\\.sensors\\.Wrench .*force_S=\\[1,2,3\\]" decode ${sample})
   hil_cli_test(cli_decode_json 0
-    "^\\{\"line\":7,\"t\":1700000000\\.000000,\"t_us\":1700000000000000,\"bus\":\"vcan0\",\"what\":\"transfer\",\"src\":30,\"dst\":null,\"kind\":\"message\",\"dtid\":20600,\"type\":\"hil\\.sensors\\.ImuSample\""
+    "^\\{\"line\":7,\"t\":1700000000\\.0,\"t_us\":1700000000000000,\"bus\":\"vcan0\",\"what\":\"transfer\",\"src\":30,\"dst\":null,\"kind\":\"message\",\"dtid\":20600,\"type\":\"hil\\.sensors\\.ImuSample\""
     decode --json ${sample})
   hil_cli_test(cli_decode_missing_file 2 "" decode ${CMAKE_CURRENT_SOURCE_DIR}/data/no-such-file.log)
   hil_cli_test(cli_decode_directory 2 "" decode ${CMAKE_CURRENT_SOURCE_DIR}/data)

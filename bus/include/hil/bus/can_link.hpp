@@ -22,6 +22,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hil/json/json_fwd.hpp"
+
 namespace hil::bus {
 
 /// The controller state (linux/can/netlink.h `enum can_state`, same values).
@@ -175,8 +177,8 @@ struct LinkFinding {
 [[nodiscard]] std::vector<LinkFinding> check_can_link(const CanLinkInfo& l, uint32_t expected_bitrate);
 
 /// The link as a JSON object for reports: the facts of `start` and, when given, how the driver's
-/// counters moved until `end` (`end` null: start only). `indent` spaces before the nested lines.
-[[nodiscard]] std::string can_link_json(const CanLinkInfo& start, const CanLinkInfo* end, int indent);
+/// counters moved until `end` (`end` null: start only).
+[[nodiscard]] json::Json can_link_json(const CanLinkInfo& start, const CanLinkInfo* end);
 
 /// The interface name of a SocketCAN bus URI ("socketcan:can0" or "can0" -> "can0"); "" for a
 /// simbus URI or "".

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "hil/dronecan/catalog.hpp"
+#include "hil/json/json_fwd.hpp"
 
 namespace hil::dronecan {
 
@@ -37,11 +38,17 @@ void visit_fields(const Message& m, FieldVisitor& v);
 [[nodiscard]] std::string_view message_type_name(const Message& m) noexcept;
 
 [[nodiscard]] std::string fields_text(const Message& m);
+/// The fields as a JSON object (keys in the order of the message's fields), and as one line of text
+/// with every character outside printable ASCII written \uXXXX (`hil decode --json`).
+[[nodiscard]] json::Json fields_json_value(const Message& m);
 [[nodiscard]] std::string fields_json(const Message& m);
 
-/// JSON string literal of s (quotes included, control characters escaped).
-[[nodiscard]] std::string json_string(std::string_view s);
-/// A JSON number, or "NaN"/"Infinity"/"-Infinity" as strings.
-[[nodiscard]] std::string json_number(double v);
+/// A string of bytes (a node name from the bus, an interface name from a log) as a JSON string: each
+/// byte is one character, U+0000..U+00FF, so that any bytes survive (0xE9 is written "\u00e9").
+[[nodiscard]] json::Json json_bytes(std::string_view s);
+/// A field's number as `hil decode` writes it: 9 significant digits (a float's precision, "%.9g"
+/// read back), a whole number as an integer; NaN and the infinities, which JSON numbers cannot be, as the strings "NaN",
+/// "Infinity", "-Infinity".
+[[nodiscard]] json::Json json_number(double v);
 
 }  // namespace hil::dronecan

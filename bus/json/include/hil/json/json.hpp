@@ -8,9 +8,11 @@
 //     line without spaces (`hil decode --json`). Bytes that are not UTF-8 are replaced by U+FFFD
 //     (never an exception at the end of a run).
 //   - Numbers: an integer is written as an integer; a double as the shortest text that reads back
-//     as the same double (an integral double as "2.0"). A NaN or an infinity, which JSON cannot
-//     hold, is written as null (nlohmann's rule; `hil decode` writes them as the strings "NaN",
-//     "Infinity", "-Infinity" instead, see hil/dronecan/format.hpp).
+//     as the same double, and a double that is a whole number as an integer, "2" (not "2.0"), as the
+//     project's reports have always written it: text() applies number() to every double of the
+//     document. NaN and the infinities, which JSON cannot hold, are written as null (nlohmann's
+//     rule; `hil decode` writes them as the strings "NaN", "Infinity", "-Infinity" instead, see
+//     hil/dronecan/format.hpp).
 //   - rounded(v, "%.4f"): v as printf prints it, read back: for a figure reported to a fixed
 //     precision (a utilisation to 4 decimals, a time to the microsecond).
 //
@@ -18,6 +20,8 @@
 // and the column (JsonError).
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -36,8 +40,35 @@ class JsonError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A double as the reports write it: a whole number as an integer when printf's shortest "%g" form
+/// (at least 6 significant digits) has no exponent, i.e. below 10^6 or with more significant digits
+/// than zeros ("1234567", but 1e+06 stays a double); any other double as it is.
+[[nodiscard]] inline Json number(double v) {
+  if (!std::isfinite(v) || v != std::trunc(v) || std::fabs(v) >= 1e17) return v;
+  if (v == 0) return 0;
+  const auto i = static_cast<int64_t>(v);
+  int digits = 0, zeros = 0;  // of |i|: all digits, trailing zeros
+  for (int64_t a = i < 0 ? -i : i; a > 0; a /= 10) {
+    if (a % 10 == 0 && digits == zeros) ++zeros;
+    ++digits;
+  }
+  const int significant = digits - zeros, exponent = digits - 1;
+  if (exponent >= (significant > 6 ? significant : 6)) return v;
+  return i;
+}
+
+/// Every double of `j` as number() writes it.
+inline void integral_numbers(Json& j) {
+  if (j.is_number_float()) {
+    j = number(j.get<double>());
+  } else if (j.is_structured()) {
+    for (Json& v : j) integral_numbers(v);
+  }
+}
+
 /// The document as the project's files hold it: indented by two spaces, a newline at the end.
-[[nodiscard]] inline std::string text(const Json& j) {
+[[nodiscard]] inline std::string text(Json j) {
+  integral_numbers(j);
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
@@ -65,12 +96,15 @@ class JsonError : public std::runtime_error {
       const auto colon = what.find(": ", at);
       unsigned line = 0, column = 0;
       if (std::sscanf(what.c_str() + at, " at line %u, column %u", &line, &column) == 2)
-        where = ":" + std::to_string(line) + ":" + std::to_string(column);
+        where.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
       if (colon != std::string::npos) what = what.substr(colon + 2);
     } else if (const auto colon = what.find(": "); colon != std::string::npos) {
       what = what.substr(colon + 2);
     }
-    throw JsonError(std::string(name) + where + ": not JSON: " + what);
+    // Appended, not operator+: GCC 12 warns falsely on "..." + std::string temporaries.
+    std::string message(name);
+    message.append(where).append(": not JSON: ").append(what);
+    throw JsonError(message);
   }
 }
 

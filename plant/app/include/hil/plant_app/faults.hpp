@@ -32,6 +32,7 @@
 #include "hil/bus/can_frame.hpp"
 #include "hil/dronecan/catalog.hpp"
 #include "hil/dronecan/node.hpp"
+#include "hil/json/json_fwd.hpp"
 #include "hil/plant/noise.hpp"
 #include "hil/plant/plant.hpp"
 #include "hil/plant_app/fault_spec.hpp"
@@ -134,8 +135,8 @@ class FaultInjector final : public TxFaultHook {
   }
   [[nodiscard]] uint64_t held_now() const noexcept { return n_held_; }
 
-  /// The report's "faults" object (JSON text, indented by `indent` spaces). Allocates.
-  [[nodiscard]] std::string report_json(int indent) const;
+  /// The report's "faults" object. Allocates (at the end of a run only).
+  [[nodiscard]] json::Json report_json() const;
 
  private:
   struct Held {
