@@ -21,7 +21,7 @@ hil_add_gtest(test_control_no_alloc SOURCES test_no_alloc.cpp LIBS hil_control L
 
 # hil-controller through the bus: the built binary on a private simbus against a test node.
 hil_add_gtest(test_controller_bus SOURCES test_controller_bus.cpp
-  LIBS hil_dronecan hil_control_params yaml-cpp LABELS "controller;integration")
+  LIBS hil_dronecan hil_control_params hil_json LABELS "controller;integration")
 target_compile_definitions(test_controller_bus PRIVATE HIL_CONTROLLER_BIN="$<TARGET_FILE:hil-controller>"
   HIL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_controller_bus hil-controller)

@@ -3,7 +3,6 @@
 // What each test proves is in its comment. Every wait is bounded; none hides a race (the bus's one
 // global order tells which frames answer which sample).
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,7 @@
 
 #include "controller_stub.hpp"
 #include "hil/control/params_yaml.hpp"
+#include "hil/json/json.hpp"
 
 namespace hil::controller_test {
 namespace {
@@ -101,12 +101,12 @@ Seen wait_startup(Rig& rig) {
   return *s;
 }
 
-YAML::Node stop_and_read_report(Rig& rig, int sig = SIGTERM) {
+hil::json::Json stop_and_read_report(Rig& rig, int sig = SIGTERM) {
   rig.proc->signal(sig);
   const auto rc = rig.proc->wait_exit(10'000'000);
   EXPECT_TRUE(rc.has_value()) << "controller did not exit";
   EXPECT_EQ(rc.value_or(-1), 0) << rig.output();
-  return YAML::Load(rig.report());  // JSON is YAML
+  return hil::json::parse(rig.report(), "controller report");
 }
 
 // Runs the default schedule from t to t_end (exclusive); checks every reply's shape. Returns the
@@ -155,10 +155,10 @@ TEST(ControllerBus, OneRawCommandPerSampleLastFrameZerosWhileDisarmed) {
     const Reply r = rig.stub->cycle(VehicleStub::hover_imu(t - kDt));
     expect_zero(check_reply(r, t), t);
   }
-  const YAML::Node rep = stop_and_read_report(rig);
-  EXPECT_EQ(rep["cycles"].as<uint64_t>(), 2003u);
-  EXPECT_EQ(rep["raw_commands_sent"].as<uint64_t>(), 2004u);  // + the final zero command
-  EXPECT_EQ(rep["controller"]["imu_time_not_increasing"].as<uint64_t>(), 3u);
+  hil::json::Json rep = stop_and_read_report(rig);
+  EXPECT_EQ(rep["cycles"].get<uint64_t>(), 2003u);
+  EXPECT_EQ(rep["raw_commands_sent"].get<uint64_t>(), 2004u);  // + the final zero command
+  EXPECT_EQ(rep["controller"]["imu_time_not_increasing"].get<uint64_t>(), 3u);
 }
 
 // Arming only from the ground station and only when healthy; then hover at the closed-form command.
@@ -215,13 +215,13 @@ TEST(ControllerBus, ArmsOnlyFromGroundStationWhenHealthyThenHovers) {
         EXPECT_EQ(ns->vendor_specific_status_code & 0x7, 0x4 | 1) << "armed, hold";
       }
   }
-  const YAML::Node rep = stop_and_read_report(rig);
-  EXPECT_EQ(rep["controller"]["cmd_foreign_source"].as<uint64_t>(), 3u);
-  EXPECT_EQ(rep["controller"]["cmd_arm_unhealthy"].as<uint64_t>(), 1u);
-  EXPECT_EQ(rep["node"]["imu_foreign_source"].as<uint64_t>(), 1u);
-  EXPECT_EQ(rep["node"]["commands_applied"].as<uint64_t>(), 1u);
-  EXPECT_TRUE(rep["final_state"]["armed"].as<bool>());
-  EXPECT_GE(rep["rejections_total"].as<uint64_t>(), 5u);
+  hil::json::Json rep = stop_and_read_report(rig);
+  EXPECT_EQ(rep["controller"]["cmd_foreign_source"].get<uint64_t>(), 3u);
+  EXPECT_EQ(rep["controller"]["cmd_arm_unhealthy"].get<uint64_t>(), 1u);
+  EXPECT_EQ(rep["node"]["imu_foreign_source"].get<uint64_t>(), 1u);
+  EXPECT_EQ(rep["node"]["commands_applied"].get<uint64_t>(), 1u);
+  EXPECT_TRUE(rep["final_state"]["armed"].get<bool>());
+  EXPECT_GE(rep["rejections_total"].get<uint64_t>(), 5u);
 }
 
 // NaN and ±inf in every float field of every input type never reach a RawCommand: the message is
@@ -330,15 +330,15 @@ TEST(ControllerBus, NonFiniteInAnyInputFieldNeverReachesRawCommand) {
       if (HasFailure()) return;
     }
   }
-  const YAML::Node rep = stop_and_read_report(rig);
+  hil::json::Json rep = stop_and_read_report(rig);
   const auto c = rep["controller"];
-  EXPECT_EQ(c["imu_non_finite"].as<uint64_t>(), 6u * 3u);
-  EXPECT_EQ(c["mocap_non_finite"].as<uint64_t>(), 7u * 3u);
-  EXPECT_EQ(c["esc_status_non_finite"].as<uint64_t>(), 3u * 3u);
+  EXPECT_EQ(c["imu_non_finite"].get<uint64_t>(), 6u * 3u);
+  EXPECT_EQ(c["mocap_non_finite"].get<uint64_t>(), 7u * 3u);
+  EXPECT_EQ(c["esc_status_non_finite"].get<uint64_t>(), 3u * 3u);
   // f_v: ±inf (NaN is 0 by the wire rule), p_ref, yaw, the contact-force limit.
-  EXPECT_EQ(c["cmd_non_finite"].as<uint64_t>(), 3u * 2u + 3u * 3u + 3u + 3u);
-  EXPECT_EQ(rep["node"]["cmd_f_v_nan_zeroed"].as<uint64_t>(), 3u);
-  EXPECT_EQ(c["output_non_finite"].as<uint64_t>(), 0u);
+  EXPECT_EQ(c["cmd_non_finite"].get<uint64_t>(), 3u * 2u + 3u * 3u + 3u + 3u);
+  EXPECT_EQ(rep["node"]["cmd_f_v_nan_zeroed"].get<uint64_t>(), 3u);
+  EXPECT_EQ(c["output_non_finite"].get<uint64_t>(), 0u);
 }
 
 // The start-up NodeStatus comes at once; then a 1 Hz wall-clock heartbeat while no sample flows;
@@ -380,8 +380,8 @@ TEST(ControllerBus, StartupNodeStatusAndHeartbeatOnlyWhileNoSamplesFlow) {
   ASSERT_TRUE(hb.has_value());
   ASSERT_TRUE(std::holds_alternative<dc::NodeStatus>(hb->msg));
   EXPECT_GE(hb->bus_us - last_reply_us, 990'000);
-  const YAML::Node rep = stop_and_read_report(rig);
-  EXPECT_GE(rep["node"]["heartbeats_sent"].as<uint64_t>(), 4u);
+  hil::json::Json rep = stop_and_read_report(rig);
+  EXPECT_GE(rep["node"]["heartbeats_sent"].get<uint64_t>(), 4u);
 }
 
 // GetNodeInfo is answered to the requester with the node's name and version; SIGINT ends the
@@ -416,9 +416,9 @@ TEST(ControllerBus, AnswersGetNodeInfo) {
   } else {
     EXPECT_EQ(info->software_version.optional_field_flags & dc::SoftwareVersion::kFlagVcsCommit, 0);
   }
-  const YAML::Node rep = stop_and_read_report(rig, SIGINT);
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "SIGINT");
-  EXPECT_EQ(rep["node"]["node_info_answered"].as<uint64_t>(), 1u);
+  hil::json::Json rep = stop_and_read_report(rig, SIGINT);
+  EXPECT_EQ(rep["exit_reason"].get<std::string>(), "SIGINT");
+  EXPECT_EQ(rep["node"]["node_info_answered"].get<uint64_t>(), 1u);
 }
 
 // SIGTERM while armed and hovering: one final zero RawCommand, exit 0, the report written whole
@@ -444,13 +444,13 @@ TEST(ControllerBus, SigtermDisarmsWithFinalZeroCommandAndWritesReport) {
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 0) << rig.output();
   EXPECT_TRUE(rig.stub->drain(200'000).empty()) << "nothing after the final command";
-  const YAML::Node rep = YAML::Load(rig.report());
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "SIGTERM");
-  EXPECT_EQ(rep["cycles"].as<uint64_t>(), static_cast<uint64_t>(t / kDt + 1));
-  EXPECT_EQ(rep["raw_commands_sent"].as<uint64_t>(), static_cast<uint64_t>(t / kDt + 2));
-  EXPECT_EQ(rep["rejections_total"].as<uint64_t>(), 0u);
-  EXPECT_EQ(rep["transport"]["rx_overrun"].as<uint64_t>(), 0u);
-  EXPECT_EQ(rep["dronecan_rx"]["crc_mismatch"].as<uint64_t>(), 0u);
+  hil::json::Json rep = hil::json::parse(rig.report(), "report");
+  EXPECT_EQ(rep["exit_reason"].get<std::string>(), "SIGTERM");
+  EXPECT_EQ(rep["cycles"].get<uint64_t>(), static_cast<uint64_t>(t / kDt + 1));
+  EXPECT_EQ(rep["raw_commands_sent"].get<uint64_t>(), static_cast<uint64_t>(t / kDt + 2));
+  EXPECT_EQ(rep["rejections_total"].get<uint64_t>(), 0u);
+  EXPECT_EQ(rep["transport"]["rx_overrun"].get<uint64_t>(), 0u);
+  EXPECT_EQ(rep["dronecan_rx"]["crc_mismatch"].get<uint64_t>(), 0u);
   for (const auto& e :
        std::filesystem::directory_iterator(std::filesystem::path(rig.report_path).parent_path()))
     EXPECT_EQ(e.path().string().find(rig.report_path + ".tmp"), std::string::npos) << e.path();

@@ -23,17 +23,17 @@ target_link_libraries(bench_plant PRIVATE hil_plant_model benchmark::benchmark)
 hil_project_target(bench_plant)
 
 # hil-plant through the bus: the built binary, a scripted controller node and a recorder endpoint.
-hil_add_gtest(test_plant_bin SOURCES test_plant_bin.cpp LIBS hil_dronecan hil_preset yaml-cpp LABELS "plant;integration")
+hil_add_gtest(test_plant_bin SOURCES test_plant_bin.cpp LIBS hil_dronecan hil_preset hil_json LABELS "plant;integration")
 target_compile_definitions(test_plant_bin PRIVATE HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
 add_dependencies(test_plant_bin hil-plant)
 
 # Units of the hil-plant shell, and its per-step no-allocation check (own binary: replaces operator new).
-hil_add_gtest(test_plant_node SOURCES test_plant_node.cpp LIBS hil_plant_node yaml-cpp LABELS plant)
+hil_add_gtest(test_plant_node SOURCES test_plant_node.cpp LIBS hil_plant_node hil_json LABELS plant)
 hil_add_gtest(test_plant_node_no_alloc SOURCES test_plant_node_no_alloc.cpp LIBS hil_plant_node LABELS plant)
 
 # Benchmark of hil-plant's loop (not in ctest): the per-step cost split and lockstep with a peer.
 add_executable(bench_plant_loop bench_plant_loop.cpp)
-target_link_libraries(bench_plant_loop PRIVATE hil_plant_node yaml-cpp benchmark::benchmark)
+target_link_libraries(bench_plant_loop PRIVATE hil_plant_node hil_json benchmark::benchmark)
 target_compile_definitions(bench_plant_loop PRIVATE HIL_PLANT_WORLDS_DIR="${PROJECT_SOURCE_DIR}/plant/worlds"
                                                     HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
 add_dependencies(bench_plant_loop hil-plant)
@@ -41,7 +41,7 @@ hil_project_target(bench_plant_loop)
 
 # The same over SocketCAN: skipped (with the reason) where vcan is missing; the VM tier runs it.
 add_executable(test_plant_bin_socketcan test_plant_bin_socketcan.cpp)
-target_link_libraries(test_plant_bin_socketcan PRIVATE hil_dronecan hil_preset yaml-cpp GTest::gtest GTest::gtest_main)
+target_link_libraries(test_plant_bin_socketcan PRIVATE hil_dronecan hil_preset hil_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plant_bin_socketcan PRIVATE HIL_PLANT_BIN="$<TARGET_FILE:hil-plant>")
 add_dependencies(test_plant_bin_socketcan hil-plant)
 hil_project_target(test_plant_bin_socketcan)

@@ -17,8 +17,8 @@
 #include <fcntl.h>
 #include <sched.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
+#include "hil/json/json.hpp"
 #include "hil/plant/world_file.hpp"
 #include "hil/plant_app/loop.hpp"
 #include "hil/plant_app/telemetry.hpp"
@@ -150,16 +150,16 @@ void BM_Lockstep(benchmark::State& state) {
       state.SkipWithError(("hil-plant failed: " + plant.stderr_text()).c_str());
       return;
     }
-    const YAML::Node r = YAML::Load(test::read_text(report));
-    const double wall = r["timing"]["wall_s"].as<double>() - r["timing"]["start_wait_s"].as<double>();
+    hil::json::Json r = hil::json::parse(test::read_text(report), "report");
+    const double wall = r["timing"]["wall_s"].get<double>() - r["timing"]["start_wait_s"].get<double>();
     state.SetIterationTime(wall / kSimS);  // per simulated second
     rtf_sum += kSimS / wall;
     phys_sum += kSimS / phys_wall;
     ratio_sum += phys_wall / wall;
-    physics_s += r["timing"]["physics_s"].as<double>() / kSimS;
-    nodes_s += r["timing"]["nodes_s"].as<double>() / kSimS;
-    tel_s += r["timing"]["telemetry_s"].as<double>() / kSimS;
-    wait_s += r["timing"]["wait_s"].as<double>() / kSimS;
+    physics_s += r["timing"]["physics_s"].get<double>() / kSimS;
+    nodes_s += r["timing"]["nodes_s"].get<double>() / kSimS;
+    tel_s += r["timing"]["telemetry_s"].get<double>() / kSimS;
+    wait_s += r["timing"]["wait_s"].get<double>() / kSimS;
     ++n;
   }
   if (n == 0) return;
@@ -214,17 +214,17 @@ void BM_RealTime(benchmark::State& state) {
       state.SkipWithError(("hil-plant failed: " + plant.stderr_text()).c_str());
       return;
     }
-    const YAML::Node r = YAML::Load(test::read_text(report));
-    const YAML::Node rt = r["realtime"];
-    state.SetIterationTime((r["timing"]["wall_s"].as<double>() - r["timing"]["start_wait_s"].as<double>()) /
+    hil::json::Json r = hil::json::parse(test::read_text(report), "report");
+    hil::json::Json rt = r["realtime"];
+    state.SetIterationTime((r["timing"]["wall_s"].get<double>() - r["timing"]["start_wait_s"].get<double>()) /
                            static_cast<double>(seconds));
-    state.counters["lat_median_us"] = rt["command_latency_us"]["median"].as<double>();
-    state.counters["lat_p99_us"] = rt["command_latency_us"]["p99"].as<double>();
-    state.counters["lat_max_us"] = rt["command_latency_us"]["max"].as<double>();
-    state.counters["commands"] = rt["command_latency_us"]["count"].as<double>();
-    state.counters["deadline_misses"] = rt["deadline_misses"].as<double>();
-    state.counters["wakeup_late_p99_us"] = rt["wakeup_late_us"]["p99"].as<double>();
-    state.counters["unanswered"] = r["samples_unanswered"].as<double>();
+    state.counters["lat_median_us"] = rt["command_latency_us"]["median"].get<double>();
+    state.counters["lat_p99_us"] = rt["command_latency_us"]["p99"].get<double>();
+    state.counters["lat_max_us"] = rt["command_latency_us"]["max"].get<double>();
+    state.counters["commands"] = rt["command_latency_us"]["count"].get<double>();
+    state.counters["deadline_misses"] = rt["deadline_misses"].get<double>();
+    state.counters["wakeup_late_p99_us"] = rt["wakeup_late_us"]["p99"].get<double>();
+    state.counters["unanswered"] = r["samples_unanswered"].get<double>();
   }
 }
 BENCHMARK(BM_RealTime)->Arg(10)->Arg(60)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -1,10 +1,10 @@
 // hil-plant through its real interface: the built binary on a private simbus, a scripted controller
 // node written here, and a recorder endpoint that writes the candump log.
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <set>
 
+#include "hil/json/json.hpp"
 #include "plant_bin_util.hpp"
 
 namespace hil::plant_app::test {
@@ -66,7 +66,7 @@ struct Rig {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }
-  YAML::Node load_report() const { return YAML::Load(read_text(report)); }
+  hil::json::Json load_report() const { return hil::json::parse(read_text(report), report); }
 };
 
 struct RunOut {
@@ -106,15 +106,15 @@ TEST(PlantBin, LockstepOneAdvancePerReply) {
   ASSERT_EQ(r.code, std::optional<int>(0)) << r.err;
 
   // 2 s at 1 kHz physics and a 500 Hz IMU: 2000 steps, 1000 samples at 0, 2, ..., 1998 ms.
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "completed");
-  EXPECT_EQ(rep["physics_steps"].as<uint64_t>(), 2000u);
-  EXPECT_EQ(rep["sim_time_us"].as<int64_t>(), 2'000'000);
-  EXPECT_EQ(rep["imu_samples_sent"].as<uint64_t>(), 1000u);
-  EXPECT_EQ(rep["raw_commands"]["received"].as<uint64_t>(), 1000u);
-  EXPECT_EQ(rep["raw_commands"]["applied"].as<uint64_t>(), 1000u);
-  EXPECT_EQ(rep["raw_commands"]["unsolicited"].as<uint64_t>(), 0u);
-  EXPECT_EQ(rep["command_latency_steps"].as<int64_t>(), 1);
+  hil::json::Json rep = rig.load_report();
+  EXPECT_EQ(rep["exit_reason"].get<std::string>(), "completed");
+  EXPECT_EQ(rep["physics_steps"].get<uint64_t>(), 2000u);
+  EXPECT_EQ(rep["sim_time_us"].get<int64_t>(), 2'000'000);
+  EXPECT_EQ(rep["imu_samples_sent"].get<uint64_t>(), 1000u);
+  EXPECT_EQ(rep["raw_commands"]["received"].get<uint64_t>(), 1000u);
+  EXPECT_EQ(rep["raw_commands"]["applied"].get<uint64_t>(), 1000u);
+  EXPECT_EQ(rep["raw_commands"]["unsolicited"].get<uint64_t>(), 0u);
+  EXPECT_EQ(rep["command_latency_steps"].get<int64_t>(), 1);
   ASSERT_EQ(ctl->sample_times.size(), 1000u);
   for (std::size_t k = 0; k < ctl->sample_times.size(); ++k)
     ASSERT_EQ(ctl->sample_times[k], int64_t(2000 * k));
@@ -142,7 +142,7 @@ TEST(PlantBin, LockstepOneAdvancePerReply) {
   const Csv csv = read_csv(rig.telemetry);
   ASSERT_EQ(csv.rows.size(), 501u);
   EXPECT_EQ(csv.at(500, "t_s"), 2.0);
-  EXPECT_EQ(rep["telemetry"]["rows"].as<uint64_t>(), 501u);
+  EXPECT_EQ(rep["telemetry"]["rows"].get<uint64_t>(), 501u);
 }
 
 TEST(PlantBin, MissingReplyEndsAsStallWithExit3) {
@@ -158,14 +158,14 @@ TEST(PlantBin, MissingReplyEndsAsStallWithExit3) {
   ASSERT_EQ(r.code, std::optional<int>(3)) << r.err;
   EXPECT_NE(r.err.find("controller stalled at t=0.303000 s"), std::string::npos) << r.err;
   EXPECT_LT(r.wall_ms, 5000) << "the stall bound is 0.5 s";
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["exit_code"].as<int>(), 3);
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "stalled");
-  EXPECT_EQ(rep["stall"]["at_start"].as<bool>(), false);
-  EXPECT_EQ(rep["stall"]["t_us"].as<int64_t>(), 303'000);
-  EXPECT_EQ(rep["stall"]["sample_t_us"].as<int64_t>(), 302'000);
-  EXPECT_GE(rep["stall"]["waited_us"].as<int64_t>(), 500'000);
-  EXPECT_EQ(rep["physics_steps"].as<uint64_t>(), 303u);
+  hil::json::Json rep = rig.load_report();
+  EXPECT_EQ(rep["exit_code"].get<int>(), 3);
+  EXPECT_EQ(rep["exit_reason"].get<std::string>(), "stalled");
+  EXPECT_EQ(rep["stall"]["at_start"].get<bool>(), false);
+  EXPECT_EQ(rep["stall"]["t_us"].get<int64_t>(), 303'000);
+  EXPECT_EQ(rep["stall"]["sample_t_us"].get<int64_t>(), 302'000);
+  EXPECT_GE(rep["stall"]["waited_us"].get<int64_t>(), 500'000);
+  EXPECT_EQ(rep["physics_steps"].get<uint64_t>(), 303u);
   // The telemetry is complete up to the stall: rows 0, 4, ..., 300 ms.
   const Csv csv = read_csv(rig.telemetry);
   ASSERT_EQ(csv.rows.size(), 76u);
@@ -177,7 +177,7 @@ TEST(PlantBin, MissingReplyEndsAsStallWithExit3) {
 // plant retransmits the sample after its reply timeout (counted), the controller answers exactly
 // once per sample, and the physics is that of the lossless run (the same truth, byte for byte).
 struct LossRun {
-  YAML::Node report;
+  hil::json::Json report;
   std::string truth;
   std::vector<int64_t> sample_times;
   uint64_t frames_lost = 0, replies_lost = 0, duplicates_answered = 0;
@@ -214,9 +214,9 @@ LossRun run_with_loss(const std::function<void(ControllerScript&)>& lossy, const
 void expect_every_sample_answered_once(const LossRun& r) {
   ASSERT_EQ(r.sample_times.size(), 1000u);
   for (std::size_t k = 0; k < r.sample_times.size(); ++k) ASSERT_EQ(r.sample_times[k], int64_t(2000 * k));
-  EXPECT_EQ(r.report["raw_commands"]["applied"].as<uint64_t>(), 1000u);
-  EXPECT_EQ(r.report["raw_commands"]["unsolicited"].as<uint64_t>(), 0u);
-  EXPECT_EQ(r.report["imu_samples_sent"].as<uint64_t>(), 1000u);
+  EXPECT_EQ(r.report["raw_commands"]["applied"].get<uint64_t>(), 1000u);
+  EXPECT_EQ(r.report["raw_commands"]["unsolicited"].get<uint64_t>(), 0u);
+  EXPECT_EQ(r.report["imu_samples_sent"].get<uint64_t>(), 1000u);
 }
 
 TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
@@ -224,7 +224,7 @@ TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
   // counts below are lower bounds, the flight and the answers are exact.
   const LossRun clean = run_with_loss([](ControllerScript&) {}, "0.2");
   expect_every_sample_answered_once(clean);
-  EXPECT_EQ(clean.report["reply_timeout_us"].as<int64_t>(), 200'000);
+  EXPECT_EQ(clean.report["reply_timeout_us"].get<int64_t>(), 200'000);
 
   // The middle frame of the sample of 302 ms (the controller's first 3 frames are the sample of 0).
   const LossRun frame = run_with_loss(
@@ -241,7 +241,7 @@ TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
       "0.2");
   EXPECT_EQ(frame.frames_lost, 1u);
   expect_every_sample_answered_once(frame);
-  EXPECT_GE(frame.report["imu_resends"].as<uint64_t>(), 1u);
+  EXPECT_GE(frame.report["imu_resends"].get<uint64_t>(), 1u);
   EXPECT_EQ(frame.truth, clean.truth) << "the lost frame changed the physics";
 
   const LossRun reply = run_with_loss(
@@ -252,7 +252,7 @@ TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
   EXPECT_EQ(reply.replies_lost, 1u);
   EXPECT_GE(reply.duplicates_answered, 1u);
   expect_every_sample_answered_once(reply);
-  EXPECT_GE(reply.report["imu_resends"].as<uint64_t>(), 1u);
+  EXPECT_GE(reply.report["imu_resends"].get<uint64_t>(), 1u);
   EXPECT_EQ(reply.truth, clean.truth) << "the lost answer changed the physics";
 
   // Late, not lost: the first answer comes after the resends; every further copy is a duplicate.
@@ -264,10 +264,10 @@ TEST(PlantBin, LostFramesInLockstepAreResentAndAnsweredOnce) {
       },
       "0.2");
   expect_every_sample_answered_once(late);
-  EXPECT_GE(late.report["imu_resends"].as<uint64_t>(), 2u) << "500 ms late against a 200 ms reply timeout";
-  EXPECT_EQ(late.duplicates_answered, late.report["imu_resends"].as<uint64_t>());
-  EXPECT_EQ(late.report["buses"]["vehicle"]["dronecan_rx"]["duplicate"].as<uint64_t>(),
-            late.report["imu_resends"].as<uint64_t>())
+  EXPECT_GE(late.report["imu_resends"].get<uint64_t>(), 2u) << "500 ms late against a 200 ms reply timeout";
+  EXPECT_EQ(late.duplicates_answered, late.report["imu_resends"].get<uint64_t>());
+  EXPECT_EQ(late.report["buses"]["vehicle"]["dronecan_rx"]["duplicate"].get<uint64_t>(),
+            late.report["imu_resends"].get<uint64_t>())
       << "each extra answer dropped as a duplicate, none applied twice";
   EXPECT_EQ(late.truth, clean.truth);
 }
@@ -282,9 +282,9 @@ TEST(PlantBin, WithoutAReplyTimeoutALostAnswerIsAStall) {
   std::unique_ptr<ScriptedController> ctl;
   const RunOut r = run(rig, rig.args({"--stall-timeout", "0.5"}), s, nullptr, &ctl);
   ASSERT_EQ(r.code, std::optional<int>(3)) << r.err;
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["reply_timeout_us"].as<int64_t>(), 0);
-  EXPECT_EQ(rep["imu_resends"].as<uint64_t>(), 0u);
+  hil::json::Json rep = rig.load_report();
+  EXPECT_EQ(rep["reply_timeout_us"].get<int64_t>(), 0);
+  EXPECT_EQ(rep["imu_resends"].get<uint64_t>(), 0u);
   EXPECT_EQ(ctl->duplicates_answered, 0u);
 }
 
@@ -398,7 +398,7 @@ TEST(PlantBin, StartsWhenTheControllerCameFirst) {
   EXPECT_GE(ctl.wall_heartbeats, 1u);
   ASSERT_EQ(ctl.sample_times.size(), 1000u);
   EXPECT_EQ(ctl.sample_times.front(), 0);
-  EXPECT_EQ(rig.load_report()["raw_commands"]["applied"].as<uint64_t>(), 1000u);
+  EXPECT_EQ(rig.load_report()["raw_commands"]["applied"].get<uint64_t>(), 1000u);
 }
 
 TEST(PlantBin, NoControllerStallsAtStart) {
@@ -409,10 +409,10 @@ TEST(PlantBin, NoControllerStallsAtStart) {
   ASSERT_EQ(plant.wait_exit(kExitWaitMs), std::optional<int>(3));
   EXPECT_NE(plant.stderr_text().find("controller stalled at t=0.000000 s"), std::string::npos)
       << plant.stderr_text();
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["exit_reason"].as<std::string>(), "stalled");
-  EXPECT_EQ(rep["stall"]["at_start"].as<bool>(), true);
-  EXPECT_EQ(rep["physics_steps"].as<uint64_t>(), 0u);
+  hil::json::Json rep = rig.load_report();
+  EXPECT_EQ(rep["exit_reason"].get<std::string>(), "stalled");
+  EXPECT_EQ(rep["stall"]["at_start"].get<bool>(), true);
+  EXPECT_EQ(rep["physics_steps"].get<uint64_t>(), 0u);
   // Only the header: no row before simulated time starts.
   EXPECT_EQ(read_csv(rig.telemetry).rows.size(), 0u);
 }
@@ -431,10 +431,10 @@ TEST(PlantBin, EscTimeoutInRealTimeStopsTheRotors) {
   };
   const RunOut r = run(rig, rig.args({"--realtime", "--telemetry-every-us", "1000"}), s);
   ASSERT_EQ(r.code, std::optional<int>(0)) << r.err;
-  const YAML::Node rep = rig.load_report();
-  EXPECT_EQ(rep["mode"].as<std::string>(), "realtime");
-  for (int i = 0; i < 4; ++i) EXPECT_GE(rep["esc_timeouts"][i].as<uint64_t>(), 1u);
-  EXPECT_GT(rep["realtime"]["command_latency_us"]["count"].as<uint64_t>(), 100u);
+  hil::json::Json rep = rig.load_report();
+  EXPECT_EQ(rep["mode"].get<std::string>(), "realtime");
+  for (int i = 0; i < 4; ++i) EXPECT_GE(rep["esc_timeouts"][i].get<uint64_t>(), 1u);
+  EXPECT_GT(rep["realtime"]["command_latency_us"]["count"].get<uint64_t>(), 100u);
   const Csv csv = read_csv(rig.telemetry);
   ASSERT_EQ(csv.rows.size(), 1201u);
   const double omega_h = 838.0 * h / 8191.0;
@@ -504,7 +504,7 @@ TEST(PlantBin, EveryNodeAnswersGetNodeInfoAndPublishesNodeStatus) {
   for (const auto& [id, name] : want_v) EXPECT_EQ(vup[id], (std::vector<uint32_t>{0, 1})) << name;
   for (const auto& [id, name] : want_i) EXPECT_EQ(iup[id], (std::vector<uint32_t>{0, 1})) << name;
   EXPECT_EQ(vup.count(50), 0u) << "instrument nodes stay off the vehicle bus";
-  EXPECT_EQ(rig.load_report()["get_node_info_answered"].as<uint64_t>(), 9u);
+  EXPECT_EQ(rig.load_report()["get_node_info_answered"].get<uint64_t>(), 9u);
 }
 
 TEST(PlantBin, CommandActsAfterTheConfiguredLatency) {
@@ -529,7 +529,7 @@ TEST(PlantBin, CommandActsAfterTheConfiguredLatency) {
     const std::size_t shows = static_cast<std::size_t>(100 + steps + 1);
     EXPECT_EQ(csv.at(shows - 1, "esc_cmd2"), h) << "latency steps " << steps;
     EXPECT_EQ(csv.at(shows, "esc_cmd2"), h + 100) << "latency steps " << steps;
-    EXPECT_EQ(rig.load_report()["command_latency_steps"].as<int>(), steps);
+    EXPECT_EQ(rig.load_report()["command_latency_steps"].get<int>(), steps);
   }
 }
 
@@ -548,15 +548,15 @@ TEST(PlantBin, SigtermAndSigintFlushAndExit143And130) {
     plant.signal(sig);
     ASSERT_EQ(plant.wait_exit(kExitWaitMs), std::optional<int>(code)) << plant.stderr_text();
     ctl.stop();
-    const YAML::Node rep = rig.load_report();
-    EXPECT_EQ(rep["exit_reason"].as<std::string>(), "signal");
-    EXPECT_EQ(rep["exit_code"].as<int>(), code);
-    EXPECT_EQ(rep["signal"].as<int>(), sig);
+    hil::json::Json rep = rig.load_report();
+    EXPECT_EQ(rep["exit_reason"].get<std::string>(), "signal");
+    EXPECT_EQ(rep["exit_code"].get<int>(), code);
+    EXPECT_EQ(rep["signal"].get<int>(), sig);
     const std::string tel = read_text(rig.telemetry);
     ASSERT_FALSE(tel.empty());
     EXPECT_EQ(tel.back(), '\n') << "the last row is complete";
-    EXPECT_EQ(read_csv(rig.telemetry).rows.size(), rep["telemetry"]["rows"].as<std::size_t>());
-    EXPECT_GE(rep["sim_time_us"].as<int64_t>(), 4'000'000);
+    EXPECT_EQ(read_csv(rig.telemetry).rows.size(), rep["telemetry"]["rows"].get<std::size_t>());
+    EXPECT_GE(rep["sim_time_us"].get<int64_t>(), 4'000'000);
   }
 }
 
@@ -571,7 +571,7 @@ TEST(PlantBin, CanFdLockstep) {
   const RunOut r = run(rig, rig.args({"--fd"}), s);
   rec.stop();
   ASSERT_EQ(r.code, std::optional<int>(0)) << r.err;
-  EXPECT_EQ(rig.load_report()["raw_commands"]["applied"].as<uint64_t>(), 250u);
+  EXPECT_EQ(rig.load_report()["raw_commands"]["applied"].get<uint64_t>(), 250u);
   // Every frame is an FD frame, and an ImuSample (19 bytes) fits in one of them.
   std::size_t imu_frames = 0;
   for (const bus::CanFrame& f : rec.frames()) {

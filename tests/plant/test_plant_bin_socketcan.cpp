@@ -3,8 +3,8 @@
 // tests/vm/socketcan-tier.sh), or on a host with vcan. Elsewhere it is skipped with the reason, and
 // HIL_REQUIRE_VCAN=1 turns that skip into a failure.
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
+#include "hil/json/json.hpp"
 #include "plant_bin_util.hpp"
 
 namespace hil::plant_app::test {
@@ -52,13 +52,13 @@ TEST(PlantBinSocketCan, LockstepOverVcan) {
   rec.stop();
   irec.stop();
 
-  const YAML::Node r = YAML::Load(read_text(report));
-  EXPECT_EQ(r["physics_steps"].as<uint64_t>(), 1000u);
-  EXPECT_EQ(r["imu_samples_sent"].as<uint64_t>(), 500u);
-  EXPECT_EQ(r["raw_commands"]["applied"].as<uint64_t>(), 500u);
-  EXPECT_EQ(r["raw_commands"]["unsolicited"].as<uint64_t>(), 0u);
-  EXPECT_EQ(r["buses"]["vehicle"]["uri"].as<std::string>(), "socketcan:vcan0");
-  EXPECT_EQ(r["buses"]["vehicle"]["transport"]["rx_overrun"].as<uint64_t>(), 0u);
+  hil::json::Json r = hil::json::parse(read_text(report), "report");
+  EXPECT_EQ(r["physics_steps"].get<uint64_t>(), 1000u);
+  EXPECT_EQ(r["imu_samples_sent"].get<uint64_t>(), 500u);
+  EXPECT_EQ(r["raw_commands"]["applied"].get<uint64_t>(), 500u);
+  EXPECT_EQ(r["raw_commands"]["unsolicited"].get<uint64_t>(), 0u);
+  EXPECT_EQ(r["buses"]["vehicle"]["uri"].get<std::string>(), "socketcan:vcan0");
+  EXPECT_EQ(r["buses"]["vehicle"]["transport"]["rx_overrun"].get<uint64_t>(), 0u);
   ASSERT_EQ(ctl.sample_times.size(), 500u);
   for (std::size_t k = 0; k < ctl.sample_times.size(); ++k) ASSERT_EQ(ctl.sample_times[k], int64_t(2000 * k));
   // On the wire: every ImuSample is answered by one RawCommand before the next sample goes out.
@@ -82,7 +82,7 @@ TEST(PlantBinSocketCan, LockstepOverVcan) {
   // The wall F/T sensor on vcan1: 500 Wrench transfers of 3 frames and its NodeStatus of t = 0.
   EXPECT_EQ(irec.frames().size(), 500u * 3u + 1u);
   std::fprintf(stderr, "lockstep over vcan: real-time factor %.2f (emulated machine when in the VM)\n",
-               r["timing"]["real_time_factor"].as<double>());
+               r["timing"]["real_time_factor"].get<double>());
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +12,7 @@
 #include <sstream>
 
 #include "hil/bus/simbus.hpp"
+#include "hil/json/json.hpp"
 #include "hil/plant_app/ground_station.hpp"
 #include "hil/plant_app/latency_stats.hpp"
 #include "hil/plant_app/loop.hpp"
@@ -349,20 +349,20 @@ TEST(Report, IsJsonWithTheDocumentedFields) {
   const RunResult r = loop.run();  // nobody answers: a stall at start
   EXPECT_EQ(r.reason, ExitReason::kStalled);
   EXPECT_EQ(exit_code_of(r), kExitStalled);
-  const YAML::Node j = YAML::Load(report_json(o, c, loop, r, exit_code_of(r)));
-  EXPECT_EQ(j["exit_reason"].as<std::string>(), "stalled");
-  EXPECT_EQ(j["stall"]["at_start"].as<bool>(), true);
-  EXPECT_EQ(j["stall"]["timeout_us"].as<int64_t>(), 10'000);
-  EXPECT_TRUE(j["buses"]["instrument"].IsNull());
+  hil::json::Json j = hil::json::parse(report_json(o, c, loop, r, exit_code_of(r)), "report");
+  EXPECT_EQ(j["exit_reason"].get<std::string>(), "stalled");
+  EXPECT_EQ(j["stall"]["at_start"].get<bool>(), true);
+  EXPECT_EQ(j["stall"]["timeout_us"].get<int64_t>(), 10'000);
+  EXPECT_TRUE(j["buses"]["instrument"].is_null());
   EXPECT_EQ(j["buses"]["vehicle"]["nodes"].size(), 7u);
-  EXPECT_EQ(j["buses"]["vehicle"]["transport"]["rx_overrun"].as<uint64_t>(), 0u);
-  EXPECT_EQ(j["buses"]["vehicle"]["dronecan_rx"]["crc_mismatch"].as<uint64_t>(), 0u);
-  EXPECT_EQ(j["buses"]["vehicle"]["tx_transfers"]["hil.sensors.ImuSample"].as<uint64_t>(), 0u);
-  EXPECT_TRUE(j["realtime"].IsNull());
+  EXPECT_EQ(j["buses"]["vehicle"]["transport"]["rx_overrun"].get<uint64_t>(), 0u);
+  EXPECT_EQ(j["buses"]["vehicle"]["dronecan_rx"]["crc_mismatch"].get<uint64_t>(), 0u);
+  EXPECT_EQ(j["buses"]["vehicle"]["tx_transfers"]["hil.sensors.ImuSample"].get<uint64_t>(), 0u);
+  EXPECT_TRUE(j["realtime"].is_null());
   for (const char* k : {"program", "exit_code", "message", "mode", "seed", "sim_time_us", "physics_steps",
                         "command_latency_us", "imu_samples_sent", "raw_commands", "esc_timeouts", "plant",
                         "ground_station", "telemetry", "timing"})
-    EXPECT_TRUE(j[k].IsDefined()) << k;
+    EXPECT_TRUE(j.contains(k)) << k;
   // Atomic write: the file appears whole.
   const std::string rp = tmp_path("r.json");
   write_file_atomically(rp, "{}\n");
