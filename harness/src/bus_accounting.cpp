@@ -309,7 +309,7 @@ Json accounting_json(const RunAccounting& a) {
   j["computed"] = a.computed;
   j["note"] = a.note;
   if (!a.computed) return j;
-  j["sim_seconds"] = rounded(a.sim_seconds, "%.6g");
+  j["sim_seconds"] = json::number(rounded(a.sim_seconds, "%.6g"));
   j["frames_missing"] = a.missing();
   j["frames_lost_at_receivers"] = a.lost();
   Json& ls = j["lockstep"] = Json::object();
@@ -319,11 +319,13 @@ Json accounting_json(const RunAccounting& a) {
   const double sec = a.sim_seconds > 0 ? a.sim_seconds : 1.0;
   Json& q = j["tx_queue_full"] = Json::object();
   q["plant_waits"] = a.plant_tx_queue_waits;
-  q["plant_waits_per_sim_s"] = rounded(static_cast<double>(a.plant_tx_queue_waits) / sec, "%.6g");
+  q["plant_waits_per_sim_s"] =
+      json::number(rounded(static_cast<double>(a.plant_tx_queue_waits) / sec, "%.6g"));
   q["plant_wait_us"] = a.plant_tx_queue_wait_us;
   q["plant_gave_up"] = a.plant_tx_buffer_full;
   q["controller_waits"] = a.controller_tx_queue_waits;
-  q["controller_waits_per_sim_s"] = rounded(static_cast<double>(a.controller_tx_queue_waits) / sec, "%.6g");
+  q["controller_waits_per_sim_s"] =
+      json::number(rounded(static_cast<double>(a.controller_tx_queue_waits) / sec, "%.6g"));
   q["controller_wait_us"] = a.controller_tx_queue_wait_us;
   q["controller_gave_up"] = a.controller_tx_buffer_full;
   Json& buses = j["buses"] = Json::array();

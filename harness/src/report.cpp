@@ -319,6 +319,11 @@ void write_result_json(const Report& r, const std::string& path) {
   procs.push_back(process_json(run.plant));
   if (!run.external) procs.push_back(process_json(run.controller));
   if (run.external) j["external_controller"] = external_json(*run.external);
+  // Whole doubles as integers ("%g"); the accounting and the links have figures of fixed decimals.
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "accounting" && it.key() != "bus") json::integral_numbers(it.value());
+  for (auto it = j["bus"].begin(); it != j["bus"].end(); ++it)
+    if (it.key() != "links") json::integral_numbers(it.value());
   // The processes' own reports (their counters by reason), embedded as they wrote them.
   Json& reports = j["reports"] = Json::object();
   for (const auto* p : {&run.plant, &run.controller}) {

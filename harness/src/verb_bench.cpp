@@ -457,6 +457,7 @@ int verb_bench(int argc, char** argv) {
                                   {"fd_1M_4M_utilisation", fd.utilisation},
                                   {"budget", kVehicleBusBudget}});
   const std::string json_path = o.out_dir + "/bench.json";
+  json::integral_numbers(j);  // whole doubles as integers ("%g")
   std::ofstream(json_path) << json::text(j);
   std::printf("figures of every run: %s\n", json_path.c_str());
   if (!all_ok)

@@ -83,6 +83,7 @@ int verb_judge(int argc, char** argv) {
                                                                               : "not judgeable"},
                                             {"detail", v.detail}}));
     try {
+      hil::json::integral_numbers(w);  // whole doubles as integers ("%g")
       write_file_atomically(json, hil::json::text(w));
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());

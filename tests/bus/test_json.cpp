@@ -29,8 +29,9 @@ TEST(Json, IntegersStayIntegersAndDoublesReadBackExactly) {
   j["u"] = std::numeric_limits<uint64_t>::max();
   j["two"] = 2.0;
   EXPECT_EQ(hil::json::text_line(j), "{\"i\":-7,\"u\":18446744073709551615,\"two\":2.0}");
-  // text(): a whole double as an integer, as printf's "%g" writes it (1e+06 stays a double).
+  // integral_numbers(): a whole double as an integer, as printf's "%g" writes it (1e+06 stays a double).
   Json d = Json::array({2.0, -3.0, 0.0, 1234567.0, 100000.0, 1e6, 2.5e7, 0.5, 1e300});
+  hil::json::integral_numbers(d);
   EXPECT_EQ(
       hil::json::text(d),
       "[\n  2,\n  -3,\n  0,\n  1234567,\n  100000,\n  1000000.0,\n  25000000.0,\n  0.5,\n  1e+300\n]\n");

@@ -31,8 +31,8 @@ Json active_reasons_json(uint32_t mask) {
 
 // Seconds and microseconds to 9 significant digits (a figure of this run, not a measurement to
 // keep to the last bit).
-double real(double v) {
-  return rounded(v, "%.9g");
+Json real(double v) {
+  return json::number(rounded(v, "%.9g"));  // a whole number as an integer, as "%.9g" writes it
 }
 
 Json final_state_json(const control::InteractionStateOut& st) {

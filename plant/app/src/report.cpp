@@ -232,6 +232,9 @@ std::string report_json(const Options& o, const RunConfig& c, const PlantLoop& l
   } else {
     j["realtime"] = nullptr;
   }
+  // Whole doubles as integers ("%g"); the buses' links have figures of fixed decimals.
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "buses") json::integral_numbers(it.value());
   return json::text(j);
 }
 

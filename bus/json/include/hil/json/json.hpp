@@ -8,9 +8,10 @@
 //     line without spaces (`hil decode --json`). Bytes that are not UTF-8 are replaced by U+FFFD
 //     (never an exception at the end of a run).
 //   - Numbers: an integer is written as an integer; a double as the shortest text that reads back
-//     as the same double, and a double that is a whole number as an integer, "2" (not "2.0"), as the
-//     project's reports have always written it: text() applies number() to every double of the
-//     document. NaN and the infinities, which JSON cannot hold, are written as null (nlohmann's
+//     as the same double. The reports write a whole double as an integer, "2" (not "2.0"), as they
+//     always have (printf's "%g"): their writers pass such doubles through number() or
+//     integral_numbers(); a figure of a fixed number of decimals ("%.4f", rounded()) stays a double
+//     ("0.0"). NaN and the infinities, which JSON cannot hold, are written as null (nlohmann's
 //     rule; `hil decode` writes them as the strings "NaN", "Infinity", "-Infinity" instead, see
 //     hil/dronecan/format.hpp).
 //   - rounded(v, "%.4f"): v as printf prints it, read back: for a figure reported to a fixed
@@ -67,8 +68,7 @@ inline void integral_numbers(Json& j) {
 }
 
 /// The document as the project's files hold it: indented by two spaces, a newline at the end.
-[[nodiscard]] inline std::string text(Json j) {
-  integral_numbers(j);
+[[nodiscard]] inline std::string text(const Json& j) {
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
