@@ -47,8 +47,8 @@ void visit_fields(const Message& m, FieldVisitor& v);
 /// byte is one character, U+0000..U+00FF, so that any bytes survive (0xE9 is written "\u00e9").
 [[nodiscard]] json::Json json_bytes(std::string_view s);
 /// A field's number as `hil decode` writes it: 9 significant digits (a float's precision, "%.9g"
-/// read back), a whole number as an integer; NaN and the infinities, which JSON numbers cannot be, as the strings "NaN",
-/// "Infinity", "-Infinity".
+/// read back), a whole number as an integer; NaN and the infinities, which JSON numbers cannot be,
+/// as the strings "NaN", "Infinity", "-Infinity".
 [[nodiscard]] json::Json json_number(double v);
 
 }  // namespace hil::dronecan
