@@ -58,8 +58,8 @@ int explain(const std::string& key) {
   for (const plant::WorldKey& k : plant::world_keys()) names.push_back(k.key);
   for (const MetricDef& m : metric_registry()) names.push_back(m.name);
   const std::string near = plant::closest_name(key, names);
-  std::fprintf(stderr, "hil check: --explain: '%s' is no scenario key, world key or metric%s%s%s\n",
-               key.c_str(), near.empty() ? "" : "; did you mean '", near.c_str(), near.empty() ? "" : "'?");
+  spdlog::error("--explain: '{}' is no scenario key, world key or metric{}", key,
+                near.empty() ? "" : "; did you mean '" + near + "'?");
   return 2;
 }
 
